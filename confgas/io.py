@@ -1,0 +1,120 @@
+"""HDF5 helpers shared by all components.
+
+Conventions (one file per run):
+
+* a run writes ``<name>.h5.part`` and renames it to ``<name>.h5`` once complete
+  (:func:`open_run_file`), so a finished file is never half-written;
+* time series grow by appending one sample at a time and are flushed after each sample
+  (:class:`Series`), so an interrupted run keeps everything it sampled;
+* small self-contained files (tables, caches) are written whole to a temporary name and renamed
+  atomically (:func:`atomic_h5`);
+* ``parameters/`` holds the run's parameters (as attributes) and ``parameters/versions`` the
+  package versions (:func:`write_parameters`).
+"""
+
+import contextlib
+import json
+import os
+import tempfile
+from importlib import metadata
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of confgas and of the packages whose behaviour its results depend on."""
+    out = {}
+    for pkg in ("confgas", "numpy", "scipy", "numba", "py-pde", "h5py", "matplotlib"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
+def write_attrs(group: h5py.Group, attrs: dict) -> None:
+    """Store a flat or nested dict as attributes (nested dicts and lists as JSON strings)."""
+    for key, value in attrs.items():
+        if isinstance(value, (dict, list, tuple)) and not _is_numeric_sequence(value):
+            group.attrs[key] = json.dumps(value)
+        elif value is None:
+            group.attrs[key] = "None"
+        else:
+            group.attrs[key] = value
+
+
+def _is_numeric_sequence(value) -> bool:
+    return isinstance(value, (list, tuple)) and all(
+        isinstance(v, (int, float, np.number)) and not isinstance(v, bool) for v in value
+    )
+
+
+def write_parameters(h5: h5py.File, parameters: dict) -> None:
+    """Write ``parameters/`` (the run's settings) and ``parameters/versions``."""
+    grp = h5.require_group("parameters")
+    write_attrs(grp, parameters)
+    write_attrs(grp.require_group("versions"), package_versions())
+
+
+@contextlib.contextmanager
+def atomic_h5(path, mode: str = "w"):
+    """Write a whole HDF5 file under a temporary name, then rename it over ``path``.
+
+    Readers never see a partial file; concurrent writers each produce a complete file and the
+    last rename wins.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, mode) as h5:
+            yield h5
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+
+
+@contextlib.contextmanager
+def open_run_file(path):
+    """Open ``<path>.part`` for a run that appends samples; rename to ``path`` on success.
+
+    On an exception the ``.part`` file stays, holding every sample flushed so far.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    part = path.with_name(path.name + ".part")
+    with h5py.File(part, "w") as h5:
+        yield h5
+    os.replace(part, path)
+
+
+class Series:
+    """A growing H5MD-style time series: ``<group>/<name>/{step,time,value}``.
+
+    ``append`` adds one sample and flushes the file.
+    """
+
+    def __init__(self, group: h5py.Group, name: str, shape=(), dtype=float, unit: str | None = None):
+        self.group = group.require_group(name)
+        shape = tuple(shape)
+        self.step = self.group.create_dataset("step", (0,), maxshape=(None,), dtype=np.int64)
+        self.time = self.group.create_dataset("time", (0,), maxshape=(None,), dtype=float)
+        self.value = self.group.create_dataset(
+            "value", (0, *shape), maxshape=(None, *shape), dtype=dtype, chunks=(64, *shape) if shape else (256,)
+        )
+        if unit is not None:
+            self.value.attrs["unit"] = unit
+
+    def __len__(self) -> int:
+        return self.step.shape[0]
+
+    def append(self, step: int, time: float, value) -> None:
+        n = len(self)
+        for ds in (self.step, self.time, self.value):
+            ds.resize(n + 1, axis=0)
+        self.step[n], self.time[n], self.value[n] = step, time, value
+        self.group.file.flush()

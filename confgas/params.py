@@ -1,0 +1,52 @@
+"""Validation of user parameters: every check raises ``ValueError`` naming the parameter and the
+allowed range, so bad input never turns into a NaN, a hang or a silent clamp."""
+
+import math
+
+import numpy as np
+
+
+def check_range(name, value, lo=-math.inf, hi=math.inf, *, lo_open=False, hi_open=False):
+    """Return ``value`` (scalar or array) if every element is finite and inside the interval.
+
+    The interval is ``[lo, hi]``, with ends excluded where ``lo_open``/``hi_open``.
+    """
+    arr = np.asarray(value, dtype=float)
+    left, right = "(" if lo_open else "[", ")" if hi_open else "]"
+    allowed = f"{left}{lo:g}, {hi:g}{right}"
+    if arr.size == 0:
+        raise ValueError(f"{name} is empty; it must hold values in {allowed}")
+    if not np.all(np.isfinite(arr)) and not (np.isinf(hi) and not hi_open and np.all(arr > lo)):
+        raise ValueError(f"{name} = {value!r} is not finite; allowed range {allowed}")
+    bad = (arr <= lo) if lo_open else (arr < lo)
+    bad |= (arr >= hi) if hi_open else (arr > hi)
+    if np.any(bad):
+        shown = arr.flat[np.argmax(bad.ravel())]
+        raise ValueError(f"{name} = {shown!r} is outside the allowed range {allowed}")
+    return value
+
+
+def check_alpha(alpha):
+    """Coefficient of normal restitution, 0 < alpha <= 1."""
+    return float(check_range("alpha", alpha, 0.0, 1.0, lo_open=True))
+
+
+def check_positive(name, value):
+    """Strictly positive and finite."""
+    return check_range(name, value, 0.0, math.inf, lo_open=True, hi_open=True)
+
+
+def check_nonnegative(name, value):
+    """Non-negative and finite."""
+    return check_range(name, value, 0.0, math.inf, hi_open=True)
+
+
+def check_int(name, value, lo, hi=None):
+    """An integer in ``[lo, hi]`` (``hi=None``: no upper bound)."""
+    if isinstance(value, bool) or int(value) != value:
+        raise ValueError(f"{name} = {value!r} must be an integer >= {lo}")
+    value = int(value)
+    if value < lo or (hi is not None and value > hi):
+        upper = "" if hi is None else f" and <= {hi}"
+        raise ValueError(f"{name} = {value} must be an integer >= {lo}{upper}")
+    return value
