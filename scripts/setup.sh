@@ -3,13 +3,12 @@
 # Idempotent: re-running only reinstalls the project itself.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+works() { "$1" -c 'import sys; sys.exit(sys.version_info < (3, 12))' >/dev/null 2>&1; }
 find_python() {
-    for cand in python3.13 python3.12; do
-        command -v "$cand" >/dev/null 2>&1 && { command -v "$cand"; return; }
-    done
-    local root="${PYENV_ROOT:-$HOME/.pyenv}"
-    for cand in "$root"/versions/3.1[2-9]*/bin/python3; do
-        [ -x "$cand" ] && { echo "$cand"; return; }
+    # pyenv shims exist on PATH even for versions that are not selected: run each candidate.
+    local root="${PYENV_ROOT:-$HOME/.pyenv}" cand
+    for cand in python3.12 python3.13 python3 "$root"/versions/3.1[2-9]*/bin/python3; do
+        works "$cand" && { command -v "$cand"; return; }
     done
     return 1
 }
