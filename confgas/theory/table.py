@@ -1,0 +1,232 @@
+"""TransportTable: the normal solutions of one alpha, tabulated in Delta* (EQ §5).
+
+Built once per (alpha, settings), kept in memory and cached on disk in HDF5 (one atomic file per
+key, so concurrent builders never corrupt each other; a file whose key or theory-source hash
+differs is rebuilt).  Lookups go through the Numba kernels of :mod:`confgas.theory.lookup`, which
+the PDE calls directly via :attr:`TransportTable.kernel_data`.
+
+Interpolation: cubic Hermite in the branch variable x(Delta*) with the exact derivatives dY/dx
+from the ODE, on a uniform x grid per branch.  The builder also samples the ODE at every cell
+midpoint (where the Hermite error peaks) and stores the measured error in
+:attr:`TransportTable.interpolation_error`.
+"""
+
+import hashlib
+import json
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from .. import __version__
+from ..io import atomic_h5
+from ..params import check_alpha, check_int, check_positive, check_range
+from . import closed_forms as cf
+from . import lookup
+from . import normal_solutions as ns
+
+FORMAT = 1  # bump when the file layout changes
+
+
+@dataclass(frozen=True)
+class Coefficients:
+    """Normal-solution coefficients at ``delta_star`` (arrays shaped like the input, or floats)."""
+
+    delta_star: np.ndarray
+    a2: np.ndarray
+    da2: np.ndarray       # da2/dDelta*
+    zeta: np.ndarray      # zeta*, (ap.5)
+    eta: np.ndarray       # eta*, (ap.6)
+    kappa: np.ndarray     # kappa*, (ap.7)
+    mu: np.ndarray        # mu*, (ap.8)
+    zeta1: np.ndarray     # zeta_1, (ap.14)
+    psi: np.ndarray       # (2.25)
+    nu_eta: np.ndarray
+    nu_kappa: np.ndarray
+    k_perp: np.ndarray    # (3.3) on the cooling branch; 0 where zeta* <= 0 (no growing band)
+
+
+def cache_dir() -> Path:
+    """``$CONFGAS_CACHE_DIR`` or ``~/.cache/confgas``."""
+    return Path(os.environ.get("CONFGAS_CACHE_DIR", Path.home() / ".cache" / "confgas"))
+
+
+def _theory_source_hash() -> str:
+    here = Path(__file__).parent
+    h = hashlib.sha1()
+    for name in ("closed_forms.py", "normal_solutions.py", "table.py"):
+        h.update((here / name).read_bytes())
+    return h.hexdigest()[:16]
+
+
+_MEMORY: dict[str, dict] = {}
+
+
+class TransportTable:
+    """Normal solutions a2, da2/dDelta*, eta*, kappa*, mu*, zeta_1 (and psi, zeta*) versus Delta*.
+
+    Args:
+        alpha: coefficient of normal restitution, 0 < alpha <= 1.
+        delta_range: (lo, hi), the Delta* interval lookups need; only the branches it touches
+            are built (lo = 0 means "down to the HCS").  hi <= d_far.
+        d_far: start of the heating branch (EQ §5 convention, default 2).
+        points: grid points per branch (uniform in the branch variable x).
+        rtol: relative tolerance of the ODE solver.
+        cache: read/write the on-disk cache (:func:`cache_dir`).
+
+    Calling the table, ``tab(delta_star)``, returns :class:`Coefficients`.  Below the smallest
+    tabulated Delta* (1e-12) the HCS expansion Y_HCS + Delta* Y1 is used (exact to 1e-24);
+    above ``hi`` or on a branch that was not built, a ``ValueError`` names the allowed range.
+    """
+
+    def __init__(self, alpha, *, delta_range=(0.0, 2.0), d_far=2.0, points=2000, rtol=1e-12, cache=True):
+        self.alpha = check_alpha(alpha)
+        self.d_far = float(check_range("d_far", d_far, 0.0, 10.0, lo_open=True))
+        lo, hi = (float(v) for v in delta_range)
+        check_range("delta_range[0]", lo, 0.0, self.d_far, hi_open=True)
+        check_range("delta_range[1]", hi, lo, self.d_far, lo_open=True)
+        self.delta_range = (lo, hi)
+        self.points = check_int("points", points, 16)
+        self.rtol = float(check_range("rtol", rtol, 1e-14, 1e-3))
+        self.steady = ns.steady_state(self.alpha)
+        self.cooling = lo < self.steady.delta_star
+        self.heating = hi > self.steady.delta_star
+        self.key = self._key()
+        data = _MEMORY.get(self.key) or (self._load() if cache else None)
+        if data is None:
+            data = self._build()
+            if cache:
+                self._save(data)
+        _MEMORY[self.key] = data
+        self._data = data
+        self.kernel_data = tuple(data[k] for k in ("meta", "y_cool", "m_cool", "y_heat", "m_heat", "special"))
+
+    # ------------------------------------------------------------------ lookups
+    @property
+    def build_time(self) -> float:
+        """Seconds the ODE solution and tabulation took (when built, not when loaded)."""
+        return float(self._data["build_time"])
+
+    @property
+    def interpolation_error(self) -> dict[str, float]:
+        """Max interpolation error per field at the cell midpoints, relative to the field's
+        largest magnitude on its branch (measured against the ODE solution itself)."""
+        return {f: float(e) for f, e in zip(ns.FIELDS, self._data["midpoint_error"])}
+
+    def __call__(self, delta_star) -> Coefficients:
+        d = np.asarray(delta_star, dtype=float)
+        check_positive("delta_star", d)
+        flat = np.ascontiguousarray(d.ravel())
+        values, status = lookup.coefficients_many(*self.kernel_data, flat)
+        self._raise_for(status, flat)
+        cols = {f: values[:, i].reshape(d.shape) for i, f in enumerate(lookup.COEFF_FIELDS)}
+        a2 = cols["a2"]
+        extra = dict(
+            nu_eta=cf.nu_eta(self.alpha, d, a2),
+            nu_kappa=cf.nu_kappa(self.alpha, d, a2),
+            k_perp=np.sqrt(np.clip(cols["zeta"], 0.0, None) / (2 * cols["eta"])),
+        )
+        out = {"delta_star": d, **cols, **extra}
+        if d.ndim == 0:
+            out = {k: float(v) for k, v in out.items()}
+        return Coefficients(**out)
+
+    def _raise_for(self, status, d):
+        bad = np.flatnonzero(status != lookup.OK)
+        if bad.size == 0:
+            return
+        i = bad[0]
+        lo, hi = self.delta_range
+        if status[i] == lookup.ABOVE_RANGE:
+            raise ValueError(f"delta_star = {d[i]!r} is above the table's range (0, {hi:g}] "
+                             f"(alpha = {self.alpha}); build it with delta_range=(lo, hi), hi <= d_far = {self.d_far:g}")
+        branch = "cooling" if d[i] < self.steady.delta_star else "heating"
+        raise ValueError(f"delta_star = {d[i]!r} lies on the {branch} branch, which this table "
+                         f"(delta_range = {self.delta_range}) did not build; allowed range "
+                         f"{'(0' if self.cooling else f'[{self.steady.delta_star:.6g}'}, "
+                         f"{hi if self.heating else self.steady.delta_star:.6g}]")
+
+    # ------------------------------------------------------------------ building
+    def _key(self) -> str:
+        spec = dict(alpha=repr(self.alpha), d_far=repr(self.d_far), points=self.points, rtol=repr(self.rtol),
+                    cooling=self.cooling, heating=self.heating,
+                    hi=repr(self.delta_range[1]) if self.heating else None,
+                    format=FORMAT, source=_theory_source_hash())
+        return hashlib.sha1(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:20]
+
+    def _build(self) -> dict:
+        t0 = time.perf_counter()
+        alpha, d_st, n = self.alpha, self.steady.delta_star, self.points
+        y_hcs = ns.hcs_point(alpha)
+        y1 = ns.hcs_slope(alpha, y_hcs)
+        empty = np.zeros((0, ns.N_FIELDS))
+        meta = np.zeros(lookup.N_META)
+        meta[lookup.ALPHA], meta[lookup.D_ST] = alpha, d_st
+        meta[lookup.D_MAX] = self.delta_range[1] if self.heating else d_st
+        data = dict(y_cool=empty, m_cool=empty, y_heat=empty, m_heat=empty)
+        errors = np.zeros(ns.N_FIELDS)
+        if self.cooling:
+            br = ns.Branch(-1, d_st)
+            x0 = float(br.x_of(ns.D_START))
+            xs = np.linspace(x0, np.log((1 - ns.GAP) / ns.GAP), 2 * n - 1)
+            y, dy = self._solve(br, y_hcs + ns.D_START * y1, x0, xs)
+            data["y_cool"], data["m_cool"] = y[::2], dy[::2]
+            meta[lookup.X0_COOL], meta[lookup.H_COOL], meta[lookup.N_COOL] = xs[0], xs[2] - xs[0], n
+            errors = np.maximum(errors, _midpoint_error(xs, y, dy))
+        if self.heating:
+            br = ns.Branch(+1, d_st)
+            x_low = np.log(ns.GAP * d_st) if d_st > 0 else np.log(ns.D_START)
+            xs = np.linspace(np.log(self.delta_range[1] - d_st), x_low, 2 * n - 1)   # time direction
+            y, dy = self._solve(br, ns.far_start(alpha, self.d_far), float(np.log(self.d_far - d_st)), xs)
+            y, dy, xs = y[::-1], dy[::-1], xs[::-1]
+            data["y_heat"], data["m_heat"] = y[::2], dy[::2]
+            meta[lookup.X0_HEAT], meta[lookup.H_HEAT], meta[lookup.N_HEAT] = xs[0], xs[2] - xs[0], n
+            errors = np.maximum(errors, _midpoint_error(xs, y, dy))
+        data.update(meta=meta, special=np.array([y_hcs, y1, self.steady.y]), midpoint_error=errors,
+                    build_time=time.perf_counter() - t0)
+        return {k: np.ascontiguousarray(v) if isinstance(v, np.ndarray) else v for k, v in data.items()}
+
+    def _solve(self, branch, y_start, x_start, xs):
+        y, dy, _ = ns.solve_branch(self.alpha, branch, y_start, x_start, xs, rtol=self.rtol,
+                                   atol=self.rtol * 1e-2)
+        return y.T, dy.T
+
+    # ------------------------------------------------------------------ disk cache
+    def _path(self) -> Path:
+        return cache_dir() / "tables" / f"alpha{self.alpha:.6g}_{self.key}.h5"
+
+    def _load(self):
+        path = self._path()
+        try:
+            with h5py.File(path, "r") as h5:
+                if h5.attrs.get("key") != self.key:
+                    return None
+                data = {k: h5[k][()] for k in h5}
+                data["build_time"] = float(h5.attrs["build_time"])
+                return data
+        except (OSError, KeyError):
+            return None   # missing, partial or foreign file: rebuild
+
+    def _save(self, data):
+        try:
+            with atomic_h5(self._path()) as h5:
+                h5.attrs.update(key=self.key, alpha=self.alpha, d_far=self.d_far, points=self.points,
+                                rtol=self.rtol, build_time=data["build_time"], confgas=__version__,
+                                fields=json.dumps(ns.FIELDS))
+                for k, v in data.items():
+                    if isinstance(v, np.ndarray):
+                        h5[k] = v
+        except OSError:
+            pass   # a read-only cache directory only costs a rebuild next time
+
+
+def _midpoint_error(xs, y, dy):
+    """Hermite error at the midpoints of the even-indexed nodes, relative to each field's scale."""
+    h = xs[2] - xs[0]
+    y0, y1, m0, m1 = y[:-2:2], y[2::2], dy[:-2:2], dy[2::2]
+    mid = 0.5 * (y0 + y1) + h / 8 * (m0 - m1)   # Hermite basis at t = 1/2
+    scale = np.max(np.abs(y), axis=0)
+    return np.max(np.abs(mid - y[1::2]), axis=0) / np.where(scale > 0, scale, 1.0)
