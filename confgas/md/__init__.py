@@ -1,0 +1,11 @@
+"""Event-driven molecular dynamics of the Delta model of inelastic hard disks (seed Sec. 4).
+
+``EDMD`` (engine) runs the dynamics; ``initial`` builds random initial states with an optional
+imposed Fourier mode; ``observables`` computes T, a2 and the Fourier components (4.1)-(4.6);
+``storage`` writes H5MD files and checkpoints; ``scene.run_scene`` runs a TOML scene.
+"""
+
+from .engine import EDMD, EventLog
+from .initial import ImposedMode, random_state
+
+__all__ = ["EDMD", "EventLog", "ImposedMode", "random_state"]
