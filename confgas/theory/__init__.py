@@ -1,7 +1,17 @@
 """Kinetic theory of the Delta model: closed forms, normal solutions, the Delta* table,
-homogeneous evolution and linear modes (seed Secs. 2–3 and Appendix; EQUATIONS.md)."""
+homogeneous evolution and linear modes (seed Secs. 2–3 and Appendix; EQUATIONS.md).
 
+    from confgas.theory import TransportTable, homogeneous, linear_modes
+    tab = TransportTable(alpha=0.8)          # tab.steady.delta_star, tab.steady.a2
+    c = tab(0.05)                            # c.a2, c.da2, c.zeta, c.eta, c.kappa, c.mu, c.psi, ...
+    h = homogeneous(alpha=0.75, delta_star0=1e-3, s=[0, 5, 20])
+    m = linear_modes(alpha=0.9, delta_star0=1e-3, k=0.2, s=s, rho=1e-3, w_par=1e-3, w_perp=1e-4, theta=-1e-3)
+"""
+
+from .homogeneous import Homogeneous, homogeneous
+from .linear import LinearModes, k_perp, linear_modes, shear_mode
 from .normal_solutions import SteadyState, steady_state
 from .table import Coefficients, TransportTable
 
-__all__ = ["Coefficients", "SteadyState", "TransportTable", "steady_state"]
+__all__ = ["Coefficients", "Homogeneous", "LinearModes", "SteadyState", "TransportTable", "homogeneous",
+           "k_perp", "linear_modes", "shear_mode", "steady_state"]

@@ -36,21 +36,23 @@ GAP = 1e-10       # |Delta* - Delta*_st| < GAP * Delta*_st is the steady state i
 def rhs_s(alpha, d, y):
     """G(Delta*, Y) = dY/ds for the state ``y = (a2, p, eta, kappa, mu, eps)`` (EQ §4.2, §4.4, §5).
 
-    Works on arrays: ``y`` has the fields along axis 0.
+    ``y`` may be a sequence of floats (returns a list: the fast scalar path of the ODE solvers)
+    or an array with the fields along axis 0 (returns an array).
     """
     a2, p, eta, kappa, mu, eps = y
     z = cf.zeta(alpha, d, a2)
     dz = cf.dzeta_total(alpha, d, a2, p)
     nk = cf.nu_kappa(alpha, d, a2)
     zz = cf.z_coef(alpha, d, a2)
-    return np.array([
+    out = [
         cf.sonine_rate(alpha, d, a2),
         cf.sonine_rate_d(alpha, d, a2) + cf.sonine_rate_a(alpha, d) * p - 0.5 * (z + d * dz) * p,
         0.5 - (cf.nu_eta(alpha, d, a2) - z / 2) * eta,
         1 + 2 * a2 - d * p / 2 - (nk + d * dz / 2 - 2 * z) * kappa,
         a2 - (cf.nu_mu(alpha, d, a2) - 1.5 * z) * mu + z * kappa,
         0.5 * (3 * z - cf.lam_coef(alpha, d, a2) + 4 * zz * (1 + a2) - zz * d * p) * eps - d * p / 2,
-    ])
+    ]
+    return np.array(out) if isinstance(y, np.ndarray) else out
 
 
 def fixed_point(alpha, d, a2, p):
@@ -156,7 +158,7 @@ class Branch:
         return z * d / 2 * np.exp(-x)               # zeta D / (2 (D - D_st))
 
     def rhs_x(self, alpha, x, y):
-        """dY/dx = G / (dx/ds)."""
+        """dY/dx = G / (dx/ds) (``y`` an array, fields along axis 0)."""
         return rhs_s(alpha, self.delta(x), y) / self.rate(alpha, x, y[0])
 
 

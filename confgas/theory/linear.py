@@ -1,0 +1,119 @@
+"""Linear hydrodynamics about the time-dependent homogeneous state, (2.18)–(2.20), (2.26)–(2.27).
+
+Fourier convention (2.17), ``exp(-i k.l)`` so ``grad -> i k``; k along x, so
+``w_par = omega_x`` and ``w_perp = omega_y`` (EQ §6):
+
+    d rho/ds    = -i k w_par                                                    (2.18)
+    d w_par/ds  = (zeta*/2 - eta* k^2) w_par - (i k/2)(theta + rho)             (2.27)
+    d theta/ds  = -(1 + zeta_1) i k w_par - k^2 (kappa* theta + mu* rho)
+                  - zeta* rho - psi theta                                       (2.20)
+    d w_perp/ds = lambda_perp(s) w_perp,  lambda_perp = zeta*/2 - eta* k^2      (2.26), (3.2)
+
+The coefficients follow the normal solution at Delta*(s); the modes are integrated together with
+the augmented homogeneous system of :mod:`confgas.theory.homogeneous`.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import quad, solve_ivp
+
+from ..params import check_nonnegative
+from . import closed_forms as cf
+from . import normal_solutions as ns
+from .homogeneous import N_HOM, augmented_rhs, check_delta_star0, check_s_grid, dense_trajectory, initial_state
+from .table import TransportTable
+
+MODE_FIELDS = ("rho", "w_par", "w_perp", "theta")
+
+
+def mode_rhs(alpha, d, y_normal, k, modes):
+    """d/ds of the complex amplitudes (rho, w_par, w_perp, theta) at one instant (Python
+    numbers in and out)."""
+    a2, p, eta, kappa, mu, eps = y_normal
+    z = cf.zeta(alpha, d, a2)
+    zeta1 = cf.z_coef(alpha, d, a2) * eps
+    psi = cf.psi(alpha, d, a2, p)
+    rho, w_par, w_perp, theta = modes
+    lam = z / 2 - eta * k * k
+    return [
+        -1j * k * w_par,
+        lam * w_par - 0.5j * k * (theta + rho),
+        lam * w_perp,
+        -(1 + zeta1) * 1j * k * w_par - k * k * (kappa * theta + mu * rho) - z * rho - psi * theta,
+    ]
+
+
+@dataclass(frozen=True)
+class LinearModes:
+    """Solution of the linear equations at wavenumber ``k``, sampled at ``s``."""
+
+    alpha: float
+    k: float
+    s: np.ndarray
+    delta_star: np.ndarray
+    T_ratio: np.ndarray
+    tau: np.ndarray
+    rho: np.ndarray        # complex amplitudes
+    w_par: np.ndarray
+    w_perp: np.ndarray
+    theta: np.ndarray
+    lambda_perp: np.ndarray
+
+
+def linear_modes(alpha, delta_star0, k, s, *, rho=0.0, w_par=0.0, w_perp=0.0, theta=0.0, rtol=1e-10,
+                 table: TransportTable | None = None) -> LinearModes:
+    """Integrate (2.18)–(2.20) from the given initial complex amplitudes and sample at ``s``.
+
+    ``rtol`` is the solver's relative tolerance; amplitudes are rescaled internally so that it is
+    relative to the size of the initial perturbation.
+    """
+    table = table or TransportTable(alpha)
+    d0 = check_delta_star0(table, delta_star0)
+    k = float(check_nonnegative("k", k))
+    s = check_s_grid(s)
+    m0 = np.array([rho, w_par, w_perp, theta], dtype=complex)
+    scale = np.max(np.abs(m0)) or 1.0
+    y0 = np.concatenate([initial_state(table, d0), (m0 / scale).real, (m0 / scale).imag])
+    a = table.alpha
+
+    def rhs(_, y):
+        y = y.tolist()
+        modes = [complex(re, im) for re, im in zip(y[N_HOM:N_HOM + 4], y[N_HOM + 4:])]
+        dm = mode_rhs(a, y[0], y[1:1 + ns.N_FIELDS], k, modes)
+        return np.array(augmented_rhs(a, d0, y[:N_HOM]) + [z.real for z in dm] + [z.imag for z in dm])
+
+    if s[-1] == 0:
+        y = np.repeat(y0[:, None], s.size, axis=1)
+    else:
+        sol = solve_ivp(rhs, (0.0, s[-1]), y0, method="DOP853", t_eval=s, rtol=rtol, atol=rtol * 1e-3)
+        if not sol.success:
+            raise RuntimeError(f"linear-mode integration failed: {sol.message}")
+        y = sol.y
+    modes = scale * (y[N_HOM:N_HOM + 4] + 1j * y[N_HOM + 4:])
+    d, a2 = y[0], y[1]
+    lam = cf.zeta(a, d, a2) / 2 - y[3] * k * k
+    return LinearModes(a, k, s, d, (d0 / d) ** 2, y[N_HOM - 2], *modes, lam)
+
+
+def shear_mode(alpha, delta_star0, k, s, w_perp0=1.0, *, table: TransportTable | None = None) -> np.ndarray:
+    """Closed form (3.1) of the transverse mode, by quadrature instead of the mode ODE.
+
+    Since ``zeta*/2 ds = d ln Delta*``, (3.1)–(3.2) give
+    ``w_perp(s) = w_perp(0) (Delta*(s)/Delta*(0)) exp(-k^2 int_0^s eta*(Delta*(s')) ds')``:
+    the factor Delta*(s)/Delta*(0) = v0_H(0)/v0_H(s) is the rescaling of a constant velocity.
+    Delta*(s) comes from the homogeneous trajectory and eta* from the table (not from the ODE).
+    """
+    table = table or TransportTable(alpha)
+    s = check_s_grid(s)
+    k = float(check_nonnegative("k", k))
+    traj = dense_trajectory(table, delta_star0, s[-1], rtol=1e-12)
+    edges = np.concatenate([[0.0], s])
+    pieces = [quad(lambda x: table(traj(x)[0, 0]).eta, a, b, epsabs=1e-12, epsrel=1e-11, limit=200)[0]
+              for a, b in zip(edges[:-1], edges[1:])]
+    return w_perp0 * traj(s)[0] / delta_star0 * np.exp(-k * k * np.cumsum(pieces))
+
+
+def k_perp(alpha, delta_star, *, table: TransportTable | None = None):
+    """Marginal wavenumber of the shear mode, (3.3); 0 on the heating branch (no growing band)."""
+    return (table or TransportTable(alpha))(delta_star).k_perp
