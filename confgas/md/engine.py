@@ -62,7 +62,7 @@ class EDMD:
         self.delta = float(check_nonnegative("delta", delta))
         density = n / box**2
         if cell_size is None:
-            cell_size = max(1.0, 1.0 / math.sqrt(density))
+            cell_size = min(max(1.0, 1.0 / math.sqrt(density)), box / 4)
         cell_size = float(check_range("cell_size", cell_size, 1.0, box / 4))
         self.sync_every = check_int("sync_every", 20 * n if sync_every is None else sync_every, 1)
         self.collapse_tol = float(check_nonnegative("collapse_tol", collapse_tol))

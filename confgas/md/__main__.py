@@ -1,0 +1,45 @@
+"""Command line: ``python -m confgas.md SCENE.toml|fig5 [--out DIR] [--restart] [key=value ...]``.
+
+``SCENE`` is a TOML file or the name of a packaged scene (fig5, fig6, fig7, fig8); ``key=value``
+pairs override scene keys (values parsed as TOML, e.g. ``N=500 tau_max=50``).
+"""
+
+import argparse
+import sys
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+from .scene import run_scene
+
+
+def load_scene(name):
+    """Parse a scene file, or a packaged scene given by name."""
+    path = Path(name)
+    if not path.exists():
+        path = resources.files("confgas.md") / "scenes" / f"{name}.toml"
+    if not path.is_file():
+        raise SystemExit(f"scene {name!r}: no such file or packaged scene")
+    return tomllib.loads(path.read_text())
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m confgas.md", description=__doc__.splitlines()[0])
+    parser.add_argument("scene", help="scene TOML file or packaged scene name")
+    parser.add_argument("overrides", nargs="*", help="key=value overrides of [md] keys")
+    parser.add_argument("--out", type=Path, default=None, help="output directory (default out/md/<scene>)")
+    parser.add_argument("--restart", action="store_true", help="continue an interrupted run from its checkpoint")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    scene = load_scene(args.scene)
+    md = scene.setdefault("md", {})
+    for item in args.overrides:
+        key, _, value = item.partition("=")
+        md[key] = tomllib.loads(f"v = {value}")["v"]
+    out = args.out or Path("out") / "md" / Path(args.scene).stem
+    path = run_scene(scene, out, restart=args.restart, progress=not args.quiet)
+    print(path)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,125 @@
+"""Run an MD scene (a parsed TOML dict) into ``outdir/md.h5`` plus PNG figures.
+
+Scene keys (in a ``[md]`` table, or at the top level of the dict):
+
+=================  ==========================================================================
+``N``              number of disks (>= 2)
+``density``        number density n (sigma = 1), <= 0.5
+``T0``             initial temperature (default 1)
+``alpha``          restitution coefficient, 0 < alpha <= 1
+``delta_star0``    Delta / v0(0), v0(0) = sqrt(2 T0) (the seed's runs: 1e-4/sqrt 2); or
+``delta``          Delta itself (give one of the two; default 0)
+``seed``           RNG seed of the initial state (default 0)
+``tau_max``        run length in collisions per particle
+``sample_every``   tau between samples of the observables (default 0.5)
+``snapshots``      list of tau at which positions and velocities are stored (default none)
+``checkpoint_every`` tau between checkpoints ``outdir/md_checkpoint.h5`` (default 50)
+``cell_size``      minimal cell side (default ~ 1/sqrt(n))
+``plots``          figures to draw: ``fig5`` (u_x modes), ``fig6`` (density modes), ``fig7``
+                   (first snapshot), ``fig8`` (u_y modes), ``temperature`` (T/T0 with T_st)
+``[md.mode]``      optional imposed mode: ``field`` (rho, w_par, w_perp, theta),
+                   ``amplitude``, ``direction`` (x, y), ``harmonic`` (default 1)
+=================  ==========================================================================
+
+The samples are taken on the tau schedule (collision counts ``round(tau N / 2)``), never on time.
+"""
+
+import math
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from ..params import check_positive, check_range
+from . import plots
+from .engine import EDMD
+from .initial import ImposedMode
+from .storage import H5MDWriter, open_run_file, read_checkpoint, write_checkpoint
+
+KNOWN_KEYS = {"N", "density", "T0", "alpha", "delta", "delta_star0", "seed", "tau_max", "sample_every",
+              "snapshots", "checkpoint_every", "cell_size", "plots", "mode", "name", "description"}
+
+
+def md_section(scene):
+    """The MD part of a scene dict, with defaults filled in and unknown keys refused."""
+    md = dict(scene.get("md", scene))
+    unknown = set(md) - KNOWN_KEYS
+    if unknown:
+        raise ValueError(f"scene: unknown md keys {sorted(unknown)}; allowed {sorted(KNOWN_KEYS)}")
+    if "delta" in md and "delta_star0" in md:
+        raise ValueError("scene: give either delta or delta_star0, not both")
+    md.setdefault("T0", 1.0)
+    md.setdefault("seed", 0)
+    md.setdefault("sample_every", 0.5)
+    md.setdefault("checkpoint_every", 50.0)
+    md.setdefault("snapshots", [])
+    md.setdefault("plots", [])
+    if "delta_star0" in md:
+        md["delta"] = md["delta_star0"] * math.sqrt(2 * check_positive("T0", md["T0"]))
+    md.setdefault("delta", 0.0)
+    for key in ("tau_max", "sample_every", "checkpoint_every"):
+        check_positive(key, md[key])
+    for tau in md["snapshots"]:
+        check_range("snapshots", tau, 0.0, md["tau_max"])
+    bad = set(md["plots"]) - set(plots.FIGURES)
+    if bad:
+        raise ValueError(f"scene: unknown plots {sorted(bad)}; allowed {sorted(plots.FIGURES)}")
+    if "fig7" in md["plots"] and not md["snapshots"]:
+        raise ValueError("scene: plot fig7 needs snapshots = [tau, ...]")
+    return md
+
+
+def _schedule(md, n):
+    """Sorted collision counts with what to do there: {'sample', 'snapshot', 'checkpoint'}."""
+    to_coll = lambda tau: int(round(tau * n / 2))  # noqa: E731
+    todo = {}
+    for tau in np.arange(0.0, md["tau_max"] + 1e-9, md["sample_every"]):
+        todo.setdefault(to_coll(tau), set()).add("sample")
+    for tau in md["snapshots"]:
+        todo.setdefault(to_coll(tau), set()).add("snapshot")
+    for tau in np.arange(md["checkpoint_every"], md["tau_max"] + 1e-9, md["checkpoint_every"]):
+        todo.setdefault(to_coll(tau), set()).add("checkpoint")
+    return sorted(todo.items())
+
+
+def build(md):
+    """The :class:`EDMD` of a scene's md section, at t = 0."""
+    mode = ImposedMode(**md["mode"]) if "mode" in md else None
+    options = {"cell_size": md["cell_size"]} if "cell_size" in md else {}
+    return EDMD.random(md["N"], md["density"], md["T0"], md["seed"], mode=mode,
+                       alpha=md["alpha"], delta=md["delta"], **options)
+
+
+def run_scene(scene: dict, outdir: Path, *, restart: bool = False, progress: bool = True) -> Path:
+    """Run the MD of ``scene`` (see module docstring), write ``outdir/md.h5`` and the requested
+    PNG figures; return the path of the HDF5 file.
+
+    With ``restart=True`` and an interrupted run in ``outdir`` (``md.h5.part`` and
+    ``md_checkpoint.h5``), the run continues from the checkpoint, bit for bit.
+    """
+    md = md_section(scene)
+    outdir = Path(outdir)
+    path, checkpoint = outdir / "md.h5", outdir / "md_checkpoint.h5"
+    resume = restart and checkpoint.exists() and path.with_name(path.name + ".part").exists()
+    if resume:
+        sim, counters = read_checkpoint(checkpoint)
+    else:
+        sim, counters = build(md), {"samples": None, "snapshots": 0}
+    with open_run_file(path, resume=resume) as h5:
+        writer = H5MDWriter(h5, sim, {**md, "mode": md.get("mode")},
+                            resume_samples=counters["samples"], resume_snapshots=counters["snapshots"])
+        with tqdm(total=md["tau_max"], initial=sim.tau, unit="tau", disable=not progress,
+                  bar_format="{l_bar}{bar}| tau {n:.1f}/{total:.0f} [{elapsed}<{remaining}]") as bar:
+            for target, actions in _schedule(md, sim.N):
+                if target <= sim.collisions and resume:
+                    continue  # done before the checkpoint
+                sim.run(target - sim.collisions)
+                bar.update(sim.tau - bar.n)
+                if "sample" in actions:
+                    writer.sample(sim)
+                if "snapshot" in actions:
+                    writer.snapshot(sim)
+                if "checkpoint" in actions:
+                    write_checkpoint(checkpoint, sim, samples=writer.n_samples, snapshots=writer.n_snapshots)
+    plots.draw(path, md, outdir)
+    return path

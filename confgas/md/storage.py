@@ -1,0 +1,136 @@
+"""HDF5 output of MD runs in H5MD layout, and checkpoints.
+
+Run file (one per run, samples appended and flushed one by one)::
+
+    h5md/                      attrs version = [1, 1]; author/ and creator/ with name (and version)
+    parameters/                the scene (attributes) and package versions
+    particles/all/box          attrs dimension = 2, boundary = [periodic, periodic]; edges = [L, L]
+    particles/all/position     {step, time, value (n_snapshots, N, 2)}   only if snapshots were asked
+    particles/all/velocity     idem
+    observables/temperature, a2, collisions_per_particle   {step, time, value}
+    observables/momentum       value (n_samples, 2)
+    observables/modes/<name>   value (n_samples, 2) = (cos, sin) components, see observables.MODES
+
+``step`` is the number of collisions, ``time`` the absolute time.
+
+Checkpoint file: every state array of :meth:`EDMD.get_state` as a dataset, the scalars as
+attributes, plus the number of samples already written; written whole and renamed atomically.
+"""
+
+import contextlib
+import os
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from .. import __version__
+from ..io import Series, atomic_h5, write_parameters
+from . import observables
+from .engine import EDMD
+
+
+class _Reopened(Series):
+    """A :class:`confgas.io.Series` already on disk, cut back to its first ``length`` samples."""
+
+    def __init__(self, group, name, length):  # noqa: super().__init__ would create the datasets
+        self.group = group[name]
+        self.step, self.time, self.value = self.group["step"], self.group["time"], self.group["value"]
+        for ds in (self.step, self.time, self.value):
+            ds.resize(length, axis=0)
+
+
+class H5MDWriter:
+    """Appends samples of an :class:`EDMD` run to an open HDF5 file in H5MD layout.
+
+    With ``resume_samples`` / ``resume_snapshots`` the series already in the file are reopened
+    and truncated to that many entries (restart from a checkpoint).
+    """
+
+    def __init__(self, h5, sim, parameters, *, resume_samples=None, resume_snapshots=0):
+        self.h5 = h5
+        if resume_samples is None:
+            _write_header(h5, sim, parameters)
+            make = lambda group, name, shape=(): Series(h5.require_group(group), name, shape)  # noqa: E731
+        else:
+            make = lambda group, name, shape=(): _Reopened(  # noqa: E731
+                h5[group], name, resume_snapshots if group == "particles/all" else resume_samples)
+        self.scalars = {name: make("observables", name) for name in ("temperature", "a2", "collisions_per_particle")}
+        self.momentum = make("observables", "momentum", (2,))
+        self.modes = {name: make("observables/modes", name, (2,)) for name in observables.MODES}
+        self._snapshots = None
+        if resume_snapshots or "particles/all/position" in h5:
+            self._snapshots = [make("particles/all", name, (sim.N, 2)) for name in ("position", "velocity")]
+
+    @property
+    def n_samples(self):
+        return len(self.momentum)
+
+    @property
+    def n_snapshots(self):
+        return 0 if self._snapshots is None else len(self._snapshots[0])
+
+    def sample(self, sim):
+        """Append T, a2, tau, momentum and every mode at the current state."""
+        obs = observables.sample(sim.positions, sim.velocities, sim.box)
+        step, time = sim.collisions, sim.time
+        obs["collisions_per_particle"] = sim.tau
+        for name, series in self.scalars.items():
+            series.append(step, time, obs[name])
+        self.momentum.append(step, time, obs["momentum"])
+        for name, series in self.modes.items():
+            series.append(step, time, obs["modes"][name])
+
+    def snapshot(self, sim):
+        """Append positions and velocities (particles/all)."""
+        if self._snapshots is None:
+            group = self.h5.require_group("particles/all")
+            self._snapshots = [Series(group, name, (sim.N, 2)) for name in ("position", "velocity")]
+        for series, value in zip(self._snapshots, (sim.positions, sim.velocities)):
+            series.append(sim.collisions, sim.time, value)
+
+
+def _write_header(h5, sim, parameters):
+    meta = h5.require_group("h5md")
+    meta.attrs["version"] = np.array([1, 1])
+    meta.require_group("author").attrs["name"] = "confgas"
+    creator = meta.require_group("creator")
+    creator.attrs["name"], creator.attrs["version"] = "confgas.md", __version__
+    write_parameters(h5, parameters)
+    box = h5.require_group("particles/all/box")
+    box.attrs["dimension"] = 2
+    box.attrs["boundary"] = np.array([b"periodic", b"periodic"])
+    box.create_dataset("edges", data=[sim.box, sim.box])
+
+
+@contextlib.contextmanager
+def open_run_file(path, resume=False):
+    """Like :func:`confgas.io.open_run_file`, but ``resume=True`` reopens an existing
+    ``<path>.part`` for appending instead of starting it afresh."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    part = path.with_name(path.name + ".part")
+    with h5py.File(part, "a" if resume else "w") as h5:
+        yield h5
+    os.replace(part, path)
+
+
+def write_checkpoint(path, sim, **counters):
+    """Save the complete simulation state and integer ``counters`` (atomic rename)."""
+    with atomic_h5(path) as h5:
+        for name, value in sim.get_state().items():
+            if isinstance(value, np.ndarray):
+                h5.create_dataset(name, data=value)
+            else:
+                h5.attrs[name] = value
+        for name, value in counters.items():
+            h5.attrs["counter_" + name] = int(value)
+
+
+def read_checkpoint(path):
+    """Return ``(sim, counters)`` saved by :func:`write_checkpoint`."""
+    with h5py.File(path, "r") as h5:
+        state = {name: h5[name][()] for name in h5}
+        state.update((k, v) for k, v in h5.attrs.items() if not k.startswith("counter_"))
+        counters = {k[len("counter_"):]: int(v) for k, v in h5.attrs.items() if k.startswith("counter_")}
+    return EDMD.from_state(state), counters

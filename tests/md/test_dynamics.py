@@ -1,0 +1,104 @@
+"""Collision-by-collision checks of the event loop against an independent brute-force search,
+and the conservation laws of the rule (2.1)-(2.2)."""
+
+import itertools
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from confgas.md import EDMD, random_state
+
+# images up to 5 boxes away: the relative flight before a collision is ~ a few mean free paths
+# (l = 1/n = 6.7 at n = 0.15, box >= 4.5), far below 5 boxes
+IMAGES = np.array(list(itertools.product(range(-5, 6), repeat=2)), dtype=float)
+
+
+def brute_force(pos, vel, box, alpha, delta, n_coll):
+    """O(N^2) event search over 121 periodic images; all disks move together."""
+    pos, vel = pos.copy(), vel.copy()
+    i, j = np.triu_indices(len(pos), 1)
+    t, events = 0.0, []
+    for _ in range(n_coll):
+        dr = (pos[i] - pos[j])[:, None, :] + box * IMAGES[None]  # (pairs, images, 2)
+        dv = (vel[i] - vel[j])[:, None, :]
+        b = np.sum(dr * dv, axis=-1)
+        dv2 = np.sum(dv * dv, axis=-1)
+        c = np.sum(dr * dr, axis=-1) - 1.0
+        disc = b * b - dv2 * c
+        with np.errstate(invalid="ignore", divide="ignore"):
+            # smaller root written as c / (-b + sqrt(disc)): no cancellation for near contacts
+            dt = np.where((b < 0) & (disc > 0), c / (-b + np.sqrt(disc)), np.inf)
+        k, image = np.unravel_index(np.argmin(dt), dt.shape)
+        assert np.isfinite(dt[k, image]) and abs(IMAGES[image]).max() < 5
+        t += dt[k, image]
+        pos += vel * dt[k, image]
+        sig = pos[i[k]] - pos[j[k]] + box * IMAGES[image]
+        sig /= np.linalg.norm(sig)  # sigma_hat from 2 (= j) to 1 (= i)
+        g_n = (vel[i[k]] - vel[j[k]]) @ sig
+        vel[i[k]] += -0.5 * (1 + alpha) * g_n * sig + delta * sig  # (2.1)
+        vel[j[k]] += +0.5 * (1 + alpha) * g_n * sig - delta * sig  # (2.2)
+        events.append((t, i[k], j[k]))
+    return np.array(events)
+
+
+@pytest.mark.parametrize("n", [4, 7, 12, 30])
+@pytest.mark.parametrize("alpha, delta", [(1.0, 0.0), (0.7, 0.2), (0.3, 1.0)])
+def test_matches_brute_force(n, alpha, delta):
+    """Free-running comparison. Round-off grows chaotically, by roughly 10x per collision per
+    particle (measured: 2e-9 after 10 collisions per disk at N = 4), so we compare the first
+    5 collisions per disk (at most 20 collisions) at rtol 1e-9."""
+    pos, vel, box = random_state(n, 0.15, 1.0, seed=n)
+    n_coll = min(20, 5 * n // 2)
+    ref = brute_force(pos, vel, box, alpha, delta, n_coll)
+    log = EDMD(pos, vel, box, alpha=alpha, delta=delta).run(n_coll, record_events=True)
+    np.testing.assert_array_equal(log.i, ref[:, 1])
+    np.testing.assert_array_equal(log.j, ref[:, 2])
+    np.testing.assert_allclose(log.time, ref[:, 0], rtol=1e-9)
+
+
+@pytest.mark.parametrize("n", [4, 30])
+@pytest.mark.parametrize("alpha, delta", [(1.0, 0.0), (0.7, 0.2)])
+def test_each_event_matches_brute_force(n, alpha, delta):
+    """Collision by collision from the engine's own state (no chaotic growth): each next event
+    is the brute-force one, its time within a few ulp of the flight time."""
+    pos, vel, box = random_state(n, 0.15, 1.0, seed=n)
+    sim = EDMD(pos, vel, box, alpha=alpha, delta=delta)
+    for _ in range(20):
+        t0 = sim.time
+        (t_ref, i_ref, j_ref), = brute_force(sim.positions, sim.velocities, sim.box, alpha, delta, 1)
+        log = sim.run(1, record_events=True)
+        assert (log.i[0], log.j[0]) == (i_ref, j_ref)
+        assert log.time[0] - t0 == pytest.approx(t_ref, rel=1e-11, abs=1e-12 * t0)
+
+
+def test_energy_change_and_momentum_per_collision():
+    alpha, delta = 0.7, 0.3
+    sim = EDMD.random(60, 0.2, 1.0, seed=3, alpha=alpha, delta=delta)
+    p0 = sim.velocities.sum(axis=0)
+    for _ in range(300):
+        v_before = sim.velocities
+        log = sim.run(1, record_events=True)
+        i, j = log.i[0], log.j[0]
+        d = sim.positions[i] - sim.positions[j]
+        d -= sim.box * np.round(d / sim.box)
+        assert np.linalg.norm(d) == pytest.approx(1.0, abs=1e-9)  # at contact
+        g_n = (v_before[i] - v_before[j]) @ (d / np.linalg.norm(d))
+        assert g_n < 0 and g_n == pytest.approx(log.g_n[0], rel=1e-9)
+        de = 0.5 * np.sum(sim.velocities**2 - v_before**2)
+        expected = 0.25 * ((alpha**2 - 1) * g_n**2 - 4 * alpha * delta * g_n + 4 * delta**2)
+        assert de == pytest.approx(expected, rel=1e-9, abs=1e-12)
+        # momentum: round-off of a few ulp of the speeds per collision
+        np.testing.assert_allclose(sim.velocities.sum(axis=0), p0, atol=1e-12)
+
+
+def test_no_overlap_while_cooling_and_clustering():
+    """A cooling run (T falls ~ 1e3-fold) with synchronisations in between: snapshots never
+    show two disks closer than sigma (up to round-off of the positions)."""
+    sim = EDMD.random(400, 0.1, 1.0, seed=5, alpha=0.7, delta=1e-3, sync_every=3000)
+    for _ in range(20):
+        sim.run(2000)
+        pairs = cKDTree(sim.positions, boxsize=sim.box).query_pairs(1.0 - 1e-9)
+        assert not pairs, f"overlapping pairs {sorted(pairs)[:3]} at tau = {sim.tau}"
+    assert 0.5 * np.mean(np.sum(sim.velocities**2, axis=1)) < 1e-2
+    np.testing.assert_allclose(sim.velocities.sum(axis=0), 0.0, atol=1e-12)
