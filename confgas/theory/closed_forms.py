@@ -81,7 +81,7 @@ def a2_hcs(alpha):
 
 def delta_st_gaussian(alpha):
     """Steady Delta* with a2 = 0: root of zeta*(alpha, d, 0) = 0, EQ §2."""
-    return (-SQRT_PI_2 * alpha + math.sqrt(math.pi * alpha**2 / 2 + 2 * (1 - alpha**2))) / 2
+    return (-SQRT_PI_2 * alpha + (math.pi * alpha**2 / 2 + 2 * (1 - alpha**2)) ** 0.5) / 2
 
 
 # --- collision frequencies, EQ §4.3 [derived] -------------------------------------------------

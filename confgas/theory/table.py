@@ -20,6 +20,7 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from .. import __version__
 from ..io import atomic_h5
@@ -82,7 +83,7 @@ class TransportTable:
     above ``hi`` or on a branch that was not built, a ``ValueError`` names the allowed range.
     """
 
-    def __init__(self, alpha, *, delta_range=(0.0, 2.0), d_far=2.0, points=2000, rtol=1e-12, cache=True):
+    def __init__(self, alpha, *, delta_range=(0.0, 2.0), d_far=2.0, points=4000, rtol=1e-12, cache=True):
         self.alpha = check_alpha(alpha)
         self.d_far = float(check_range("d_far", d_far, 0.0, 10.0, lo_open=True))
         lo, hi = (float(v) for v in delta_range)
@@ -138,16 +139,14 @@ class TransportTable:
         bad = np.flatnonzero(status != lookup.OK)
         if bad.size == 0:
             return
-        i = bad[0]
-        lo, hi = self.delta_range
-        if status[i] == lookup.ABOVE_RANGE:
-            raise ValueError(f"delta_star = {d[i]!r} is above the table's range (0, {hi:g}] "
-                             f"(alpha = {self.alpha}); build it with delta_range=(lo, hi), hi <= d_far = {self.d_far:g}")
-        branch = "cooling" if d[i] < self.steady.delta_star else "heating"
-        raise ValueError(f"delta_star = {d[i]!r} lies on the {branch} branch, which this table "
-                         f"(delta_range = {self.delta_range}) did not build; allowed range "
-                         f"{'(0' if self.cooling else f'[{self.steady.delta_star:.6g}'}, "
-                         f"{hi if self.heating else self.steady.delta_star:.6g}]")
+        i, d_st = bad[0], self.steady.delta_star
+        lo = "(0" if self.cooling else f"[{d_st:.6g}"
+        hi = f"{self.delta_range[1]:.6g}]" if self.heating else f"{d_st:.6g}]"
+        where = "above" if status[i] == lookup.ABOVE_RANGE else \
+            f"on the {'cooling' if d[i] < d_st else 'heating'} branch, which is not built and lies outside"
+        raise ValueError(f"delta_star = {float(d[i])!r} is {where} this table's range {lo}, {hi} (alpha = "
+                         f"{self.alpha}, delta_range = {self.delta_range}); build a table with another "
+                         f"delta_range (hi <= d_far = {self.d_far:g})")
 
     # ------------------------------------------------------------------ building
     def _key(self) -> str:
@@ -165,7 +164,7 @@ class TransportTable:
         empty = np.zeros((0, ns.N_FIELDS))
         meta = np.zeros(lookup.N_META)
         meta[lookup.ALPHA], meta[lookup.D_ST] = alpha, d_st
-        meta[lookup.D_MAX] = self.delta_range[1] if self.heating else d_st
+        meta[lookup.D_MAX] = self.delta_range[1] if self.heating else self.d_far
         data = dict(y_cool=empty, m_cool=empty, y_heat=empty, m_heat=empty)
         errors = np.zeros(ns.N_FIELDS)
         if self.cooling:
@@ -173,18 +172,18 @@ class TransportTable:
             x0 = float(br.x_of(ns.D_START))
             xs = np.linspace(x0, np.log((1 - ns.GAP) / ns.GAP), 2 * n - 1)
             y, dy = self._solve(br, y_hcs + ns.D_START * y1, x0, xs)
-            data["y_cool"], data["m_cool"] = y[::2], dy[::2]
+            data["y_cool"], data["m_cool"], err = _tabulate(xs, y, dy)
             meta[lookup.X0_COOL], meta[lookup.H_COOL], meta[lookup.N_COOL] = xs[0], xs[2] - xs[0], n
-            errors = np.maximum(errors, _midpoint_error(xs, y, dy))
+            errors = np.maximum(errors, err)
         if self.heating:
             br = ns.Branch(+1, d_st)
             x_low = np.log(ns.GAP * d_st) if d_st > 0 else np.log(ns.D_START)
             xs = np.linspace(np.log(self.delta_range[1] - d_st), x_low, 2 * n - 1)   # time direction
             y, dy = self._solve(br, ns.far_start(alpha, self.d_far), float(np.log(self.d_far - d_st)), xs)
-            y, dy, xs = y[::-1], dy[::-1], xs[::-1]
-            data["y_heat"], data["m_heat"] = y[::2], dy[::2]
+            xs = xs[::-1]
+            data["y_heat"], data["m_heat"], err = _tabulate(xs, y[::-1], dy[::-1])
             meta[lookup.X0_HEAT], meta[lookup.H_HEAT], meta[lookup.N_HEAT] = xs[0], xs[2] - xs[0], n
-            errors = np.maximum(errors, _midpoint_error(xs, y, dy))
+            errors = np.maximum(errors, err)
         data.update(meta=meta, special=np.array([y_hcs, y1, self.steady.y]), midpoint_error=errors,
                     build_time=time.perf_counter() - t0)
         return {k: np.ascontiguousarray(v) if isinstance(v, np.ndarray) else v for k, v in data.items()}
@@ -223,10 +222,27 @@ class TransportTable:
             pass   # a read-only cache directory only costs a rebuild next time
 
 
-def _midpoint_error(xs, y, dy):
-    """Hermite error at the midpoints of the even-indexed nodes, relative to each field's scale."""
+def _tabulate(xs, y, dy):
+    """Nodes (even samples) of a branch, their derivatives dY/dx, and the midpoint error.
+
+    Two sources for the derivatives are measured at the midpoints (odd samples) and the better
+    one is kept: the ODE's own dY/dx = G/(dx/ds), best where the ODE is mildly stiff, and the
+    not-a-knot cubic spline through the nodes, which wins where stiffness amplifies the solver's
+    error in G (the elastic gas near Delta* = 0, where dx/ds -> 0).
+    """
+    nodes = y[::2]
+    spline = CubicSpline(xs[::2], nodes, axis=0)(xs[::2], 1)
+    candidates = [dy[::2], spline]
+    errors = [_midpoint_error(xs, y, m) for m in candidates]
+    best = int(np.argmin([e.max() for e in errors]))
+    return nodes, candidates[best], errors[best]
+
+
+def _midpoint_error(xs, y, m):
+    """Hermite error at the midpoints of the even-indexed nodes (node derivatives ``m``), relative
+    to each field's scale."""
     h = xs[2] - xs[0]
-    y0, y1, m0, m1 = y[:-2:2], y[2::2], dy[:-2:2], dy[2::2]
+    y0, y1, m0, m1 = y[:-2:2], y[2::2], m[:-1], m[1:]
     mid = 0.5 * (y0 + y1) + h / 8 * (m0 - m1)   # Hermite basis at t = 1/2
     scale = np.max(np.abs(y), axis=0)
     return np.max(np.abs(mid - y[1::2]), axis=0) / np.where(scale > 0, scale, 1.0)
