@@ -54,7 +54,10 @@ class EDMD:
         n = check_int("N (number of disks)", pos.shape[0], 2)
         if vel.shape != pos.shape:
             raise ValueError(f"velocities must have shape {pos.shape}, got {vel.shape}")
-        check_range("velocities", vel)
+        for name, arr in (("positions", pos), ("velocities", vel)):
+            if not np.all(np.isfinite(arr)):
+                k = int(np.argmin(np.all(np.isfinite(arr), axis=1)))
+                raise ValueError(f"{name} of disk {k} = {arr[k]} are not finite")
         box = float(check_range("box", box, 4.0, math.inf, hi_open=True))
         check_range("positions", pos, 0.0, box, hi_open=True)
         _check_no_overlap(pos, box)

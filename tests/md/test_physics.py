@@ -1,0 +1,111 @@
+"""Kinetic-theory checks of the MD: Enskog collision rate, Haff's law, the Delta-model steady
+state (EQUATIONS.md §2-3, §10), and detection of inelastic collapse."""
+
+import math
+
+import numpy as np
+import pytest
+
+from confgas.errors import UnphysicalStateError
+from confgas.md import EDMD
+from confgas.md.observables import sample
+from confgas.theory import steady_state
+
+
+def temperature(sim):
+    return 0.5 * np.mean(np.sum(sim.velocities**2, axis=1))
+
+
+def mean_and_error(values, blocks=10):
+    """Mean and standard error from block averages (blocks longer than the correlation time)."""
+    b = np.asarray(values)[: len(values) // blocks * blocks].reshape(blocks, -1).mean(axis=1)
+    return b.mean(), b.std(ddof=1) / math.sqrt(blocks)
+
+
+def test_elastic_collision_rate_is_enskog():
+    """nu = 2 n sigma sqrt(pi T / m) chi, chi = (1 - 7 phi/16)/(1 - phi)^2 (Henderson; exact to
+    < 1e-4 at phi = 0.04). 1e5 collisions give a 0.4 % standard error; we allow 3 of them."""
+    n, N = 0.05, 5000
+    sim = EDMD.random(N, n, 1.0, seed=2, alpha=1.0)
+    sim.run(5 * N // 2)  # relax the random initial pair correlation
+    rates = []
+    for _ in range(20):
+        t0 = sim.time
+        sim.run(N // 2)
+        rates.append(1.0 / (sim.time - t0))  # N/2 collisions = one collision per particle
+    phi = math.pi * n / 4
+    enskog = 2 * n * math.sqrt(math.pi * temperature(sim)) * (1 - 7 * phi / 16) / (1 - phi) ** 2
+    mean, err = mean_and_error(rates, 20)
+    assert abs(mean / enskog - 1) < 3 * err / enskog
+    assert abs(mean / enskog - 1) < 0.015  # and the test is sharp: chi - 1 = 6.5 %
+
+
+def test_haff_law_per_collision():
+    """Delta = 0: dT/dtau = -(1 - alpha^2)/2 T c(a2), c = (1 + 3a2/16)/(1 - a2/16) (each collision
+    removes (1 - alpha^2) T on average, <g_n^2>_coll = 4T for a Maxwellian; N/2 collisions per
+    unit tau). At alpha = 0.7, a2_HCS = 0.002, so c = 1.0005. Random walk of ln T:
+    std = (1 - alpha^2) sqrt(tau / 2N) = 0.6 % at N = 20000, tau = 5; tolerance 2 %."""
+    alpha, N = 0.7, 20000
+    sim = EDMD.random(N, 0.05, 1.0, seed=3, alpha=alpha)
+    for tau in range(1, 6):
+        sim.run(N // 2)
+        assert temperature(sim) == pytest.approx(math.exp(-(1 - alpha**2) / 2 * tau), rel=0.02)
+
+
+@pytest.fixture(scope="module")
+def steady_run():
+    """alpha = 0.7, Delta = 1e-4 v0(0)/sqrt 2, N = 500: T falls 1e7-fold, steady by tau ~ 150.
+    Samples every tau from 150 to 400."""
+    N, v0 = 500, math.sqrt(2 * 1.0)  # v0(0) = sqrt(2 T(0))
+    sim = EDMD.random(N, 0.05, 1.0, seed=1, alpha=0.7, delta=1e-4 * v0 / math.sqrt(2))
+    sim.run(150 * N // 2)
+    samples = []
+    for _ in range(250):
+        sim.run(N // 2)
+        samples.append(sample(sim.positions, sim.velocities, sim.box))
+    return sim, samples
+
+
+def test_steady_temperature(steady_run):
+    """T_st/T(0) = (Delta*(0)/Delta*_st)^2 = 9.6884e-8 (EQ §10; the seed quotes 9.7e-8).
+    Standard error about 0.4 %; tolerance 3 %. The a2 = 0 value 9.432e-8 is 2.7 % off."""
+    _, samples = steady_run
+    st = steady_state(0.7)
+    expected = (7.0710678e-5 / st.delta_star) ** 2
+    assert expected == pytest.approx(9.6884e-8, rel=1e-4)
+    mean, err = mean_and_error([s["temperature"] for s in samples])
+    assert err < 0.01 * expected
+    assert mean == pytest.approx(expected, rel=0.03)
+
+
+def test_steady_a2(steady_run):
+    """a2_st = -0.0800855 in the first Sonine approximation (EQ §3, §10). MD gives -0.094(4) at
+    N = 500 and -0.099(1) at N = 2000: the first-Sonine value is off by ~0.015, beyond the
+    statistical error (see the report). Tolerance: 3 standard errors (0.012) plus that 0.015."""
+    _, samples = steady_run
+    mean, err = mean_and_error([s["a2"] for s in samples])
+    assert err < 0.006
+    assert abs(mean - steady_state(0.7).a2) < 3 * err + 0.015
+    assert mean < 0  # the sign of the Sonine correction
+
+
+def test_momentum_conserved_through_cooling(steady_run):
+    sim, samples = steady_run
+    p = np.array([s["momentum"] for s in samples])
+    assert np.abs(p).max() < 1e-12 * sim.N
+
+
+def test_inelastic_collapse_is_detected():
+    """Delta = 0, alpha = 0.1, n = 0.3: a cluster collapses within ~1 collision per particle.
+    The run must stop with a clear error instead of hanging."""
+    sim = EDMD.random(1000, 0.3, 1.0, seed=1, alpha=0.1)
+    with pytest.raises(UnphysicalStateError, match="inelastic collapse"):
+        sim.run(10**7)
+    assert sim.tau < 10
+
+
+def test_delta_prevents_collapse():
+    """The same gas with Delta > 0 keeps running: the kick 2 Delta always separates a pair."""
+    sim = EDMD.random(1000, 0.3, 1.0, seed=1, alpha=0.1, delta=1e-3)
+    sim.run(20_000)
+    assert sim.tau == 40

@@ -1,0 +1,108 @@
+"""Initial states with imposed modes, the H5MD run file, checkpoints and bit-for-bit restart."""
+
+import h5py
+import numpy as np
+import pytest
+
+from confgas.md import EDMD, ImposedMode, random_state
+from confgas.md.observables import sample
+from confgas.md.scene import run_scene
+from confgas.md.storage import read_checkpoint, write_checkpoint
+
+
+def test_random_state_is_reproducible_and_thermal():
+    a, b = random_state(300, 0.05, 2.0, seed=7), random_state(300, 0.05, 2.0, seed=7)
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x, y)
+    assert not np.array_equal(a[0], random_state(300, 0.05, 2.0, seed=8)[0])
+    obs = sample(a[0], a[1], a[2])
+    assert obs["temperature"] == pytest.approx(2.0, rel=1e-12)
+    np.testing.assert_allclose(obs["momentum"], 0.0, atol=1e-12)
+    assert abs(obs["a2"]) < 4 * np.sqrt(20 / (4 * 300))  # Gaussian: std of the a2 estimate sqrt(5/N)
+
+
+@pytest.mark.parametrize("field, direction, observable", [
+    ("rho", "x", "n_kx"), ("w_par", "x", "ux_kx"), ("w_perp", "y", "ux_ky"),
+    ("w_perp", "x", "uy_kx"), ("theta", "y", "theta_ky"),
+])
+def test_imposed_mode_shows_in_its_observable(field, direction, observable):
+    """A mode A cos(k.r) gives a cos-component ~ N A / 2 (velocity scaled by v0(0), T
+    normalised); the thermal noise of the sum is ~ sqrt(N)/2, so 5 sigma is ~ 0.05 N A/2 here."""
+    n, amp = 4000, 0.3
+    mode = ImposedMode(field, amp, direction)
+    obs = sample(*random_state(n, 0.05, 1.0, seed=1, mode=mode))["modes"]
+    assert obs[observable][0] == pytest.approx(n * amp / 2, rel=0.25)
+    assert abs(obs[observable][1]) < 0.25 * n * amp / 2
+    other = "n_ky" if observable != "n_ky" else "n_kx"
+    assert abs(obs[other][0]) < 0.25 * n * amp / 2
+
+
+def test_restart_from_checkpoint_is_bit_for_bit(tmp_path):
+    sim = EDMD.random(300, 0.05, 1.0, seed=4, alpha=0.7, delta=1e-3, sync_every=700)
+    sim.run(1000)
+    write_checkpoint(tmp_path / "c.h5", sim, samples=3)
+    sim.run(2500, record_events=True)
+    restarted, counters = read_checkpoint(tmp_path / "c.h5")
+    assert counters == {"samples": 3} and restarted.collisions == 1000
+    restarted.run(2500)
+    np.testing.assert_array_equal(restarted.positions, sim.positions)
+    np.testing.assert_array_equal(restarted.velocities, sim.velocities)
+    assert restarted.time == sim.time and restarted.collisions == sim.collisions
+
+
+def test_chunked_runs_follow_one_trajectory():
+    """Splitting run() into pieces (as sampling does) does not change the trajectory."""
+    a = EDMD.random(200, 0.05, 1.0, seed=2, alpha=0.8, delta=0.01, sync_every=333)
+    b = EDMD.random(200, 0.05, 1.0, seed=2, alpha=0.8, delta=0.01, sync_every=333)
+    a.run(2000)
+    for _ in range(20):
+        b.run(100)
+    np.testing.assert_array_equal(a.positions, b.positions)
+    assert a.time == b.time
+
+
+SCENE = {"md": {"N": 200, "density": 0.05, "alpha": 0.7, "delta_star0": 1e-3, "seed": 3, "tau_max": 20,
+                "sample_every": 1, "snapshots": [5.0], "checkpoint_every": 5, "plots": ["fig5", "fig7", "temperature"]}}
+
+
+def test_scene_writes_h5md(tmp_path):
+    path = run_scene(SCENE, tmp_path, progress=False)
+    assert path == tmp_path / "md.h5" and not (tmp_path / "md.h5.part").exists()
+    with h5py.File(path) as h5:
+        assert list(h5["h5md"].attrs["version"]) == [1, 1]
+        assert h5["h5md/creator"].attrs["name"] == "confgas.md"
+        assert list(h5["particles/all/box/edges"]) == [pytest.approx(np.sqrt(200 / 0.05))] * 2
+        np.testing.assert_allclose(h5["observables/collisions_per_particle/value"], np.arange(21.0))
+        np.testing.assert_array_equal(h5["observables/temperature/step"], np.arange(21) * 100)
+        assert h5["observables/modes/ux_ky/value"].shape == (21, 2)
+        assert h5["particles/all/position/value"].shape == (1, 200, 2)
+        assert h5["particles/all/position/step"][0] == 500
+        assert h5["parameters"].attrs["alpha"] == 0.7
+    for name in ("fig5", "fig7", "temperature"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 1000
+
+
+def test_interrupted_scene_restarts_bit_for_bit(tmp_path, monkeypatch):
+    reference = run_scene(SCENE, tmp_path / "ref", progress=False)
+    calls = {"n": 0}
+    original = EDMD.run
+
+    def crash_after_13_calls(self, *args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] > 13:
+            raise KeyboardInterrupt
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(EDMD, "run", crash_after_13_calls)
+    with pytest.raises(KeyboardInterrupt):
+        run_scene(SCENE, tmp_path / "cut", progress=False)
+    with h5py.File(tmp_path / "cut" / "md.h5.part") as h5:  # nothing sampled is lost
+        assert len(h5["observables/temperature/value"]) == 13
+    calls["n"] = -100
+    path = run_scene(SCENE, tmp_path / "cut", restart=True, progress=False)
+    assert calls["n"] == -100 + 10  # resumed at the tau = 10 checkpoint: samples 11..20 only
+    with h5py.File(reference) as ref, h5py.File(path) as new:
+        def compare(name, obj):
+            if isinstance(obj, h5py.Dataset) and not name.startswith("parameters"):
+                np.testing.assert_array_equal(new[name][()], obj[()], err_msg=name)
+        ref.visititems(compare)
