@@ -1,0 +1,87 @@
+"""Linear modes: shear mode vs its closed form (3.1), exact structure, extremes, bad input."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from confgas.theory import TransportTable, homogeneous, linear_modes, shear_mode
+
+
+@pytest.mark.parametrize("alpha, d0, k", [(0.9, 1e-3, 0.2), (0.9, 1.0, 0.05), (0.7, 7.0711e-5, 0.6283),
+                                          (0.99, 1e-2, 2.0), (1.0, 0.3, 0.5)])
+def test_shear_mode_matches_closed_form(alpha, d0, k):
+    s = np.linspace(0, 100, 11)
+    m = linear_modes(alpha, d0, k, s, w_perp=1e-4, rho=1e-3)
+    closed = shear_mode(alpha, d0, k, s, 1e-4)
+    # ODE at rtol 1e-10 vs quadrature at 1e-11 of the table's eta*: agreement ~1e-9 relative,
+    # down to the solver's absolute floor (1e-13 of the initial amplitude)
+    np.testing.assert_allclose(m.w_perp, closed, rtol=1e-8, atol=1e-12 * 1e-4)
+
+
+def test_k_zero_transverse_velocity_is_constant_in_real_units():
+    # u = v0_H w and v0_H ∝ 1/Delta*: a k = 0 perturbation keeps u fixed (Sec. 3)
+    s = np.linspace(0, 50, 6)
+    m = linear_modes(0.8, 1e-3, 0.0, s, w_perp=1e-3)
+    np.testing.assert_allclose(m.w_perp.real / m.delta_star, 1e-3 / 1e-3, rtol=1e-9)
+
+
+def test_modes_decouple_and_are_linear():
+    s = np.linspace(0, 80, 41)
+    kw = dict(alpha=0.9, delta_star0=1e-3, k=0.2, s=s)
+    a = linear_modes(**kw, rho=1e-3)
+    b = linear_modes(**kw, theta=-1e-3, w_par=2e-3j)
+    ab = linear_modes(**kw, rho=1e-3, theta=-1e-3, w_par=2e-3j)
+    for f in ("rho", "w_par", "theta"):
+        np.testing.assert_allclose(getattr(ab, f), getattr(a, f) + getattr(b, f), atol=1e-12)
+    assert np.all(a.w_perp == 0)          # transverse mode decoupled (2.26)
+
+
+def test_homogeneous_reference_is_shared():
+    s = np.linspace(0, 60, 7)
+    m = linear_modes(0.75, 1e-3, 0.3, s, rho=1e-3)
+    h = homogeneous(0.75, 1e-3, s)
+    np.testing.assert_allclose(m.delta_star, h.delta_star, rtol=1e-9)
+    np.testing.assert_allclose(m.tau, h.tau, rtol=1e-9)
+
+
+def test_heating_branch_is_stable_for_shear():
+    # Sec. 3: Delta* > Delta*_st gives zeta* < 0, so lambda_perp < 0 at every k
+    s = np.linspace(0, 100, 101)
+    m = linear_modes(0.9, 1.0, 0.01, s, w_perp=1e-3)
+    assert np.all(m.lambda_perp < 0)
+    assert np.all(np.diff(np.abs(m.w_perp)) < 0)
+
+
+@pytest.mark.parametrize("alpha", [0.3, 0.6, 0.99, 1.0])
+@pytest.mark.parametrize("d0", [1e-8, 1e-3, 0.5, 2.0])
+@pytest.mark.parametrize("k", [1e-3, 0.5, 2.0])
+def test_extremes_are_finite_and_silent(alpha, d0, k):
+    s = np.linspace(0, 40, 9)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m = linear_modes(alpha, d0, k, s, rho=1e-3, w_par=1e-3, w_perp=1e-3, theta=-1e-3)
+    # no bound on growth here: from Delta*(0) = 1e-8 the scaled velocity of a k -> 0 mode grows by
+    # Delta*(s)/Delta*(0) ~ 1e7 (u is constant, v0_H falls) and strong inelasticity clusters
+    for f in (m.rho, m.w_par, m.w_perp, m.theta, m.delta_star):
+        assert np.all(np.isfinite(f))
+
+
+def test_bad_input():
+    s = [0, 1]
+    with pytest.raises(ValueError, match="alpha"):
+        linear_modes(0.0, 1e-3, 0.1, s)
+    with pytest.raises(ValueError, match="alpha"):
+        linear_modes(1.01, 1e-3, 0.1, s)
+    with pytest.raises(ValueError, match="delta_star0"):
+        linear_modes(0.8, -1e-3, 0.1, s)
+    with pytest.raises(ValueError, match="k ="):
+        linear_modes(0.8, 1e-3, -0.1, s)
+    with pytest.raises(ValueError, match="k ="):
+        linear_modes(0.8, 1e-3, float("inf"), s)
+
+
+def test_k_perp_vanishes_at_the_steady_state():
+    tab = TransportTable(0.8)
+    assert tab(tab.steady.delta_star).k_perp < 1e-6
+    assert tab(0.3).k_perp == 0.0                     # heating branch: no growing band
