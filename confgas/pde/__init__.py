@@ -1,0 +1,13 @@
+"""Nonlinear 2D Navier–Stokes equations of the Delta model on py-pde (EQ §7).
+
+Layout: :mod:`.equations` (pointwise physics), :mod:`.fd` and :mod:`.spectral` (spatial
+discretisations), :mod:`.reference` (homogeneous reference Delta*_H(s)), :mod:`.model`
+(``ConfinedGasPDE``), :mod:`.imex` (IMEX Runge–Kutta solver ``"imex"``), :mod:`.initial` and
+:mod:`.modes` (initial states, mode amplitudes), :mod:`.storage` (HDF5 tracker), :mod:`.run`
+(``run``, ``run_scene``), ``__main__`` (CLI).
+"""
+
+from .model import ConfinedGasPDE, make_grid, make_state
+from .modes import MODE_FIELDS, mode_amplitude, mode_amplitudes
+
+__all__ = ["MODE_FIELDS", "ConfinedGasPDE", "make_grid", "make_state", "mode_amplitude", "mode_amplitudes"]

@@ -1,0 +1,192 @@
+"""``ConfinedGasPDE``: the nonlinear 2D Navier–Stokes equations of the Delta model on py-pde.
+
+The state is a :class:`pde.FieldCollection` ``[n, m, e]`` (scalar N = n/n_H, vector
+M = N omega, scalar E) of the conservative scaled variables of :mod:`confgas.pde.equations`, on a
+periodic :class:`pde.CartesianGrid` in units of l = 1/(n_H sigma); time is the collision time s.
+The right-hand side is a compiled (``@njit(cache=True)``) kernel of the chosen discretisation,
+``"fd"`` (:mod:`.fd`) or ``"spectral"`` (:mod:`.spectral`); it runs on py-pde's ``numpy``
+backend, so py-pde compiles nothing per ``solve()`` and a new process loads the kernels from the
+Numba cache.
+
+Guards: after every accepted step the post-step hook checks the state and raises
+:class:`confgas.errors.UnphysicalStateError` (cause, time, cell and position) for N <= 0,
+T <= 0, NaN/inf or a local Delta* outside the table.  A right-hand side evaluated on an
+unphysical intermediate stage returns NaN, so adaptive steppers reject the step.
+"""
+
+import math
+
+import numpy as np
+from pde import CartesianGrid, FieldCollection, ScalarField, VectorField
+from pde.pdes.base import PDEBase
+
+from ..errors import UnphysicalStateError
+from ..params import check_alpha, check_positive
+from ..theory import TransportTable, lookup
+from . import equations as eq
+from . import fd
+from .reference import Reference, delta_h
+from .spectral import SpectralRHS
+from .spectral import symbols as spectral_symbols
+
+SCHEMES = ("fd", "spectral")
+D_TABLE_MAX = 2.0   # Delta* range of the table (its d_far); the local Delta* must stay below
+
+
+def make_grid(box, shape) -> CartesianGrid:
+    """Periodic grid ``[0, Lx] x [0, Ly]`` (units l) with ``shape = (nx, ny)`` cells."""
+    lx, ly = (float(check_positive("box", v)) for v in box)
+    return CartesianGrid([[0, lx], [0, ly]], [int(v) for v in shape], periodic=True)
+
+
+def make_state(grid, n, m, e) -> FieldCollection:
+    """FieldCollection ``[n, m, e]`` from arrays (n, e: (nx, ny); m: (2, nx, ny))."""
+    return FieldCollection([ScalarField(grid, n, label="n"), VectorField(grid, m, label="m"),
+                            ScalarField(grid, e, label="e")])
+
+
+class ConfinedGasPDE(PDEBase):
+    """Scaled nonlinear Navier–Stokes equations of the Delta model (EQ §7, seed (2.12)–(2.16)).
+
+    Args:
+        alpha: coefficient of normal restitution, 0 < alpha <= 1.
+        delta_star0: Delta*_H(0) of the homogeneous reference.
+        scheme: ``"spectral"`` (pseudo-spectral, 2/3 dealiased) or ``"fd"`` (finite volume).
+        table: a :class:`~confgas.theory.TransportTable` for ``alpha`` (built if omitted).
+    """
+
+    explicit_time_dependence = True
+
+    def __init__(self, alpha, delta_star0, *, scheme="spectral", table=None):
+        super().__init__()
+        self.alpha = check_alpha(alpha)
+        self.delta_star0 = float(check_positive("delta_star0", delta_star0))
+        if self.delta_star0 >= D_TABLE_MAX:
+            raise ValueError(f"delta_star0 = {delta_star0!r} is outside the allowed range (0, {D_TABLE_MAX:g})")
+        if scheme not in SCHEMES:
+            raise ValueError(f"scheme = {scheme!r} must be one of {SCHEMES}")
+        self.scheme = scheme
+        self.table = table or TransportTable(self.alpha, delta_range=(0.0, D_TABLE_MAX))
+        self.kernel_data = self.table.kernel_data
+        self.reference = Reference(self.table, self.delta_star0)
+        self.last_rhs_failure = None
+        self._spectral = {}
+
+    # ---------------------------------------------------------------- reference state
+    def delta_h(self, s: float) -> float:
+        return delta_h(self.reference.x, self.reference.r, self.reference.h, s)
+
+    def homogeneous_rates(self, s: float) -> dict:
+        """The coefficients of (2.18)–(2.20) at Delta*_H(s) (for the linear operator)."""
+        c = np.empty(lookup.N_COEFF)
+        lookup.coefficients(*self.kernel_data, self.delta_h(s), c)
+        return dict(zip(lookup.COEFF_FIELDS, c))
+
+    # ---------------------------------------------------------------- discretisation
+    def symbols(self, grid):
+        """(gx, gy, lap): Fourier symbols of the linearised discretisation (rfft2 layout)."""
+        return fd.symbols(grid) if self.scheme == "fd" else spectral_symbols(grid)
+
+    def dealias_mask(self, grid):
+        """Modes the scheme evolves (all for FD)."""
+        if self.scheme == "fd":
+            return np.ones((grid.shape[0], grid.shape[1] // 2 + 1))
+        return self._spectral_rhs(grid).mask
+
+    def _spectral_rhs(self, grid) -> SpectralRHS:
+        key = (tuple(grid.shape), tuple(grid.discretization))
+        if key not in self._spectral:
+            self._spectral[key] = SpectralRHS(grid)
+        return self._spectral[key]
+
+    def project(self, state: FieldCollection) -> FieldCollection:
+        """The state as the scheme represents it (band-limited for ``spectral``)."""
+        out = state.copy()
+        if self.scheme == "spectral":
+            out.data = self._spectral_rhs(state.grid).project(state.data)
+        return out
+
+    def make_rhs(self, grid):
+        """Function ``rhs(u, t) -> du/ds`` on plain arrays (NaN-filled on an unphysical stage)."""
+        kd = self.kernel_data
+        if self.scheme == "fd":
+            dx, dy = grid.discretization
+
+            def kernel(u, out, d_h, zeta_h):
+                return fd.rhs(u, out, dx, dy, d_h, zeta_h, kd)
+        else:
+            spec = self._spectral_rhs(grid)
+
+            def kernel(u, out, d_h, zeta_h):
+                return spec(u, out, d_h, zeta_h, kd)
+
+        ref = self.reference
+
+        def rhs(u, t):
+            d_h = delta_h(ref.x, ref.r, ref.h, t)
+            out = np.empty_like(u)
+            status, where = kernel(u, out, d_h, eq.reference_rate(d_h, kd)) if math.isfinite(d_h) else (-1, -1)
+            if status != eq.OK:
+                self.last_rhs_failure = (status, where, t)
+                out[...] = math.nan
+            return out
+
+        return rhs
+
+    def evolution_rate(self, state, t: float = 0):
+        """du/ds as a field (py-pde's numpy backend entry point)."""
+        if getattr(self, "_rhs_grid", None) is not state.grid:
+            self._rhs, self._rhs_grid = self.make_rhs(state.grid), state.grid
+        rate = state.copy()
+        rate.data = self._rhs(state.data, t)
+        return rate
+
+    # ---------------------------------------------------------------- guards
+    def make_post_step_hook(self, state, backend="numpy"):
+        """Check every accepted step (see module docstring)."""
+        grid = state.grid
+        prim = np.empty((4, *grid.shape))
+
+        def hook(state_data, t, data):
+            self.check(state_data, t, grid, prim)
+            return state_data, data
+
+        return hook, None
+
+    def check(self, u, t, grid, prim=None):
+        """Raise :class:`UnphysicalStateError` if ``u`` is unphysical at time ``t``."""
+        prim = np.empty((4, *grid.shape)) if prim is None else prim
+        status, where = eq.primitives(u, prim)
+        if status == eq.OK:
+            d_h = self.delta_h(t)
+            i = int(np.argmin(prim[3]))
+            if not (math.isfinite(d_h) and d_h / math.sqrt(prim[3].flat[i]) < D_TABLE_MAX):
+                status, where = eq.OUT_OF_TABLE, i
+        if status == eq.OK:
+            return
+        cause = eq.CAUSES[status]
+        if status == eq.NOT_FINITE and self.last_rhs_failure is not None:
+            st, _, t_stage = self.last_rhs_failure
+            cause += f" (a right-hand side stage at s = {t_stage:.6g} had: {eq.CAUSES.get(st, 'no reference')})"
+        raise UnphysicalStateError(cause, time=t, where=self.describe_cell(grid, where))
+
+    @staticmethod
+    def describe_cell(grid, flat_index):
+        i, j = np.unravel_index(int(flat_index), grid.shape)
+        x, y = grid.cell_coords[i, j]
+        return f"cell ({i}, {j}), position (x, y) = ({x:.6g}, {y:.6g})"
+
+    # ---------------------------------------------------------------- solving
+    def solve(self, state, t_range, dt=None, tracker="auto", *, backend="numpy", solver="runge-kutta",
+              ret_info=False, **kwargs):
+        """py-pde's :meth:`~pde.pdes.base.PDEBase.solve` on the numpy backend (the compiled
+        kernels are called from it), after extending the reference trajectory to the end time
+        and loading :mod:`confgas.pde.imex` (the ``"imex"`` solver)."""
+        from . import imex  # noqa: F401  (registers the solver)
+
+        t_end = t_range if np.isscalar(t_range) else t_range[1]
+        self.reference.extend(float(t_end) + 1.0)
+        self.last_rhs_failure = None
+        self._rhs_grid = None
+        return super().solve(state, t_range, dt, tracker, backend=backend, solver=solver,
+                             ret_info=ret_info, **kwargs)
