@@ -68,7 +68,7 @@ class Homogeneous:
     @property
     def delta_T_star(self) -> np.ndarray:
         """(T(s) - T_st)/(100 T_st), the reference curve of the seed's Fig. 3."""
-        d_st = TransportTable(self.alpha).steady.delta_star
+        d_st = ns.steady_state(self.alpha).delta_star
         return ((d_st / self.delta_star) ** 2 - 1) / 100
 
 

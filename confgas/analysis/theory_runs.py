@@ -1,0 +1,91 @@
+"""The theory components of a scene: coefficient curves, homogeneous evolution, linear modes.
+
+Each ``run_*`` takes its scene section (defaults filled in), writes its results into the group
+``h5`` (``theory/<component>/``) and draws its figure into ``outdir``.
+"""
+
+import numpy as np
+
+from ..theory import TransportTable, homogeneous, linear_modes, steady_state
+from . import theory_plots
+
+COEFF_NAMES = ("a2", "da2", "zeta", "eta", "kappa", "mu", "psi", "zeta1", "nu_eta", "nu_kappa", "k_perp")
+
+
+def table_for(alpha, *deltas) -> TransportTable:
+    """A table over just the Delta* range a run visits: from the given values to the steady
+    state.  Only the branches touched are built (the heating branch still starts at d_far,
+    EQ §5; the cooling branch at the HCS)."""
+    d_st = steady_state(alpha).delta_star
+    lo, hi = min(*deltas, d_st), max(*deltas, d_st)
+    return TransportTable(alpha, delta_range=(0.0 if lo < d_st or lo == hi else d_st, hi))
+
+
+def run_coefficients(sec, alpha, h5, outdir, name):
+    """Normal-solution coefficients on a Delta* grid (Figs. 1–2)."""
+    unknown = set(sec["fields"]) - set(COEFF_NAMES)
+    if unknown:
+        raise ValueError(f"coefficients.fields: unknown {sorted(unknown)}; allowed {list(COEFF_NAMES)}")
+    d = np.linspace(sec["delta_min"], sec["delta_max"], sec["points"])
+    tab = table_for(alpha, sec["delta_min"], sec["delta_max"])
+    c = tab(d)
+    grp = h5.create_group("theory/coefficients")
+    grp.attrs.update(alpha=alpha, delta_star_st=tab.steady.delta_star, a2_st=tab.steady.a2)
+    grp["delta_star"] = d
+    for f in COEFF_NAMES:
+        grp[f] = getattr(c, f)
+    path = outdir / f"{name}_coefficients.png"
+    theory_plots.plot_coefficients(d, {f: getattr(c, f) for f in sec["fields"]}, alpha, tab.steady.delta_star,
+                                   path, title=sec["title"])
+    return [path]
+
+
+def mode_amplitudes(sec) -> dict:
+    """Initial complex amplitudes; ``w_par_reading = "W"`` takes the given w_par as W = i w_par
+    (EQ §6: the seed's "omega_par = 1e-3" may mean W), the default "literal" as omega_par."""
+    amps = {f: _complex(sec.get(f, 0.0), f) for f in ("rho", "w_par", "w_perp", "theta")}
+    reading = sec.get("w_par_reading", "literal")
+    if reading not in ("literal", "W"):
+        raise ValueError(f"initial.w_par_reading = {reading!r}; allowed 'literal' or 'W'")
+    if reading == "W":
+        amps["w_par"] = -1j * amps["w_par"]
+    return amps
+
+
+def _complex(v, name):
+    if isinstance(v, (list, tuple)):
+        if len(v) != 2:
+            raise ValueError(f"initial.{name} = {v!r}: give a number or [re, im]")
+        return complex(v[0], v[1])
+    return complex(v)
+
+
+def run_linear(sec, alpha, init, h5, outdir, name):
+    """Linear modes (2.18)–(2.20) from the scene's initial mode (Figs. 3–4)."""
+    s = np.linspace(0.0, sec["s_max"], sec["samples"])
+    d0 = init["delta_star0"]
+    tab = table_for(alpha, d0)
+    m = linear_modes(alpha, d0, init["k"], s, rtol=sec["rtol"], table=tab, **mode_amplitudes(init))
+    d_st = tab.steady.delta_star
+    delta_T = ((d_st / m.delta_star) ** 2 - 1) / 100
+    grp = h5.create_group("theory/linear")
+    grp.attrs.update(alpha=alpha, k=init["k"], delta_star0=d0, w_par_reading=init.get("w_par_reading", "literal"))
+    for f in ("s", "delta_star", "T_ratio", "tau", "rho", "w_par", "w_perp", "theta", "lambda_perp"):
+        grp[f] = getattr(m, f)
+    grp["delta_T_star"] = delta_T
+    path = outdir / f"{name}_linear.png"
+    theory_plots.plot_linear_modes(m, delta_T, path, title=sec["title"])
+    return [path]
+
+
+def run_homogeneous(sec, alpha, init, h5, outdir, name):
+    """Homogeneous evolution T_H(s), Delta*_H(s), tau(s)."""
+    s = np.linspace(0.0, sec["s_max"], sec["samples"])
+    h = homogeneous(alpha, init["delta_star0"], s, table=table_for(alpha, init["delta_star0"]))
+    grp = h5.create_group("theory/homogeneous")
+    grp.attrs.update(alpha=alpha, delta_star0=init["delta_star0"])
+    for f in ("s", "delta_star", "T_ratio", "tau", "t", "a2"):
+        grp[f] = getattr(h, f)
+    path = outdir / f"{name}_homogeneous.png"
+    theory_plots.plot_homogeneous(h, path, title=sec["title"])
+    return [path]

@@ -1,0 +1,85 @@
+"""Scene loading, validation and the theory components of the runner."""
+
+import json
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from confgas.analysis import load_scene, packaged_scenes, run_scene
+from confgas.theory import linear_modes
+
+
+def test_packaged_figure_scenes_exist():
+    assert {"fig1", "fig2", "fig3", "fig4"} <= set(packaged_scenes())
+
+
+def test_fig4_scene_writes_data_and_figure(tmp_path):
+    out = run_scene("fig4", tmp_path / "fig4")
+    assert (out / "fig4_linear.png").stat().st_size > 10_000
+    with h5py.File(out / "run.h5") as h5:
+        scene = json.loads(h5["parameters"].attrs["scene"])
+        assert scene["model"]["alpha"] == 0.9
+        assert set(json.loads(h5["parameters"].attrs["skipped"])) >= {"md", "pde"}
+        assert "numpy" in h5["parameters/versions"].attrs
+        s, w = h5["theory/linear/s"][()], h5["theory/linear/w_perp"][()]
+    # the stored curve is the library's linear solution for the scene's initial data
+    ref = linear_modes(0.9, 1e-3, 0.2, s[::100], rho=1e-3, w_par=1e-3, w_perp=1e-4, theta=-1e-3)
+    np.testing.assert_allclose(w[::100], ref.w_perp, rtol=1e-8)
+
+
+def test_w_par_reading_W(tmp_path):
+    base = load_scene("fig4")
+    base["initial"]["w_par_reading"] = "W"
+    base["linear"].update(s_max=10.0, samples=11)
+    out = run_scene(base, tmp_path)
+    with h5py.File(out / "run.h5") as h5:
+        w0 = h5["theory/linear/w_par"][0]
+    assert w0 == pytest.approx(-1e-3j)          # W = i w_par = 1e-3
+
+
+def test_coefficient_scene(tmp_path):
+    out = run_scene("fig1", tmp_path)
+    with h5py.File(out / "run.h5") as h5:
+        a2 = h5["theory/coefficients/a2"][()]
+        assert h5["theory/coefficients"].attrs["delta_star_st"] == pytest.approx(0.1537090, abs=1e-7)
+    assert a2.min() == pytest.approx(-0.06548, abs=1e-4)
+
+
+@pytest.mark.parametrize("patch, match", [
+    ({"bogus": 1}, "unknown keys"),
+    ({"linear": {"smax": 3}}, r"unknown keys \['smax'\] in \[linear\]"),
+    ({"model": {"alpha": 1.5}}, "alpha"),
+    ({"initial": {"delta_star0": -1.0, "k": 0.2}}, "delta_star0"),
+    ({"initial": {"delta_star0": 1e-3, "k": -0.2}}, "initial.k"),
+    ({"linear": {"samples": 1}}, "linear.samples"),
+])
+def test_bad_scenes(patch, match):
+    scene = load_scene("fig4")
+    for key, value in patch.items():
+        scene[key] = {**scene.get(key, {}), **value} if isinstance(value, dict) and key != "bogus" else value
+    with pytest.raises(ValueError, match=match):
+        load_scene(scene)
+
+
+def test_unknown_scene_name():
+    with pytest.raises(ValueError, match="packaged"):
+        load_scene("no-such-scene")
+
+
+def test_theory_scene_imports_no_md_or_pde(tmp_path):
+    code = ("import sys; from confgas.analysis import run_scene; run_scene('fig2', sys.argv[1]); "
+            "print(sorted(m for m in sys.modules if m.startswith(('confgas.md', 'confgas.pde'))))")
+    res = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True, text=True, check=True)
+    assert res.stdout.strip() == "[]"
+
+
+def test_cli(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "confgas", "run", "fig2", "--out", str(tmp_path)],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "fig2_coefficients.png").exists()
+    bad = subprocess.run([sys.executable, "-m", "confgas", "run", "nope"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "packaged" in bad.stderr
