@@ -76,7 +76,8 @@ class TransportTable:
         d_far: start of the heating branch (EQ §5 convention, default 2).
         points: grid points per branch (uniform in the branch variable x).
         rtol: relative tolerance of the ODE solver.
-        cache: read/write the on-disk cache (:func:`cache_dir`).
+        cache: reuse a table built earlier in this process or found in the on-disk cache
+            (:func:`cache_dir`), and save a new one there; ``False`` always rebuilds.
 
     Calling the table, ``tab(delta_star)``, returns :class:`Coefficients`.  Below the smallest
     tabulated Delta* (1e-12) the HCS expansion Y_HCS + Delta* Y1 is used (exact to 1e-24);
@@ -96,7 +97,7 @@ class TransportTable:
         self.cooling = lo < self.steady.delta_star
         self.heating = hi > self.steady.delta_star
         self.key = self._key()
-        data = _MEMORY.get(self.key) or (self._load() if cache else None)
+        data = (_MEMORY.get(self.key) or self._load()) if cache else None
         if data is None:
             data = self._build()
             if cache:
