@@ -11,8 +11,9 @@ from matplotlib.collections import EllipseCollection  # noqa: E402
 from ..theory import steady_state  # noqa: E402
 
 
-def _modes(ax, h5, names, labels, ylabel):
+def _modes(fig, h5, names, labels, ylabel):
     """Plot the (cos, sin) components of the given modes against tau."""
+    ax = fig.subplots()
     tau = h5["observables/collisions_per_particle/value"][()]
     for name, label in zip(names, labels):
         value = h5[f"observables/modes/{name}/value"][()]
@@ -23,36 +24,37 @@ def _modes(ax, h5, names, labels, ylabel):
     ax.legend(fontsize=8, ncol=2)
 
 
-def fig5(ax, h5, md):
+def fig5(fig, h5, md):
     """u_x: transverse (4.1)-(4.2), k along y, and longitudinal (4.3)-(4.4), k along x."""
-    _modes(ax, h5, ["ux_ky", "ux_kx"], [r"$\tilde u_{x,\perp}$", r"$\tilde u_{x,\parallel}$"],
+    _modes(fig, h5, ["ux_ky", "ux_kx"], [r"$\tilde u_{x,\perp}$", r"$\tilde u_{x,\parallel}$"],
            r"$\tilde u_{x, k_{min}}$")
 
 
-def fig6(ax, h5, md):
+def fig6(fig, h5, md):
     """Density (4.5)-(4.6) with k along x, and the same with k along y."""
-    _modes(ax, h5, ["n_kx", "n_ky"], [r"$\tilde n^{(x)}$", r"$\tilde n^{(y)}$"], r"$\tilde n_{k_{min}}$")
+    _modes(fig, h5, ["n_kx", "n_ky"], [r"$\tilde n^{(x)}$", r"$\tilde n^{(y)}$"], r"$\tilde n_{k_{min}}$")
 
 
-def fig8(ax, h5, md):
+def fig8(fig, h5, md):
     """u_y: transverse (k along x) and longitudinal (k along y)."""
-    _modes(ax, h5, ["uy_kx", "uy_ky"], [r"$\tilde u_{y,\perp}$", r"$\tilde u_{y,\parallel}$"],
+    _modes(fig, h5, ["uy_kx", "uy_ky"], [r"$\tilde u_{y,\perp}$", r"$\tilde u_{y,\parallel}$"],
            r"$\tilde u_{y, k_{min}}$")
 
 
-def fig7(ax, h5, md):
-    """Positions at the first stored snapshot, disks drawn to scale."""
-    pos = h5["particles/all/position/value"][0]
-    step = h5["particles/all/position/step"][0]
+def fig7(fig, h5, md):
+    """Positions at every stored snapshot, disks drawn to scale."""
+    snaps = h5["particles/all/position"]
     box = h5["particles/all/box/edges"][0]
-    ax.add_collection(EllipseCollection(1.0, 1.0, 0.0, units="xy", offsets=pos,
-                                        offset_transform=ax.transData, facecolor="k"))
-    ax.set(xlim=(0, box), ylim=(0, box), aspect="equal", xlabel="x", ylabel="y",
-           title=fr"$\tau = {2 * step / len(pos):.1f}$")
+    for ax, pos, step in zip(np.atleast_1d(fig.subplots(1, len(snaps["step"]))), snaps["value"], snaps["step"]):
+        ax.add_collection(EllipseCollection(1.0, 1.0, 0.0, units="xy", offsets=pos,
+                                            offset_transform=ax.transData, facecolor="k"))
+        ax.set(xlim=(0, box), ylim=(0, box), aspect="equal", xlabel="x", ylabel="y",
+               title=fr"$\tau = {2 * step / len(pos):.1f}$")
 
 
-def temperature(ax, h5, md):
+def temperature(fig, h5, md):
     """T/T(0) against tau, with the theory's steady value (EQ §10) when alpha < 1 and Delta > 0."""
+    ax = fig.subplots()
     tau = h5["observables/collisions_per_particle/value"][()]
     t = h5["observables/temperature/value"][()]
     ax.semilogy(tau, t / t[0], lw=0.8, label="MD")
@@ -70,10 +72,10 @@ def draw(path, md, outdir):
     """Write ``outdir/<figure>.png`` for every figure listed in ``md['plots']``."""
     with h5py.File(path, "r") as h5:
         for name in md["plots"]:
-            fig, ax = plt.subplots(figsize=(6.4, 6.4) if name == "fig7" else (7, 4.2))
-            FIGURES[name](ax, h5, md)
-            ax.set_title(f"{ax.get_title()}  {name}: N = {md['N']}, n = {md['density']}, "
-                         f"alpha = {md['alpha']}".strip(), fontsize=9)
-            fig.tight_layout()
-            fig.savefig(outdir / f"{name}.png", dpi=120)
+            size = (5.2 * len(md["snapshots"]), 5.6) if name == "fig7" else (7, 4.2)
+            fig = plt.figure(figsize=size, layout="constrained")
+            FIGURES[name](fig, h5, md)
+            fig.suptitle(f"{name}: N = {md['N']}, n = {md['density']}, alpha = {md['alpha']}, "
+                         f"Delta/v0(0) = {md['delta'] / (2 * md['T0']) ** 0.5:.3g}", fontsize=9)
+            fig.savefig(outdir / f"{name}.png", dpi=110)
             plt.close(fig)

@@ -7,7 +7,7 @@ Run file (one per run, samples appended and flushed one by one)::
     particles/all/box          attrs dimension = 2, boundary = [periodic, periodic]; edges = [L, L]
     particles/all/position     {step, time, value (n_snapshots, N, 2)}   only if snapshots were asked
     particles/all/velocity     idem
-    observables/temperature, a2, collisions_per_particle   {step, time, value}
+    observables/temperature, a2, a3, collisions_per_particle   {step, time, value}
     observables/momentum       value (n_samples, 2)
     observables/modes/<name>   value (n_samples, 2) = (cos, sin) components, see observables.MODES
 
@@ -55,7 +55,7 @@ class H5MDWriter:
         else:
             make = lambda group, name, shape=(): _Reopened(  # noqa: E731
                 h5[group], name, resume_snapshots if group == "particles/all" else resume_samples)
-        self.scalars = {name: make("observables", name) for name in ("temperature", "a2", "collisions_per_particle")}
+        self.scalars = {name: make("observables", name) for name in ("temperature", "a2", "a3", "collisions_per_particle")}
         self.momentum = make("observables", "momentum", (2,))
         self.modes = {name: make("observables/modes", name, (2,)) for name in observables.MODES}
         self._snapshots = None
@@ -71,7 +71,7 @@ class H5MDWriter:
         return 0 if self._snapshots is None else len(self._snapshots[0])
 
     def sample(self, sim):
-        """Append T, a2, tau, momentum and every mode at the current state."""
+        """Append T, a2, a3, tau, momentum and every mode at the current state."""
         obs = observables.sample(sim.positions, sim.velocities, sim.box)
         step, time = sim.collisions, sim.time
         obs["collisions_per_particle"] = sim.tau

@@ -79,14 +79,17 @@ def test_steady_temperature(steady_run):
 
 
 def test_steady_a2(steady_run):
-    """a2_st = -0.0800855 in the first Sonine approximation (EQ §3, §10). MD gives -0.094(4) at
-    N = 500 and -0.099(1) at N = 2000: the first-Sonine value is off by ~0.015, beyond the
-    statistical error (see the report). Tolerance: 3 standard errors (0.012) plus that 0.015."""
+    """a2_st = -0.0800855 in the first Sonine approximation (EQ §3, §10). MD gives -0.094 ... -0.103
+    (errors 0.001-0.004) for N = 500-2000 and n = 0.01-0.05, so it is not a density effect:
+    the first-Sonine value is off by ~0.015, beyond the statistical error. The next coefficient is
+    not small (a3 = -0.049(2) at n = 0.01), which is where the truncation error comes from.
+    Tolerance: 3 standard errors (~0.012) plus that 0.015 (and a3 must be clearly negative)."""
     _, samples = steady_run
     mean, err = mean_and_error([s["a2"] for s in samples])
     assert err < 0.006
     assert abs(mean - steady_state(0.7).a2) < 3 * err + 0.015
-    assert mean < 0  # the sign of the Sonine correction
+    a3, err3 = mean_and_error([s["a3"] for s in samples])
+    assert a3 + 3 * err3 < -0.02
 
 
 def test_momentum_conserved_through_cooling(steady_run):
