@@ -1,0 +1,64 @@
+"""The one mode definition shared by linear theory, PDE and MD.
+
+A real field ``f(l)`` carries a mode of complex amplitude ``A`` at wavevector ``k`` when
+``f(l) = Re(A exp(i k.l))``; the projection is ``A = 2 <f exp(-i k.l)>`` (area average), the
+convention of :mod:`confgas.pde.modes` and, being linear, the amplitude the linear theory
+(2.18)–(2.20) evolves.  Lengths are in ``l = 1/(n sigma)``, velocities in the instantaneous
+thermal speed ``v0 = sqrt(2T)``, the velocity split as ``w_par = w.k^``, ``w_perp = w.(z^ x k^)``
+(so for k along y, ``w_perp = -u_x/v0``).
+
+From particles the fields are the density-weighted sums (exact for the density; equal to the
+primitive-field amplitudes to first order in the amplitude, which is where they are compared):
+
+    rho_k   = (2/N) sum_i exp(-i k.r_i)
+    w_k     = (2/N) sum_i (v_i/v0) exp(-i k.r_i)
+    theta_k = (2/N) sum_i (|v_i|^2/(2T) - 1) exp(-i k.r_i)      T = sum_i |v_i|^2/(2N)
+
+The MD records the seed's sums (4.1)–(4.6) as (cos, sin) pairs, ``sum f cos(k.r)`` and
+``sum f sin(k.r)``; :func:`from_md_observables` converts them: ``A = 2 (cos - i sin)/N``.
+"""
+
+import numpy as np
+
+FIELDS = ("rho", "w_par", "w_perp", "theta")
+
+
+def directions(k):
+    """Unit vectors (k^, z^ x k^) of a nonzero wavevector."""
+    k = np.asarray(k, dtype=float)
+    par = k / np.hypot(*k)
+    return par, np.array([-par[1], par[0]])
+
+
+def particle_modes(positions, velocities, box, wavevectors, length_unit):
+    """Complex amplitudes (len(wavevectors), 4) of FIELDS from one particle configuration.
+
+    ``positions``, ``box`` in units sigma; ``wavevectors`` in units 1/l with
+    ``l = length_unit`` (in sigma; ``l = box^2/N`` for the whole box).
+    """
+    v2 = np.sum(velocities**2, axis=1)
+    temperature = 0.5 * np.mean(v2)
+    w = velocities / np.sqrt(2 * temperature)
+    theta = v2 / (2 * temperature) - 1
+    out = np.empty((len(wavevectors), 4), dtype=complex)
+    for i, k in enumerate(wavevectors):
+        phase = np.exp(-1j * (positions @ (np.asarray(k, dtype=float) / length_unit)))
+        par, perp = directions(k)
+        out[i] = 2 * np.array([phase.mean(), ((w @ par) * phase).mean(), ((w @ perp) * phase).mean(),
+                               (theta * phase).mean()])
+    return out
+
+
+def from_md_observables(modes: dict, n_particles: int, direction: str) -> np.ndarray:
+    """Amplitudes (..., 4) of FIELDS at k_min along ``direction`` ('x' or 'y') from the MD's
+    recorded sums (``modes[name]`` of shape (..., 2): cos and sin parts, see
+    :mod:`confgas.md.observables`)."""
+    if direction not in ("x", "y"):
+        raise ValueError(f"direction = {direction!r} must be 'x' or 'y'")
+    amp = {name: 2 * (np.asarray(v)[..., 0] - 1j * np.asarray(v)[..., 1]) / n_particles
+           for name, v in modes.items()}
+    if direction == "x":   # k^ = x^, z^ x k^ = y^
+        fields = (amp["n_kx"], amp["ux_kx"], amp["uy_kx"], amp["theta_kx"])
+    else:                  # k^ = y^, z^ x k^ = -x^
+        fields = (amp["n_ky"], amp["uy_ky"], -amp["ux_ky"], amp["theta_ky"])
+    return np.stack(fields, axis=-1)
