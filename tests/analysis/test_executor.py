@@ -1,0 +1,55 @@
+"""The executor: local processes and a local Dask cluster give identical results; failures are
+reported per task and a rerun redoes only the missing ones."""
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from confgas.analysis import tasks
+from confgas.analysis.executor import Task, run_tasks
+
+
+def sweep(root):
+    return [Task(f"k{k}", tasks.linear_task, root / f"k{k}",
+                 dict(alpha=0.9, delta_star0=1e-3, k=k, s_max=20.0, samples=5, rho=1e-3, w_perp=[0, 1e-4]),
+                 expect="linear.h5")
+            for k in (0.1, 0.3)]
+
+
+def read(path):
+    with h5py.File(path) as h5:
+        return h5["theory/linear/w_perp"][()], h5["theory/linear/rho"][()]
+
+
+def test_local_and_serial_agree_and_failures_are_reported(tmp_path):
+    tasks_ = sweep(tmp_path / "local") + [Task("bad", tasks.failing_task, tmp_path / "bad", dict(message="boom"))]
+    out = run_tasks(tasks_, executor="local", workers=2, report=tmp_path / "tasks.json")
+    assert [o.status for o in out] == ["ok", "ok", "failed"]
+    assert "boom" in out[2].error
+    assert json.loads((tmp_path / "tasks.json").read_text())[2]["status"] == "failed"
+    serial = run_tasks(sweep(tmp_path / "serial"), executor="serial")
+    for a, b in zip(out[:2], serial):
+        for x, y in zip(read(a.path), read(b.path)):
+            np.testing.assert_array_equal(x, y)
+    # rerun: finished tasks are skipped, only the crashed one runs again
+    again = run_tasks(tasks_, executor="serial")
+    assert [o.status for o in again] == ["skipped", "skipped", "failed"]
+
+
+def test_dask_local_cluster_gives_identical_results(tmp_path):
+    pytest.importorskip("distributed")
+    local = run_tasks(sweep(tmp_path / "local"), executor="serial")
+    dask = run_tasks(sweep(tmp_path / "dask"), executor="dask", workers=1)
+    assert [o.status for o in dask] == ["ok", "ok"]
+    for a, b in zip(local, dask):
+        for x, y in zip(read(a.path), read(b.path)):
+            np.testing.assert_array_equal(x, y)
+
+
+def test_bad_executor(tmp_path):
+    with pytest.raises(ValueError, match="executor"):
+        run_tasks(sweep(tmp_path), executor="mpi")
+    with pytest.raises(ValueError, match="unique"):
+        run_tasks(sweep(tmp_path) * 2, executor="serial")
