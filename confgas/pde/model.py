@@ -127,7 +127,8 @@ class ConfinedGasPDE(PDEBase):
             out = np.empty_like(u)
             status, where = kernel(u, out, d_h, eq.reference_rate(d_h, kd)) if math.isfinite(d_h) else (-1, -1)
             if status != eq.OK:
-                self.last_rhs_failure = (status, where, t)
+                if status != eq.NOT_FINITE or self.last_rhs_failure is None:   # keep the first cause
+                    self.last_rhs_failure = (status, where, t, grid)
                 out[...] = math.nan
             return out
 
@@ -149,6 +150,7 @@ class ConfinedGasPDE(PDEBase):
 
         def hook(state_data, t, data):
             self.check(state_data, t, grid, prim)
+            self.last_rhs_failure = None   # failures of rejected trial steps are forgotten
             return state_data, data
 
         return hook, None
@@ -164,11 +166,17 @@ class ConfinedGasPDE(PDEBase):
                 status, where = eq.OUT_OF_TABLE, i
         if status == eq.OK:
             return
-        cause = eq.CAUSES[status]
         if status == eq.NOT_FINITE and self.last_rhs_failure is not None:
-            st, _, t_stage = self.last_rhs_failure
-            cause += f" (a right-hand side stage at s = {t_stage:.6g} had: {eq.CAUSES.get(st, 'no reference')})"
-        raise UnphysicalStateError(cause, time=t, where=self.describe_cell(grid, where))
+            raise self.stage_failure("it propagated into the accepted step")
+        raise UnphysicalStateError(eq.CAUSES[status], time=t, where=self.describe_cell(grid, where))
+
+    def stage_failure(self, context):
+        """UnphysicalStateError for the first unphysical right-hand-side stage since the last
+        accepted step (``context`` says how the run ended)."""
+        status, where, t, grid = self.last_rhs_failure
+        cause = eq.CAUSES.get(status, "Delta*_H beyond the reference trajectory")
+        return UnphysicalStateError(f"{cause} in a time-step stage ({context})", time=t,
+                                    where=self.describe_cell(grid, where) if where >= 0 else None)
 
     @staticmethod
     def describe_cell(grid, flat_index):

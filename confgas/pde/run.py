@@ -88,13 +88,9 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver="runge-kutta", tolera
 
 def _as_unphysical(pde, err):
     """py-pde's step-size controller gives up (RuntimeError) when every trial step is NaN."""
-    failure = pde.last_rhs_failure
-    if failure is None:
+    if pde.last_rhs_failure is None:
         return err
-    from .equations import CAUSES
-    status, where, t = failure
-    return UnphysicalStateError(f"{CAUSES.get(status, 'reference out of table')} (step size control failed: {err})",
-                                time=t, where=None)
+    return pde.stage_failure(f"the step size control gave up: {err}")
 
 
 def _amplitude(value):

@@ -1,0 +1,55 @@
+"""Guards: unphysical states stop the run with time, place and cause; samples stay on disk."""
+
+import h5py
+import numpy as np
+import pytest
+
+from confgas.errors import UnphysicalStateError
+from confgas.pde import ConfinedGasPDE, initial, make_grid
+from confgas.pde.run import run
+
+
+@pytest.fixture(scope="module")
+def pde():
+    return ConfinedGasPDE(0.9, 1e-3, scheme="fd")
+
+
+@pytest.mark.parametrize("field, value, cause", [
+    (0, -0.1, "density"), (3, -0.1, "temperature"), (1, np.nan, "non-finite"), (3, np.inf, "non-finite")])
+def test_check_names_cause_time_and_cell(pde, field, value, cause):
+    grid = make_grid([10.0, 10.0], (8, 8))
+    u = initial.from_primitives(grid, 0, 0, 0, 0).data.copy()
+    u[field, 3, 5] = value
+    with pytest.raises(UnphysicalStateError, match=cause) as err:
+        pde.check(u, 2.5, grid)
+    assert err.value.time == 2.5
+    assert "cell (3, 5)" in err.value.where
+
+
+def test_check_local_delta_star_outside_table():
+    pde = ConfinedGasPDE(0.9, 1.5)
+    grid = make_grid([10.0, 10.0], (8, 8))
+    theta = np.zeros(grid.shape)
+    theta[2, 1] = -0.6                        # local Delta* = 1.5/sqrt(0.4) = 2.37 > 2
+    u = initial.from_primitives(grid, 0, 0, 0, theta).data
+    with pytest.raises(UnphysicalStateError, match="outside the transport table") as err:
+        pde.check(u, 0.0, grid)
+    assert "cell (2, 1)" in err.value.where
+
+
+def test_run_stops_midway_and_keeps_samples(tmp_path):
+    """A supersonic velocity wave (w_par = 2, k = 0.2) steepens into a shock and rarefies the gas
+    behind it until T/T_H collapses and the local Delta* leaves the table (measured: s = 2.86
+    for FD 16^2); py-pde's controller then fails on NaN stages, which the run reports."""
+    pde = ConfinedGasPDE(0.9, 1e-3, scheme="fd")
+    grid = make_grid([2 * np.pi / 0.2] * 2, (16, 16))
+    state = initial.with_modes(grid, [dict(k=0.2, w_par=2.0)])
+    with pytest.raises(UnphysicalStateError, match="transport table") as err:
+        run(pde, state, 50.0, tmp_path / "g.h5", progress=False, sample_interval=0.1)
+    assert err.value.time > 0.5 and "cell (" in err.value.where
+    assert not (tmp_path / "g.h5").exists()
+    with h5py.File(tmp_path / "g.h5.part") as h5:
+        assert h5["pde"].attrs["status"] == "failed"
+        assert "transport table" in h5["pde"].attrs["error"]
+        times = h5["pde/modes/time"][()]
+    assert len(times) >= 5 and times[-1] <= err.value.time

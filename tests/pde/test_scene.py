@@ -1,0 +1,41 @@
+"""Scene runner and CLI."""
+
+import tomllib
+from importlib import resources
+
+import h5py
+import numpy as np
+import pytest
+
+from confgas.pde.__main__ import main
+from confgas.pde.run import run_scene
+
+SCENE = dict(alpha=0.9, delta_star0=1e-3,
+             pde=dict(t_end=3.0, grid=[16, 16], sample_interval=0.5, snapshot_every=2, progress=False,
+                      modes=[dict(k=[0.2, 0.0], rho=1e-3, w_par=[1e-3, 0.0], w_perp=1e-4, theta=-1e-3)],
+                      random=dict(amplitude=1e-4, k_max=0.5, seed=2)))
+
+
+def test_run_scene_writes_file_and_plot(tmp_path):
+    path = run_scene(SCENE, tmp_path)
+    assert path == tmp_path / "pde.h5" and (tmp_path / "pde_modes.png").stat().st_size > 0
+    with h5py.File(path) as h5:
+        g = h5["pde"]
+        assert g.attrs["status"] == "complete" and "collisions" in g.attrs["units"]
+        assert g["modes/value"].shape == (7, 1, 4)
+        assert g["fields/value"].shape == (4, 4, 16, 16)
+        assert np.allclose(g["wavevectors"][()], [[0.2, 0.0]])
+        assert "numpy" in h5["parameters/versions"].attrs
+    with pytest.raises(ValueError, match="unknown PDE scene keys"):
+        run_scene(dict(SCENE, pde=dict(SCENE["pde"], gird=[8, 8])), tmp_path)
+
+
+def test_cli_runs_a_packaged_scene_with_overrides(tmp_path, capsys):
+    scene = resources.files("confgas.pde") / "scenes" / "fig4.toml"
+    assert "modes" in tomllib.loads(scene.read_text())["pde"]
+    code = main([str(scene), "--out", str(tmp_path), "--set", "t_end=2.0", "--set", "grid=[8, 8]",
+                 "--set", "progress=false"])
+    assert code == 0 and (tmp_path / "pde.h5").exists()
+    assert main(["--out", str(tmp_path), "--set", "alpha=1.5", "--set", "delta_star0=1e-3",
+                 "--set", "t_end=1", "--set", "k0=0.2"]) == 1
+    assert "alpha" in capsys.readouterr().err
