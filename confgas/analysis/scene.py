@@ -52,11 +52,12 @@ import h5py
 
 from ..io import atomic_h5, write_parameters
 from ..params import check_alpha, check_int, check_nonnegative, check_positive, check_range
-from . import theory_runs
+from . import imposed, theory_runs
 
 THEORY = ("coefficients", "homogeneous", "linear")
-EXTERNAL = ("md", "pde")          # components that live in their own subpackage
-TOP_KEYS = {"name", "description", "model", "initial", *THEORY, *EXTERNAL}
+EXTERNAL = {"md": "confgas.md.scene", "pde": "confgas.pde.run"}   # component -> module with run_scene
+COMPARISONS = ("imposed",)        # MD ensemble + PDE + linear theory from one initial mode
+TOP_KEYS = {"name", "description", "model", "initial", *THEORY, *EXTERNAL, *COMPARISONS}
 DEFAULTS = {
     "coefficients": dict(delta_min=1e-4, delta_max=0.5, points=500, fields=["a2"], title=None),
     "homogeneous": dict(s_max=100.0, samples=501, title=None),
@@ -66,6 +67,7 @@ SECTION_KEYS = {
     "model": {"alpha"},
     "initial": {"delta_star0", "k", "rho", "w_par", "w_perp", "theta", "w_par_reading"},
     **{comp: set(keys) for comp, keys in DEFAULTS.items()},
+    "imposed": set(imposed.DEFAULTS),
 }
 
 
@@ -101,24 +103,25 @@ def _validate(data: dict) -> dict:
         unknown = set(data.get(sec, {})) - allowed
         if unknown:
             raise ValueError(f"scene: unknown keys {sorted(unknown)} in [{sec}]; allowed {sorted(allowed)}")
-    wanted = [c for c in THEORY if c in data]
+    wanted = [c for c in (*THEORY, *COMPARISONS) if c in data]
     if wanted:
         if "alpha" not in data.get("model", {}):
             raise ValueError("scene: [model] alpha is required by the theory components")
         check_alpha(data["model"]["alpha"])
     for comp in wanted:
-        data[comp] = {**DEFAULTS[comp], **data[comp]}
+        data[comp] = {**DEFAULTS.get(comp, {}), **data[comp]}
     if "coefficients" in data:
         sec = data["coefficients"]
         check_positive("coefficients.delta_min", sec["delta_min"])
         check_range("coefficients.delta_max", sec["delta_max"], sec["delta_min"], 2.0, lo_open=True)
         check_int("coefficients.points", sec["points"], 2)
-    for comp in ("homogeneous", "linear"):
+    for comp in ("homogeneous", "linear", *COMPARISONS):
         if comp in data:
             init = data.get("initial", {})
             check_range("initial.delta_star0", init.get("delta_star0", float("nan")), 0.0, 2.0, lo_open=True)
-            check_positive(f"{comp}.s_max", data[comp]["s_max"])
-            check_int(f"{comp}.samples", data[comp]["samples"], 2)
+            if comp in DEFAULTS:
+                check_positive(f"{comp}.s_max", data[comp]["s_max"])
+                check_int(f"{comp}.samples", data[comp]["samples"], 2)
     if "linear" in data:
         check_nonnegative("initial.k", data.get("initial", {}).get("k", float("nan")))
     return data
@@ -131,7 +134,7 @@ def run_scene(scene, outdir=None) -> Path:
     outdir.mkdir(parents=True, exist_ok=True)
     name, alpha = scene["name"], scene.get("model", {}).get("alpha")
     init = scene.get("initial", {})
-    skipped = [c for c in (*THEORY, *EXTERNAL) if c not in scene]
+    skipped = [c for c in (*THEORY, *EXTERNAL, *COMPARISONS) if c not in scene]
     figures = []
     with atomic_h5(outdir / "run.h5") as h5:
         write_parameters(h5, {"scene": json.dumps(scene), "skipped": skipped})
@@ -141,9 +144,11 @@ def run_scene(scene, outdir=None) -> Path:
             figures += theory_runs.run_homogeneous(scene["homogeneous"], alpha, init, h5, outdir, name)
         if "linear" in scene:
             figures += theory_runs.run_linear(scene["linear"], alpha, init, h5, outdir, name)
-    for comp in EXTERNAL:
+        if "imposed" in scene:
+            figures += imposed.run_imposed(scene["imposed"], alpha, init["delta_star0"], h5, outdir, name)
+    for comp, module_name in EXTERNAL.items():
         if comp in scene:
-            module = importlib.import_module(f"confgas.{comp}")   # imported (and compiled) only when named
+            module = importlib.import_module(module_name)   # imported (and compiled) only when named
             path = module.run_scene(scene, outdir)
             with h5py.File(outdir / "run.h5", "r+") as h5:
                 h5[comp] = h5py.ExternalLink(Path(path).name, "/")

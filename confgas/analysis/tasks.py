@@ -26,9 +26,9 @@ def linear_task(outdir, *, alpha, delta_star0, k, s_max, samples, **amplitudes):
 
 def md_task(outdir, *, scene):
     """One MD run of a scene dict (e.g. one seed of an ensemble) -> ``outdir/md.h5``."""
-    from ..md import run_scene
+    from ..md.scene import run_scene
 
-    return run_scene(scene, outdir)
+    return run_scene(scene, outdir, progress=False)
 
 
 def failing_task(outdir, *, message):

@@ -1,0 +1,158 @@
+"""Imposed-perturbation comparison: an MD ensemble, the nonlinear PDE and the linear theory, all
+started from the same macroscopic Fourier mode (issue: "mode by mode, against MD").
+
+Scene table ``[imposed]`` (with ``[model] alpha`` and ``[initial] delta_star0``)::
+
+    N = 4000            disks per MD run          density = 0.05
+    field = "w_perp"    rho, w_par, w_perp or theta: the imposed mode, amplitude * cos(k.r)
+    amplitude = 0.1     (velocity in units v0(0); rho, theta relative)
+    direction = "x"     k along x or y;  harmonic = 1: k = harmonic * 2 pi l/L (units 1/l)
+    seeds = 8           MD ensemble size (seeds 0 .. seeds-1)
+    antithetic = true   each seed runs with +amplitude and -amplitude from the same thermal state;
+                        the member is (run+ - run-)/2, which cancels the spontaneous fluctuation
+                        already present in the initial state (and every even-order term)
+    tau_max = 60        MD run length, collisions per particle;  sample_every = 0.5
+    executor = "local"  or "serial", "dask" (+ scheduler = "tcp://..." for a running cluster)
+    pde = {grid = [32, 32], scheme = "spectral", solver = "runge-kutta", tolerance = 1e-9}
+
+The MD time axis is mapped to s by the collision count (:func:`md_data.s_of_tau`).
+"""
+
+import math
+
+import h5py
+import numpy as np
+
+from ..theory import linear_modes
+from . import compare_plots
+from .executor import Task, run_tasks
+from .md_data import enskog_chi, read_md, s_of_tau
+from .modes import FIELDS
+from .tasks import md_task
+
+DEFAULTS = dict(N=4000, density=0.05, field="w_perp", amplitude=0.1, direction="x", harmonic=1, seeds=8, antithetic=True,
+                tau_max=60.0, sample_every=0.5, executor="local", scheduler=None, workers=None,
+                pde=dict(grid=[32, 32], scheme="spectral", solver="runge-kutta", tolerance=1e-9))
+PDE_KEYS = {"grid", "scheme", "solver", "imex_scheme", "tolerance"}
+
+
+def geometry(sec):
+    """Box side L (sigma), length unit l = 1/n, box in l, and the wavevector (units 1/l)."""
+    box = math.sqrt(sec["N"] / sec["density"])
+    length = 1 / sec["density"]
+    k = 2 * math.pi * sec["harmonic"] * length / box
+    kvec = [k, 0.0] if sec["direction"] == "x" else [0.0, k]
+    return box, length, box / length, k, kvec
+
+
+def md_scene(sec, alpha, delta_star0, seed, sign=1):
+    """The MD scene of one ensemble member (``sign`` flips the imposed amplitude)."""
+    return {"md": dict(N=sec["N"], density=sec["density"], T0=1.0, alpha=alpha, delta_star0=delta_star0, seed=seed,
+                       tau_max=sec["tau_max"], sample_every=sec["sample_every"], checkpoint_every=sec["tau_max"],
+                       mode=dict(field=sec["field"], amplitude=sign * sec["amplitude"], direction=sec["direction"],
+                                 harmonic=sec["harmonic"]))}
+
+
+def run_md_ensemble(sec, alpha, delta_star0, outdir):
+    """Run the ensemble through the executor; return (members' amplitudes (M, n, 4), tau, outcomes).
+
+    A member is one run, or with ``antithetic`` the half-difference of the +/- pair of a seed.
+    Members with a failed run are left out (and reported in the outcomes).
+    """
+    signs = (1, -1) if sec["antithetic"] else (1,)
+    tasks = [Task(f"seed{i}{'+-'[j]}", md_task, outdir / "md" / f"seed{i}{'+-'[j]}",
+                  dict(scene=md_scene(sec, alpha, delta_star0, i, sign)), expect="md.h5")
+             for i in range(sec["seeds"]) for j, sign in enumerate(signs)]
+    outcomes = run_tasks(tasks, executor=sec["executor"], scheduler=sec["scheduler"], workers=sec["workers"],
+                         report=outdir / "md" / "tasks.json")
+    by_key = {o.key: read_md(o.path) for o in outcomes if o.status in ("ok", "skipped")}
+    members, tau = [], None
+    for i in range(sec["seeds"]):
+        runs = [by_key.get(f"seed{i}{'+-'[j]}") for j in range(len(signs))]
+        if any(r is None for r in runs):
+            continue
+        n = min(len(r.tau) for r in runs)
+        modes = [r.modes(sec["direction"])[:n] for r in runs]
+        members.append(modes[0] if len(modes) == 1 else (modes[0] - modes[1]) / 2)
+        tau = runs[0].tau[:n] if tau is None or len(tau) > n else tau
+    n = min(len(m) for m in members) if members else 0
+    return np.stack([m[:n] for m in members]) if members else None, None if tau is None else tau[:n], outcomes
+
+
+def run_pde(sec, alpha, delta_star0, s_max, outdir):
+    """The PDE from the same mode; returns (s, amplitudes (n, 4))."""
+    from ..pde.run import run_scene as pde_run_scene   # imported only when a scene compares with the PDE
+
+    _, _, box_l, _, kvec = geometry(sec)
+    cfg = dict(alpha=alpha, delta_star0=delta_star0, t_end=s_max, box=[box_l, box_l], track=[kvec],
+               modes=[{"k": kvec, sec["field"]: sec["amplitude"]}], sample_interval=min(0.25, s_max / 200),
+               progress=False, **{k: v for k, v in sec["pde"].items() if k in PDE_KEYS})
+    path = pde_run_scene({"pde": cfg}, outdir / "pde")
+    with h5py.File(path, "r") as h5:
+        return h5["pde/modes/time"][()], h5["pde/modes/value"][:, 0, :]
+
+
+def ensemble_stats(members):
+    """Mean and standard error over the members (M, n, 4), per sample (complex: SE of re, im)."""
+    mean = members.mean(axis=0)
+    if len(members) < 2:
+        return mean, np.full(mean.shape, np.nan, dtype=complex)
+    se = (members.real.std(axis=0, ddof=1) + 1j * members.imag.std(axis=0, ddof=1)) / math.sqrt(len(members))
+    return mean, se
+
+
+def discrepancy_table(curves: dict, md_se, amplitude):
+    """Per field and pair of curves: RMS over time of |difference| relative to the imposed
+    amplitude, and for MD the mean squared z-score |diff|^2/|SE|^2 (about 1 when the difference
+    is noise; samples are correlated in time, so read it as a typical size, not a chi^2 test)."""
+    rows = []
+    names = list(curves)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            diff = curves[a] - curves[b]
+            rms = np.sqrt(np.mean(np.abs(diff) ** 2, axis=0)) / abs(amplitude)
+            z2 = None
+            if "md" in (a, b) and np.all(np.isfinite(md_se)):
+                var = np.abs(md_se) ** 2
+                z2 = np.mean(np.abs(diff) ** 2 / np.where(var > 0, var, np.inf), axis=0)
+            rows.append((a, b, rms, z2))
+    return rows
+
+
+def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
+    """Run the three descriptions, write ``compare/imposed/`` into ``h5``, a figure and a table."""
+    sec = {**DEFAULTS, **sec, "pde": {**DEFAULTS["pde"], **sec.get("pde", {})}}
+    box, length, box_l, k, kvec = geometry(sec)
+    members, tau, outcomes = run_md_ensemble(sec, alpha, delta_star0, outdir)
+    if members is None:
+        raise RuntimeError(f"no complete MD ensemble member: {next(o.error for o in outcomes if o.error)}")
+    md_mean, md_se = ensemble_stats(members)
+    s = s_of_tau(alpha, delta_star0, tau)
+    lin = linear_modes(alpha, delta_star0, k, s, **{sec["field"]: sec["amplitude"]})
+    linear = np.stack([getattr(lin, f) for f in FIELDS], axis=-1)
+    s_pde, pde_modes = run_pde(sec, alpha, delta_star0, s[-1], outdir)
+    pde = np.stack([np.interp(s, s_pde, pde_modes[:, j].real) + 1j * np.interp(s, s_pde, pde_modes[:, j].imag)
+                    for j in range(4)], axis=-1)
+    curves = {"md": md_mean, "pde": pde, "linear": linear}
+    table = discrepancy_table(curves, md_se, sec["amplitude"])
+    grp = h5.create_group("compare/imposed")
+    grp.attrs.update(alpha=alpha, delta_star0=delta_star0, k=k, box_sigma=box, length_unit_sigma=length,
+                     field=sec["field"], amplitude=sec["amplitude"], direction=sec["direction"],
+                     members=len(members), antithetic=sec["antithetic"],
+                     runs_failed=sum(o.status == "failed" for o in outcomes),
+                     enskog_chi=enskog_chi(sec["density"]), fields=",".join(FIELDS),
+                     time_axis="s from MD collisions per particle via the dilute theory's tau(s); "
+                               "the seed's (2.15) time is s/enskog_chi")
+    for key, value in dict(tau=tau, s=s, md_mean=md_mean, md_se=md_se, pde=pde, linear=linear).items():
+        grp[key] = value
+    for a, b, rms, z2 in table:
+        grp[f"rms_{a}_vs_{b}"] = rms
+        if z2 is not None:
+            grp[f"z2_{a}_vs_{b}"] = z2
+    fig = outdir / f"{name}_imposed.png"
+    compare_plots.plot_comparison(s, curves, md_se, fig, title=(
+        f"alpha={alpha}, Delta*(0)={delta_star0:g}, k={k:.4g}, {sec['field']}(0)={sec['amplitude']:g}, "
+        f"MD: {len(members)} {'antithetic pairs' if sec['antithetic'] else 'runs'} x N={sec['N']}"))
+    md_table = compare_plots.table_markdown(table, k, len(members))
+    (outdir / f"{name}_imposed.md").write_text(md_table)
+    return [fig]

@@ -1,0 +1,63 @@
+"""Reading MD runs for comparison: canonical mode amplitudes on the theory's time axis s.
+
+Time axis: the MD counts collisions per particle ``tau``; the dilute theory has
+``dtau/ds = sqrt(2 pi)(1 - a2/16)`` (EQ §2).  :func:`s_of_tau` maps a measured ``tau`` to the ``s``
+at which the homogeneous theory has had as many collisions per particle.  At density ``n`` the
+Enskog factor ``chi(n)`` (:func:`enskog_chi`, 1.065 at n = 0.05) raises the collision rate per
+unit of the seed's (2.15) time, so that time is ``s / chi``; cooling per collision is the same,
+which is why collisions are the clock used to compare.
+"""
+
+import math
+from dataclasses import dataclass
+
+import h5py
+import numpy as np
+
+from ..theory import homogeneous
+from .modes import from_md_observables
+
+
+def enskog_chi(density):
+    """Contact value of the pair correlation of hard disks, chi = (1 - 7 phi/16)/(1 - phi)^2
+    with phi = pi n sigma^2/4 (Henderson)."""
+    phi = math.pi * density / 4
+    return (1 - 7 * phi / 16) / (1 - phi) ** 2
+
+
+def s_of_tau(alpha, delta_star0, tau):
+    """Theory time s with tau(s) = ``tau`` collisions per particle (monotone inversion)."""
+    tau = np.asarray(tau, dtype=float)
+    s_max = 1.05 * tau.max() / (math.sqrt(2 * math.pi) * 0.9) + 1.0
+    grid = np.linspace(0.0, s_max, 20 * int(s_max) + 201)
+    h = homogeneous(alpha, delta_star0, grid)
+    if h.tau[-1] < tau.max():
+        raise RuntimeError("s_of_tau: homogeneous grid too short")   # cannot happen: rate >= 0.9 sqrt(2 pi)
+    return np.interp(tau, h.tau, grid)
+
+
+@dataclass(frozen=True)
+class MDRun:
+    """Observables of one MD run file."""
+
+    n_particles: int
+    box: float
+    tau: np.ndarray
+    temperature: np.ndarray
+    a2: np.ndarray
+    modes_x: np.ndarray     # (n_samples, 4) canonical amplitudes at k_min along x
+    modes_y: np.ndarray     # idem along y
+
+    def modes(self, direction):
+        return self.modes_x if direction == "x" else self.modes_y
+
+
+def read_md(path) -> MDRun:
+    """Canonical amplitudes (FIELDS of :mod:`confgas.analysis.modes`) and T, a2, tau of a run."""
+    with h5py.File(path, "r") as h5:
+        obs = h5["observables"]
+        sums = {name: obs["modes"][name]["value"][()] for name in obs["modes"]}
+        box = float(h5["particles/all/box/edges"][0])
+        n = int(h5["parameters"].attrs["N"])
+        return MDRun(n, box, obs["collisions_per_particle/value"][()], obs["temperature/value"][()],
+                     obs["a2/value"][()], from_md_observables(sums, n, "x"), from_md_observables(sums, n, "y"))
