@@ -1,0 +1,47 @@
+"""Imposed-mode comparison: MD ensemble against linear theory (and the PDE) within the MD's
+statistical error."""
+
+import h5py
+import numpy as np
+import pytest
+
+from confgas.analysis import load_scene, run_scene
+
+
+def scene(**imposed):
+    sc = load_scene("compare_imposed")
+    sc["imposed"].update(imposed)
+    return sc
+
+
+def check(out, z2_max, snr):
+    with h5py.File(out / "run.h5") as h5:
+        g = h5["compare/imposed"]
+        z2, rms_pde = g["z2_md_vs_linear"][()], g["rms_pde_vs_linear"][()]
+        md, se, lin = g["md_mean"][()], g["md_se"][()], g["linear"][()]
+    # MD minus linear theory is noise: its mean squared z-score is ~1 per field (time-correlated
+    # samples make it fluctuate; a 10 % error in the shear-mode rate gives z^2 >~ 5 at s ~ 16)
+    assert np.all(z2 < z2_max), z2
+    # the imposed field is resolved: the signal is far above the noise
+    assert np.abs(lin[:, 2]).min() > snr * np.abs(se[:, 2]).max()
+    # at amplitude 0.1 the PDE differs from linear theory by O(amplitude^2) of the amplitude
+    assert np.all(rms_pde < 0.02)
+    return md, lin
+
+
+def test_imposed_mode_fast(tmp_path):
+    # reduced: 3 antithetic pairs x N = 1000 up to tau = 10 (s ~ 4), PDE on 16^2; here
+    # k = 0.89 > k_perp(0) = 0.757, so the shear mode decays
+    out = run_scene(scene(N=1000, seeds=3, tau_max=10, sample_every=1.0, executor="serial",
+                          pde={"grid": [16, 16]}), tmp_path)
+    check(out, z2_max=6.0, snr=3)
+    assert (out / "compare_imposed_imposed.png").exists()
+    assert "mean z^2" in (out / "compare_imposed_imposed.md").read_text()
+
+
+@pytest.mark.slow
+def test_imposed_mode_full(tmp_path):
+    out = run_scene(scene(N=4000, seeds=16, tau_max=40), tmp_path)
+    md, lin = check(out, z2_max=4.0, snr=10)
+    # the shear mode grows (k < k_perp(0)) in MD as in the theory
+    assert md[-1, 2].real > 1.3 * md[0, 2].real
