@@ -72,9 +72,10 @@ class EDMD:
         ncell = int(box // cell_size)
         self._geo = (box, ncell, box / ncell)
         self._st = kernels.allocate_state(n, ncell)
-        self._st[0][:], self._st[1][:] = pos, vel
+        self._st[0][:, kernels.X:kernels.Y + 1], self._st[0][:, kernels.VX:kernels.VY + 1] = pos, vel
+        self._ids = np.arange(n)  # internal slot -> disk number given by the caller
         self._clock, self._offset, self._collisions = 0.0, 0.0, 0
-        kernels.rebuild(self._st, self._geo)
+        self._sort_and_rebuild()
 
     @classmethod
     def random(cls, N, density, T0=1.0, seed=0, *, mode=None, **kwargs):
@@ -111,14 +112,20 @@ class EDMD:
     @property
     def positions(self):
         """Positions at the current time, wrapped into ``[0, box)`` (a copy)."""
-        pos, vel, tloc = self._st[0], self._st[1], self._st[2]
-        x = np.mod(pos + vel * (self._clock - tloc)[:, None], self.box)
+        f = self._st[0]
+        dt = (self._clock - f[:, kernels.TLOC])[:, None]
+        x = np.mod(f[:, kernels.X:kernels.Y + 1] + f[:, kernels.VX:kernels.VY + 1] * dt, self.box)
         x[x >= self.box] = 0.0
-        return x
+        return self._in_caller_order(x)
 
     @property
     def velocities(self):
-        return self._st[1].copy()
+        return self._in_caller_order(self._st[0][:, kernels.VX:kernels.VY + 1])
+
+    def _in_caller_order(self, rows):
+        out = np.empty_like(rows)
+        out[self._ids] = rows
+        return out
 
     # ---- dynamics ----------------------------------------------------------------------------
     def run(self, collisions, record_events=False):
@@ -137,12 +144,15 @@ class EDMD:
             )
             if record_events:
                 log.time[done:done + ran] += self._offset
+                i_log, j_log = self._ids[log.i[done:done + ran]], self._ids[log.j[done:done + ran]]
+                log.i[done:done + ran], log.j[done:done + ran] = np.minimum(i_log, j_log), np.maximum(i_log, j_log)
             self._clock = clock
             self._collisions += ran
             done += ran
             if status == 2:
                 raise UnphysicalStateError("no further event: every disk is at rest", self.time)
             if status == 1:
+                i, j = sorted((int(self._ids[i]), int(self._ids[j])))
                 raise UnphysicalStateError(
                     f"inelastic collapse: disks {i} and {j} collided with normal relative speed "
                     f"|g_n| = {abs(g_n):.3g} < {self.collapse_tol:g} v_rms (with Delta = 0 and "
@@ -158,14 +168,25 @@ class EDMD:
         """Advance all disks to the current time, restart the clock at 0, re-predict all events.
 
         Called on the fixed schedule of ``sync_every`` collisions by :meth:`run`."""
-        kernels.synchronize(self._st, self._geo, self._clock)
+        kernels.advance_all(self._st[0], self.box, self._clock)
         self._offset += self._clock
         self._clock = 0.0
+        self._sort_and_rebuild()
+
+    def _sort_and_rebuild(self):
+        """Renumber the slots along strips of 8 cell rows (neighbours then sit close in memory,
+        which keeps the cost per collision nearly flat in N), then predict all events."""
+        f, k = self._st[0], self._st[1]
+        ncell, w = self._geo[1], self._geo[2]
+        cx, cy = (np.minimum((f[:, a] / w).astype(np.int64), ncell - 1) for a in (kernels.X, kernels.Y))
+        order = np.lexsort((cy % 8, cx, cy // 8))
+        f[:], k[:], self._ids = f[order], k[order], self._ids[order]
+        kernels.rebuild(self._st, self._geo)
 
     # ---- checkpoints ---------------------------------------------------------------------------
     def get_state(self):
         """Everything needed to continue the trajectory bit for bit, as a dict of arrays."""
-        state = dict(zip(kernels.STATE_FIELDS, (a.copy() for a in self._st)))
+        state = dict(zip(kernels.STATE_FIELDS, (a.copy() for a in self._st)), ids=self._ids.copy())
         state.update(box=self.box, ncell=self._geo[1], alpha=self.alpha, delta=self.delta,
                      clock=self._clock, offset=self._offset, collisions=self._collisions,
                      sync_every=self.sync_every, collapse_tol=self.collapse_tol)
@@ -180,6 +201,7 @@ class EDMD:
         box, ncell = float(state["box"]), int(state["ncell"])
         self._geo = (box, ncell, box / ncell)
         self._st = tuple(np.array(state[name]) for name in kernels.STATE_FIELDS)
+        self._ids = np.array(state["ids"])
         self._clock, self._offset = float(state["clock"]), float(state["offset"])
         self._collisions = int(state["collisions"])
         return self
