@@ -12,6 +12,7 @@ error estimate (absolute max-norm, the fields are O(1)) and its step-size contro
 
 import numpy as np
 import scipy.fft as sfft
+from numba import njit
 from pde.solvers.base import AdaptiveSolverBase
 
 _G = 1 - 1 / np.sqrt(2)
@@ -27,23 +28,66 @@ TABLEAUX = {   # (A implicit, A explicit, c); the first stage is explicit in bot
                np.array([0, 1 / 2, 2 / 3, 1 / 2, 1])),
 }
 U_H = np.array([1.0, 0.0, 0.0, 0.5])
-_Q = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0.5, 0, 0, 0.5]])   # conservative = Q primitive
-_Q_INV = np.linalg.inv(_Q)
 
 
-def linear_blocks(gx, gy, lap, c):
-    """L per wavevector, shape (nx, ny//2+1, 4, 4), acting on the Fourier coefficients of
-    (dN, dM_x, dM_y, dE); ``c`` holds zeta, eta, kappa, mu, zeta1, psi at Delta*_H."""
-    z, eta, kap, mu, z1, psi = (c[f] for f in ("zeta", "eta", "kappa", "mu", "zeta1", "psi"))
-    lp = np.zeros(gx.shape + (4, 4), dtype=complex)       # primitive basis (rho, w_x, w_y, theta)
-    lp[..., 0, 1], lp[..., 0, 2] = -gx, -gy                                        # (2.18)
-    lp[..., 1, 0] = lp[..., 1, 3] = -gx / 2                                         # (2.19)
-    lp[..., 2, 0] = lp[..., 2, 3] = -gy / 2
-    lp[..., 1, 1] = lp[..., 2, 2] = z / 2 + eta * lap
-    lp[..., 3, 0] = mu * lap - z                                                    # (2.20)
-    lp[..., 3, 1], lp[..., 3, 2] = -(1 + z1) * gx, -(1 + z1) * gy
-    lp[..., 3, 3] = kap * lap - psi
-    return _Q @ lp @ _Q_INV
+@njit(cache=True)
+def _primitive_block(gx, gy, lap, c, a):
+    """L in the primitive basis (rho, w_x, w_y, theta) at one wavevector, (2.18)–(2.20);
+    ``c`` = (zeta, eta, kappa, mu, zeta1, psi) at Delta*_H."""
+    z, eta, kap, mu, z1, psi = c[0], c[1], c[2], c[3], c[4], c[5]
+    a[:, :] = 0.0
+    a[0, 1], a[0, 2] = -gx, -gy
+    a[1, 0] = a[1, 3] = -0.5 * gx
+    a[2, 0] = a[2, 3] = -0.5 * gy
+    a[1, 1] = a[2, 2] = 0.5 * z + eta * lap
+    a[3, 0] = mu * lap - z
+    a[3, 1], a[3, 2] = -(1 + z1) * gx, -(1 + z1) * gy
+    a[3, 3] = kap * lap - psi
+
+
+@njit(cache=True)
+def implicit_stage(r, gx, gy, lap, mask, c, gamma, x, lx):
+    """Per wavevector: x = (I - gamma L)^-1 r and lx = L x, for the Fourier coefficients
+    ``r`` (4, nx, ny//2+1) of the conservative deviations (dN, dM_x, dM_y, dE = (rho+theta)/2)."""
+    a = np.empty((4, 4), dtype=np.complex128)
+    m = np.empty((4, 5), dtype=np.complex128)
+    for i in range(r.shape[1]):
+        for j in range(r.shape[2]):
+            if mask[i, j] == 0.0:
+                x[:, i, j] = 0.0
+                lx[:, i, j] = 0.0
+                continue
+            _primitive_block(gx[i, j], gy[i, j], lap[i, j], c, a)
+            # primitive right-hand side: rho = dN, w = dM, theta = 2 dE - dN
+            m[0, 4], m[1, 4], m[2, 4], m[3, 4] = r[0, i, j], r[1, i, j], r[2, i, j], 2 * r[3, i, j] - r[0, i, j]
+            for p in range(4):
+                for q in range(4):
+                    m[p, q] = (1.0 if p == q else 0.0) - gamma * a[p, q]
+            for col in range(4):              # Gaussian elimination, partial pivoting
+                piv = col
+                for p in range(col + 1, 4):
+                    if abs(m[p, col]) > abs(m[piv, col]):
+                        piv = p
+                if piv != col:
+                    for q in range(5):
+                        m[col, q], m[piv, q] = m[piv, q], m[col, q]
+                for p in range(col + 1, 4):
+                    f = m[p, col] / m[col, col]
+                    for q in range(col, 5):
+                        m[p, q] -= f * m[col, q]
+            for p in range(3, -1, -1):
+                acc = m[p, 4]
+                for q in range(p + 1, 4):
+                    acc -= m[p, q] * m[q, 4]
+                m[p, 4] = acc / m[p, p]
+            ap = np.zeros(4, dtype=np.complex128)
+            for p in range(4):
+                for q in range(4):
+                    ap[p] += a[p, q] * m[q, 4]
+            x[0, i, j], x[1, i, j], x[2, i, j] = m[0, 4], m[1, 4], m[2, 4]
+            x[3, i, j] = 0.5 * (m[0, 4] + m[3, 4])
+            lx[0, i, j], lx[1, i, j], lx[2, i, j] = ap[0], ap[1], ap[2]
+            lx[3, i, j] = 0.5 * (ap[0] + ap[3])
 
 
 class IMEXSolver(AdaptiveSolverBase):
@@ -70,32 +114,34 @@ class IMEXSolver(AdaptiveSolverBase):
         grid = state.grid
         shape = tuple(grid.shape)
         rhs = self.pde.make_rhs(grid)
-        gx, gy, lap = self.pde.symbols(grid)
-        mask = self.pde.dealias_mask(grid)[..., None, None]
+        gx, gy, lap = (np.ascontiguousarray(v) for v in self.pde.symbols(grid))
+        gx, gy, lap = gx.astype(complex), gy.astype(complex), lap.astype(float)
+        mask = np.ascontiguousarray(self.pde.dealias_mask(grid), dtype=float)
         a_im, a_ex, c = TABLEAUX[self.scheme]
         u_h = U_H[:, None, None]
-        eye = np.eye(4)
+        fields = ("zeta", "eta", "kappa", "mu", "zeta1", "psi")
 
         def fft(f):
-            return np.moveaxis(sfft.rfft2(f, axes=(-2, -1)), 0, -1)[..., None]   # (..., 4, 1)
+            return sfft.rfft2(f, axes=(-2, -1))
 
         def ifft(f_hat):
-            return sfft.irfft2(np.moveaxis(f_hat[..., 0], -1, 0), s=shape, axes=(-2, -1))
+            return sfft.irfft2(f_hat, s=shape, axes=(-2, -1))
 
         def step(u, t, dt):
-            x0 = fft(u - u_h) * mask
+            x0 = fft(u - u_h)
             impl, expl = [], []
             for i in range(len(c)):
                 r = x0.copy()
                 for j in range(i):
                     r += dt * (a_ex[i, j] * expl[j] + a_im[i, j] * impl[j])
                 t_i = t + c[i] * dt
-                lin = linear_blocks(gx, gy, lap, self.pde.homogeneous_rates(t_i))
-                x = np.linalg.solve(eye - dt * a_im[i, i] * lin, r) if a_im[i, i] else r
+                rates = self.pde.homogeneous_rates(t_i)
+                x, lx = np.empty_like(r), np.empty_like(r)
+                implicit_stage(r, gx, gy, lap, mask, np.array([rates[f] for f in fields]), dt * a_im[i, i], x, lx)
                 if i == len(c) - 1:
                     return u_h + ifft(x)
-                impl.append(lin @ x)
-                expl.append(fft(rhs(u_h + ifft(x), t_i)) - impl[-1])
+                impl.append(lx)
+                expl.append(fft(rhs(u_h + ifft(x), t_i)) - lx)
             raise AssertionError("unreachable")
 
         return step

@@ -1,0 +1,202 @@
+"""Error against run time for the nonlinear PDE solver (confgas.pde).
+
+    .venv/bin/python benchmarks/bench_pde.py [--quick]
+
+Prints Markdown tables and writes ``benchmarks/results/bench_pde.{md,png}``:
+
+* compile time (cold Numba cache) and start-up time (cached kernels), each in a fresh interpreter;
+* small amplitude (Fig. 4 case, amplitudes 0.01 x the seed's): error against the linear theory
+  ``confgas.theory.linear_modes`` to s = 100, for {fd, spectral} x {runge-kutta, imex} x grids x
+  tolerances; stepping time only (py-pde's solver profiler, compile time apart);
+* large amplitude (10 x the seed's, nonlinear) to s = 50: error of the k and 2k mode amplitudes
+  against a converged spectral reference (64^2, tolerance 1e-13);
+* stiffness: k = 2 (32^2) and Fig. 4 at 128^2, steps and mean step of RK against IMEX;
+* the largest amplitude at which the Fig. 4 modes follow the linear theory within 1 %.
+"""
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from pde import trackers  # noqa: E402
+
+from confgas.pde import ConfinedGasPDE, initial, make_grid, mode_amplitudes  # noqa: E402
+from confgas.theory import linear_modes  # noqa: E402
+
+RESULTS = Path(__file__).parent / "results"
+ALPHA, D0, K = 0.9, 1e-3, 0.2
+SEED_AMPS = dict(rho=1e-3, w_par=1e-3, w_perp=1e-4, theta=-1e-3)   # seed Fig. 4
+START = """import time; t0 = time.perf_counter()
+import numpy as np
+from confgas.pde import ConfinedGasPDE, initial, make_grid
+t1 = time.perf_counter()
+out = []
+for scheme in ("fd", "spectral"):
+    pde = ConfinedGasPDE(0.9, 1e-3, scheme=scheme)
+    grid = make_grid([31.4159, 31.4159], (32, 32))
+    state = initial.with_modes(grid, [dict(k=2 * np.pi / 31.4159, rho=1e-3)])
+    pde.solve(state, 0.1, tracker=None, dt=0.01, adaptive=False)
+    pde.solve(state, 0.1, tracker=None, dt=0.01, adaptive=False, solver="imex")
+t2 = time.perf_counter()
+print(t1 - t0, t2 - t1)"""
+
+
+def fresh_process(cache_dir):
+    """(import seconds, seconds to the first steps of all schemes and solvers) in a new process."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache_dir)}
+    out = subprocess.run([sys.executable, "-c", START], env=env, capture_output=True, text=True, check=True)
+    return [float(v) for v in out.stdout.split()]
+
+
+def evolve(scheme, solver, n, tol, amps, s, wavevectors, k=K, alpha=ALPHA, d0=D0):
+    """Mode amplitudes (len(s), len(wavevectors), 4), stepping seconds and solver info."""
+    pde = ConfinedGasPDE(alpha, d0, scheme=scheme)
+    grid = make_grid([2 * np.pi / k] * 2, (n, n))
+    state = pde.project(initial.with_modes(grid, [dict(k=k, **amps)]))
+    got = []
+    tracker = trackers.CallbackTracker(lambda f, t: got.append(mode_amplitudes(f.data, grid, wavevectors)),
+                                       interrupts=s[1] - s[0])
+    _, info = pde.solve(state, s[-1], tracker=[tracker], solver=solver, adaptive=True, tolerance=tol,
+                        ret_info=True)
+    return np.array(got[: len(s)]), info["controller"]["profiler"]["solver"], info["solver"]
+
+
+def rel_error(got, ref):
+    """max over samples and fields of |got - ref|, relative to each field's max |ref|."""
+    return float((np.abs(got - ref).max(axis=0) / np.abs(ref).max(axis=0)).max())
+
+
+def sweep(label, amps, s, wavevectors, reference, grids, tols):
+    rows = []
+    for scheme in ("fd", "spectral"):
+        for solver in ("runge-kutta", "imex"):
+            for n in grids:
+                for tol in tols:
+                    got, seconds, info = evolve(scheme, solver, n, tol, amps, s, wavevectors)
+                    err = rel_error(got, reference)
+                    rows.append((label, scheme, solver, n, tol, err, seconds, info["steps"]))
+                    print(f"| {label} | {scheme} | {solver} | {n} | {tol:.0e} | {err:.2e} | {seconds:.3f} | "
+                          f"{info['steps']} |", flush=True)
+    return rows
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--quick", action="store_true", help="fewer grids and tolerances")
+    args = parser.parse_args()
+    RESULTS.mkdir(exist_ok=True)
+    lines = ["# PDE benchmark (confgas.pde)", "",
+             f"Machine: {os.cpu_count()} cores (shared); times are wall seconds of stepping (py-pde's solver "
+             "profiler), compile apart.  Fig. 4 case: alpha = 0.9, Delta*(0) = 1e-3, k = 0.2, box 2 pi/k.", ""]
+
+    # ---- compile and start-up
+    with tempfile.TemporaryDirectory() as cache:
+        cold = fresh_process(cache)
+        warm = fresh_process(cache)
+    lines += ["## Compile and start-up (fresh interpreter, fd + spectral, RK + IMEX, 32^2)", "",
+              "| cache | import [s] | build PDEs and take the first steps [s] |", "|---|---|---|",
+              f"| cold (compile) | {cold[0]:.2f} | {cold[1]:.2f} |", f"| warm (cached kernels) | {warm[0]:.2f} | {warm[1]:.2f} |", ""]
+    print("\n".join(lines[-6:]), flush=True)
+
+    grids = [16, 32] if args.quick else [16, 32, 64]
+    head = ["| case | scheme | solver | grid | tolerance | rel. error | stepping [s] | steps |",
+            "|---|---|---|---|---|---|---|---|"]
+
+    # ---- small amplitude vs linear theory
+    s_lin = np.linspace(0, 100, 51)
+    amps = {f: 0.01 * a for f, a in SEED_AMPS.items()}
+    m = linear_modes(alpha=ALPHA, delta_star0=D0, k=K, s=s_lin, **amps)
+    ref_lin = np.array([m.rho, m.w_par, m.w_perp, m.theta]).T[:, None, :]
+    print("\n".join(head))
+    rows = sweep("linear", amps, s_lin, [(K, 0)], ref_lin, grids, [1e-10, 1e-12, 1e-13])
+
+    # ---- large amplitude vs converged spectral reference
+    s_nl = np.linspace(0, 50, 26)
+    amps_nl = {f: 10 * a for f, a in SEED_AMPS.items()}
+    probes = [(K, 0), (2 * K, 0)]
+    ref_nl, _, _ = evolve("spectral", "runge-kutta", 64, 1e-13, amps_nl, s_nl, probes)
+    rows += sweep("nonlinear", amps_nl, s_nl, probes, ref_nl, grids, [1e-6, 1e-8, 1e-10])
+    lines += ["## Error against stepping time", "",
+              "linear: amplitudes 0.01 x seed Fig. 4, s <= 100, error vs `linear_modes` (max over samples and "
+              "the four fields, relative to each field's max).  nonlinear: 10 x seed, s <= 50, modes k and 2k vs "
+              "spectral 64^2 at tolerance 1e-13.  Tolerance = py-pde's absolute error per step on the O(1) "
+              "scaled fields.", ""] + head
+    lines += [f"| {r[0]} | {r[1]} | {r[2]} | {r[3]} | {r[4]:.0e} | {r[5]:.2e} | {r[6]:.3f} | {r[7]} |" for r in rows]
+
+    # ---- stiffness
+    lines += ["", "## Stiffness: explicit RK (held by diffusion) against IMEX", "",
+              "| case | solver | tolerance | rel. error | stepping [s] | steps | mean dt |", "|---|---|---|---|---|---|---|"]
+    for case, k, n in (("k = 2, 32^2", 2.0, 32), ("Fig. 4, 128^2", K, 128)):
+        s = np.linspace(0, 20, 11)
+        amps_s = {f: 0.1 * a for f, a in SEED_AMPS.items()}
+        mm = linear_modes(alpha=ALPHA, delta_star0=D0, k=k, s=s, **amps_s)
+        ref = np.array([mm.rho, mm.w_par, mm.w_perp, mm.theta]).T[:, None, :]
+        for solver in ("runge-kutta", "imex"):
+            got, seconds, info = evolve("spectral", solver, n, 1e-9, amps_s, s, [(k, 0)], k=k)
+            dt_mean = info["dt_statistics"]["mean"]
+            line = (f"| {case} | {solver} | 1e-09 | {rel_error(got, ref):.2e} | {seconds:.2f} | {info['steps']} | "
+                    f"{dt_mean:.3g} |")
+            lines.append(line)
+            print(line, flush=True)
+
+    # ---- amplitude limit of the linear theory (Fig. 4)
+    lines += ["", "## Amplitude limit of the linear theory, Fig. 4 (spectral 32^2, s <= 300)", "",
+              "| amplitude factor (x seed) | rho(0) | rel. error vs linear |", "|---|---|---|"]
+    s_a = np.linspace(0, 300, 151)
+    factors = [1, 3, 5, 8, 10, 15] if not args.quick else [1, 5, 10]
+    errs = []
+    for f in factors:
+        amps_f = {k_: f * a for k_, a in SEED_AMPS.items()}
+        mm = linear_modes(alpha=ALPHA, delta_star0=D0, k=K, s=s_a, **amps_f)
+        ref = np.array([mm.rho, mm.w_par, mm.w_perp, mm.theta]).T[:, None, :]
+        got, _, _ = evolve("spectral", "runge-kutta", 32, 1e-9 * f, amps_f, s_a, [(K, 0)])
+        errs.append(rel_error(got, ref))
+        lines.append(f"| {f} | {f * 1e-3:.0e} | {errs[-1]:.2e} |")
+        print(lines[-1], flush=True)
+    logf, loge = np.log(factors), np.log(errs)
+    limit = float(np.exp(np.interp(np.log(0.01), loge, logf))) if errs[-1] > 0.01 > errs[0] else float("nan")
+    lines += ["", f"Largest amplitude with <= 1 % deviation from the linear theory: {limit:.2f} x the seed's "
+              f"(rho(0) = {limit * 1e-3:.1e}), interpolated in log-log.", ""]
+
+    (RESULTS / "bench_pde.md").write_text("\n".join(lines) + "\n")
+    plot(rows, factors, errs)
+    print("\n".join(lines[-3:]))
+
+
+def plot(rows, factors, errs):
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+    for ax, label in zip(axes[:2], ("linear", "nonlinear")):
+        for scheme, marker in (("fd", "s"), ("spectral", "o")):
+            for solver, color in (("runge-kutta", "C0"), ("imex", "C1")):
+                for n, fill in zip((16, 32, 64), ("none", color, "k")):
+                    pts = [(r[6], r[5]) for r in rows if r[:4] == (label, scheme, solver, n)]
+                    if pts:
+                        t, e = zip(*pts)
+                        ax.loglog(t, e, marker=marker, color=color, mfc=fill, ls="-", lw=0.8,
+                                  label=f"{scheme} {solver} {n}^2")
+        ax.set_xlabel("stepping time [s]")
+        ax.set_ylabel("relative error")
+        ax.set_title(f"{label} (Fig. 4 case)")
+    axes[0].legend(fontsize=6, ncol=2)
+    axes[2].loglog(factors, errs, "o-")
+    axes[2].axhline(0.01, color="k", lw=0.8, ls="--")
+    axes[2].set_xlabel("amplitude / seed amplitude")
+    axes[2].set_ylabel("nonlinear vs linear, relative")
+    axes[2].set_title("linear-theory limit, Fig. 4")
+    fig.tight_layout()
+    fig.savefig(RESULTS / "bench_pde.png", dpi=110)
+
+
+if __name__ == "__main__":
+    t0 = time.perf_counter()
+    main()
+    print(f"total {time.perf_counter() - t0:.0f} s")
