@@ -92,6 +92,29 @@ def test_steady_a2(steady_run):
     assert a3 + 3 * err3 < -0.02
 
 
+def test_first_sonine_reference_by_monte_carlo():
+    """The reference a2_st is the first-Sonine root of the fourth-moment balance. A direct Monte
+    Carlo of the collision integrals with f0 = phi_M (1 + a2 S2), using the rule (2.1)-(2.2) in
+    reduced units, reproduces EQ §3's ratio B0/B1 at (alpha, Delta*_st) = (0.7, 0.22717): the
+    MD-theory gap of test_steady_a2 is the Sonine truncation, not a wrong coefficient.
+    4e6 sampled collisions give an error of ~1e-3 on the ratio; tolerance 4e-3."""
+    from confgas.theory import closed_forms as cf
+
+    alpha, d = 0.7, steady_state(0.7).delta_star
+    rng = np.random.default_rng(0)
+    c1, c2 = rng.normal(scale=math.sqrt(0.5), size=(2, 4_000_000, 2))  # phi_M = exp(-c^2)/pi
+    theta = rng.uniform(0, 2 * math.pi, len(c1))
+    s_hat = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    g_n = np.sum((c1 - c2) * s_hat, axis=1)
+    kick = (0.5 * (1 + alpha) * g_n - d)[:, None] * s_hat
+    x1, x2 = np.sum(c1**2, axis=1), np.sum(c2**2, axis=1)
+    y1, y2 = np.sum((c1 - kick) ** 2, axis=1), np.sum((c2 + kick) ** 2, axis=1)
+    rate = np.where(g_n < 0, -g_n, 0.0)  # collision rate ~ |g . sigma_hat| for approaching pairs
+    h4 = rate * (y1**2 + y2**2 - x1**2 - x2**2)  # change of c^4 per collision
+    s2 = (x1**2 / 2 - 2 * x1 + 1) + (x2**2 / 2 - 2 * x2 + 1)  # linear-in-a2 weight of f0 f0
+    assert -h4.mean() / (h4 * s2).mean() == pytest.approx(-cf.b0(alpha, d) / cf.b1(alpha, d), abs=4e-3)
+
+
 def test_momentum_conserved_through_cooling(steady_run):
     sim, samples = steady_run
     p = np.array([s["momentum"] for s in samples])

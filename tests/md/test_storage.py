@@ -106,3 +106,18 @@ def test_interrupted_scene_restarts_bit_for_bit(tmp_path, monkeypatch):
             if isinstance(obj, h5py.Dataset) and not name.startswith("parameters"):
                 np.testing.assert_array_equal(new[name][()], obj[()], err_msg=name)
         ref.visititems(compare)
+
+
+def test_cli_runs_a_packaged_scene_with_overrides(tmp_path):
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-m", "confgas.md", "fig5", "N=100", "tau_max=4", "snapshots=[]", "--out", str(tmp_path), "--quiet"],
+        capture_output=True, text=True, check=True,
+    )
+    assert out.stdout.strip() == str(tmp_path / "md.h5")
+    with h5py.File(tmp_path / "md.h5") as h5:
+        assert h5["parameters"].attrs["N"] == 100
+        assert h5["observables/collisions_per_particle/value"][-1] == 4.0
+    assert (tmp_path / "fig5.png").exists() and (tmp_path / "temperature.png").exists()
