@@ -27,7 +27,7 @@ from ..theory import linear_modes
 from . import compare_plots
 from .executor import Task, run_tasks
 from .md_data import enskog_chi, read_md, s_of_tau
-from .modes import FIELDS
+from .modes import FIELDS, from_pde
 from .tasks import md_task
 
 DEFAULTS = dict(N=4000, density=0.05, field="w_perp", amplitude=0.1, direction="x", harmonic=1, seeds=8, antithetic=True,
@@ -80,7 +80,7 @@ def run_md_ensemble(sec, alpha, delta_star0, outdir):
 
 
 def run_pde(sec, alpha, delta_star0, s_max, outdir):
-    """The PDE from the same mode; returns (s, amplitudes (n, 4))."""
+    """The PDE from the same mode; returns (s, canonical amplitudes (n, 4))."""
     from ..pde.run import run_scene as pde_run_scene   # imported only when a scene compares with the PDE
 
     _, _, box_l, _, kvec = geometry(sec)
@@ -89,7 +89,8 @@ def run_pde(sec, alpha, delta_star0, s_max, outdir):
                progress=False, **{k: v for k, v in sec["pde"].items() if k in PDE_KEYS})
     path = pde_run_scene({"pde": cfg}, outdir / "pde")
     with h5py.File(path, "r") as h5:
-        return h5["pde/modes/time"][()], h5["pde/modes/value"][:, 0, :]
+        modes = from_pde(h5["pde/modes/value"][()], h5["pde/totals/value"][()])
+        return h5["pde/modes/time"][()], modes[:, 0, :]
 
 
 def ensemble_stats(members):

@@ -16,6 +16,12 @@ primitive-field amplitudes to first order in the amplitude, which is where they 
 
 The MD records the seed's sums (4.1)–(4.6) as (cos, sin) pairs, ``sum f cos(k.r)`` and
 ``sum f sin(k.r)``; :func:`from_md_observables` converts them: ``A = 2 (cos - i sin)/N``.
+
+The PDE records primitive-field amplitudes scaled by the homogeneous reference ``v0_H, T_H``;
+:func:`from_pde` rescales them to the instantaneous kinetic temperature ``T`` (flow energy
+included, as ``sum |v|^2/2N`` in MD): ``w -> w sqrt(T_H/T)``, ``theta -> (rho + theta) T_H/T - rho``,
+with ``T/T_H = 2 E/N`` from the box totals (EQ §7 reduced units).  Products of two non-zero
+modes that land on k are dropped (second order in the perturbation).
 """
 
 import numpy as np
@@ -62,3 +68,12 @@ def from_md_observables(modes: dict, n_particles: int, direction: str) -> np.nda
     else:                  # k^ = y^, z^ x k^ = -x^
         fields = (amp["n_ky"], amp["uy_ky"], -amp["ux_ky"], amp["theta_ky"])
     return np.stack(fields, axis=-1)
+
+
+def from_pde(amplitudes, totals) -> np.ndarray:
+    """Canonical amplitudes from PDE output: ``amplitudes`` (n, K, 4) of FIELDS (primitive,
+    reference-scaled) and ``totals`` (n, 4) = box integrals of (N, M_x, M_y, E)."""
+    ratio = (2 * totals[:, 3] / totals[:, 0])[:, None]     # T/T_H, kinetic temperature of the box
+    rho, w_par, w_perp, theta = np.moveaxis(np.asarray(amplitudes), -1, 0)
+    scale = 1 / np.sqrt(ratio)
+    return np.stack([rho, w_par * scale, w_perp * scale, (rho + theta) / ratio - rho], axis=-1)

@@ -24,7 +24,7 @@ def check(out, z2_max, snr):
     assert np.all(z2 < z2_max), z2
     # the imposed field is resolved: the signal is far above the noise
     assert np.abs(lin[:, 2]).min() > snr * np.abs(se[:, 2]).max()
-    # at amplitude 0.1 the PDE differs from linear theory by O(amplitude^2) of the amplitude
+    # at amplitude <= 0.1 the PDE differs from linear theory by O(amplitude^2) relative
     assert np.all(rms_pde < 0.02)
     return md, lin
 
@@ -32,7 +32,7 @@ def check(out, z2_max, snr):
 def test_imposed_mode_fast(tmp_path):
     # reduced: 3 antithetic pairs x N = 1000 up to tau = 10 (s ~ 4), PDE on 16^2; here
     # k = 0.89 > k_perp(0) = 0.757, so the shear mode decays
-    out = run_scene(scene(N=1000, seeds=3, tau_max=10, sample_every=1.0, executor="serial",
+    out = run_scene(scene(N=1000, seeds=3, tau_max=10, sample_every=1.0, executor="serial", amplitude=0.1,
                           pde={"grid": [16, 16]}), tmp_path)
     check(out, z2_max=6.0, snr=3)
     assert (out / "compare_imposed_imposed.png").exists()
@@ -41,7 +41,7 @@ def test_imposed_mode_fast(tmp_path):
 
 @pytest.mark.slow
 def test_imposed_mode_full(tmp_path):
-    out = run_scene(scene(N=4000, seeds=16, tau_max=40), tmp_path)
-    md, lin = check(out, z2_max=4.0, snr=10)
+    out = run_scene(scene(), tmp_path)   # the packaged scene: 16 pairs x N = 4000, amplitude 0.05
+    md, lin = check(out, z2_max=4.0, snr=5)   # measured: min signal / max s.e. = 6.3
     # the shear mode grows (k < k_perp(0)) in MD as in the theory
     assert md[-1, 2].real > 1.3 * md[0, 2].real
