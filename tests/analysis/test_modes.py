@@ -55,3 +55,35 @@ def test_md_observables_convert_to_the_same_amplitudes():
 def test_bad_direction():
     with pytest.raises(ValueError, match="direction"):
         modes.from_md_observables({}, 10, "z")
+
+
+def test_particles_sampled_from_pde_fields_give_the_pde_modes():
+    """The particle projection of a PDE state sampled by particles equals the PDE's own mode
+    output converted by :func:`modes.from_pde` (lengths in l, T_H = 1/2 so v0_H = 1)."""
+    from confgas.pde.initial import with_modes
+    from confgas.pde.model import make_grid
+    from confgas.pde.modes import mode_amplitudes
+
+    rng = np.random.default_rng(11)
+    box = 10.0
+    grid = make_grid([box, box], [32, 32])
+    k = [2 * np.pi / box, 2 * np.pi / box]
+    state = with_modes(grid, [dict(k=k, rho=0.1j, w_par=0.08, w_perp=0.05 - 0.02j, theta=-0.07)])
+    n, m, e = state[0].data, state[1].data, state[2].data
+    dx = box / 32
+    totals = np.array([[n.sum(), m[0].sum(), m[1].sum(), e.sum()]]) * dx * dx
+    pde = modes.from_pde(mode_amplitudes(np.concatenate([n[None], m, e[None]]), grid, [k])[None], totals)[0, 0]
+    # sample: counts per cell ∝ n, uniform inside the cell, local Maxwellian (T = t/2, u = w)
+    count = rng.multinomial(600_000, (n / n.sum()).ravel()).reshape(n.shape)
+    ix, iy = np.nonzero(count)
+    reps = count[ix, iy]
+    cell = np.repeat(np.stack([ix, iy], axis=1), reps, axis=0)
+    pos = (cell + rng.uniform(size=cell.shape)) * dx
+    w = np.moveaxis(m / n, 0, -1)[cell[:, 0], cell[:, 1]]
+    t = (2 * e / n - np.sum((m / n) ** 2, axis=0))[cell[:, 0], cell[:, 1]]
+    vel = w + rng.normal(size=w.shape) * np.sqrt(t / 2)[:, None]
+    got = modes.particle_modes(pos, vel, box, [k], 1.0)[0]
+    # statistical error 2 sqrt(<|f|^2>/N) <= 2.6e-3 (4 sigma: 1e-2); piecewise-constant sampling
+    # of each cell changes a mode by (k dx)^2/12 ~ 3e-3 relative; dropped products <= 1e-3
+    np.testing.assert_allclose(got, pde, atol=1.2e-2)
+    assert abs(got[0] - 0.1j) < 1.2e-2
