@@ -74,7 +74,7 @@ def main():
         sim.run(size // 2)  # one collision per particle to warm up
         r = rate(sim, max(200_000, size) if not args.quick else max(50_000, size // 2))
         costs.append(1e6 / r)
-        memory = sum(a.nbytes for a in sim._st) / size
+        memory = sim.nbytes / size
         rows.append((f"N = {size:.0e}, alpha = 1", f"{1e6 / r:.2f} us/collision (setup {setup:.1f} s, {memory:.0f} B/disk)"))
 
     width = max(len(r[0]) for r in rows)

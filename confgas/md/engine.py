@@ -119,6 +119,11 @@ class EDMD:
         return self._in_caller_order(x)
 
     @property
+    def nbytes(self):
+        """Memory held by the simulation state (O(N): two 64-byte rows per disk, cells, calendar)."""
+        return sum(a.nbytes for a in self._st) + self._ids.nbytes
+
+    @property
     def velocities(self):
         return self._in_caller_order(self._st[0][:, kernels.VX:kernels.VY + 1])
 

@@ -135,3 +135,24 @@ def test_delta_prevents_collapse():
     sim = EDMD.random(1000, 0.3, 1.0, seed=1, alpha=0.1, delta=1e-3)
     sim.run(20_000)
     assert sim.tau == 40
+
+
+def test_seed_run_transverse_mode_grows_then_decays():
+    """The seed's run (Sec. 4: alpha = 0.7, n = 0.05, N = 2000, Delta = 1e-4 v0(0)/sqrt 2).
+    Linear theory (3.1) at k_min = 0.628 (k_perp(0) = 1.21) predicts growth by ~230 up to
+    tau ~ 72, then decay. In MD (8 seeds surveyed) the larger of the two transverse components
+    |u_x,perp|, |u_y,perp| peaks at 1000-1400 (thermal noise ~ 30) at tau = 90-130 and is back
+    below 100 by tau = 240-310; T over tau = 300-400 is within 0.3 % of T_st."""
+    N = 2000
+    sim = EDMD.random(N, 0.05, 1.0, seed=1, alpha=0.7, delta=1e-4)
+    perp, temps = [], []
+    for tau in range(1, 401):
+        sim.run(N // 2)
+        obs = sample(sim.positions, sim.velocities, sim.box)
+        perp.append(max(np.hypot(*obs["modes"]["ux_ky"]), np.hypot(*obs["modes"]["uy_kx"])))
+        temps.append(obs["temperature"])
+    perp = np.array(perp)
+    peak = int(np.argmax(perp))
+    assert perp[peak] > 20 * 30 and 50 < peak < 200
+    assert perp[350:].max() < 0.15 * perp[peak]
+    assert np.mean(temps[300:]) == pytest.approx(9.6884e-8, rel=0.02)
