@@ -160,7 +160,7 @@ def main():
         ref = np.array([mm.rho, mm.w_par, mm.w_perp, mm.theta]).T[:, None, :]
         got, _, _ = evolve("spectral", "runge-kutta", 32, 1e-9 * f, amps_f, s_a, [(K, 0)])
         errs.append(rel_error(got, ref))
-        lines.append(f"| {f} | {f * 1e-3:.0e} | {errs[-1]:.2e} |")
+        lines.append(f"| {f} | {f * 1e-3:.1e} | {errs[-1]:.2e} |")
         print(lines[-1], flush=True)
     logf, loge = np.log(factors), np.log(errs)
     limit = float(np.exp(np.interp(np.log(0.01), loge, logf))) if errs[-1] > 0.01 > errs[0] else float("nan")

@@ -19,12 +19,30 @@ from . import equations as eq
 
 
 @njit(cache=True)
-def _face_means(prim, coef, i, j, k, l):
-    """Means over cells (i, j) and (k, l) of N, omega, T~ and the transport prefactors."""
-    return (0.5 * (prim[0, i, j] + prim[0, k, l]), 0.5 * (prim[1, i, j] + prim[1, k, l]),
-            0.5 * (prim[2, i, j] + prim[2, k, l]), 0.5 * (prim[3, i, j] + prim[3, k, l]),
-            0.5 * (coef[0, i, j] + coef[0, k, l]), 0.5 * (coef[1, i, j] + coef[1, k, l]),
-            0.5 * (coef[2, i, j] + coef[2, k, l]))
+def _face_flux(prim, coef, a, i, j, dx, dy):
+    """Fluxes through the face between cell (i, j) and its upper neighbour along axis ``a``."""
+    nx, ny = prim.shape[1], prim.shape[2]
+    di, dj = (1, 0) if a == 0 else (0, 1)          # normal step
+    ti, tj = dj, di                                # tangential step
+    h_n, h_t = (dx, dy) if a == 0 else (dy, dx)
+    k, l = (i + di) % nx, (j + dj) % ny
+    im, jm, ip, jp = (i - ti) % nx, (j - tj) % ny, (i + ti) % nx, (j + tj) % ny
+    km, lm, kp, lp = (k - ti) % nx, (l - tj) % ny, (k + ti) % nx, (l + tj) % ny
+
+    def normal(f):
+        return (prim[f, k, l] - prim[f, i, j]) / h_n
+
+    def tangential(f):
+        return (prim[f, ip, jp] - prim[f, im, jm] + prim[f, kp, lp] - prim[f, km, lm]) / (4 * h_t)
+
+    if a == 0:
+        dwxx, dwyx, dwxy, dwyy = normal(1), normal(2), tangential(1), tangential(2)
+    else:
+        dwxy, dwyy, dwxx, dwyx = normal(1), normal(2), tangential(1), tangential(2)
+    return eq.flux(a, 0.5 * (prim[0, i, j] + prim[0, k, l]), 0.5 * (prim[1, i, j] + prim[1, k, l]),
+                   0.5 * (prim[2, i, j] + prim[2, k, l]), 0.5 * (prim[3, i, j] + prim[3, k, l]),
+                   0.5 * (coef[0, i, j] + coef[0, k, l]), 0.5 * (coef[1, i, j] + coef[1, k, l]),
+                   0.5 * (coef[2, i, j] + coef[2, k, l]), dwxx, dwxy, dwyx, dwyy, normal(3), normal(0))
 
 
 @njit(cache=True)
@@ -43,31 +61,11 @@ def rhs(u, out, dx, dy, d_h, zeta_h, kd):
     fy = np.empty((4, nx, ny))
     div_w = np.empty((nx, ny))
     for i in range(nx):
-        ip, im = (i + 1) % nx, (i - 1) % nx
         for j in range(ny):
-            jp, jm = (j + 1) % ny, (j - 1) % ny
-            div_w[i, j] = ((prim[1, ip, j] - prim[1, im, j]) / (2 * dx)
-                           + (prim[2, i, jp] - prim[2, i, jm]) / (2 * dy))
-            # x-face (i+1/2, j)
-            n, wx, wy, t, visc, cond, duf = _face_means(prim, coef, i, j, ip, j)
-            dwxx = (prim[1, ip, j] - prim[1, i, j]) / dx
-            dwyx = (prim[2, ip, j] - prim[2, i, j]) / dx
-            dwxy = (prim[1, i, jp] - prim[1, i, jm] + prim[1, ip, jp] - prim[1, ip, jm]) / (4 * dy)
-            dwyy = (prim[2, i, jp] - prim[2, i, jm] + prim[2, ip, jp] - prim[2, ip, jm]) / (4 * dy)
-            dt = (prim[3, ip, j] - prim[3, i, j]) / dx
-            dn = (prim[0, ip, j] - prim[0, i, j]) / dx
-            fx[0, i, j], fx[1, i, j], fx[2, i, j], fx[3, i, j] = eq.flux(
-                0, n, wx, wy, t, visc, cond, duf, dwxx, dwxy, dwyx, dwyy, dt, dn)
-            # y-face (i, j+1/2)
-            n, wx, wy, t, visc, cond, duf = _face_means(prim, coef, i, j, i, jp)
-            dwxy = (prim[1, i, jp] - prim[1, i, j]) / dy
-            dwyy = (prim[2, i, jp] - prim[2, i, j]) / dy
-            dwxx = (prim[1, ip, j] - prim[1, im, j] + prim[1, ip, jp] - prim[1, im, jp]) / (4 * dx)
-            dwyx = (prim[2, ip, j] - prim[2, im, j] + prim[2, ip, jp] - prim[2, im, jp]) / (4 * dx)
-            dt = (prim[3, i, jp] - prim[3, i, j]) / dy
-            dn = (prim[0, i, jp] - prim[0, i, j]) / dy
-            fy[0, i, j], fy[1, i, j], fy[2, i, j], fy[3, i, j] = eq.flux(
-                1, n, wx, wy, t, visc, cond, duf, dwxx, dwxy, dwyx, dwyy, dt, dn)
+            div_w[i, j] = ((prim[1, (i + 1) % nx, j] - prim[1, (i - 1) % nx, j]) / (2 * dx)
+                           + (prim[2, i, (j + 1) % ny] - prim[2, i, (j - 1) % ny]) / (2 * dy))
+            fx[0, i, j], fx[1, i, j], fx[2, i, j], fx[3, i, j] = _face_flux(prim, coef, 0, i, j, dx, dy)
+            fy[0, i, j], fy[1, i, j], fy[2, i, j], fy[3, i, j] = _face_flux(prim, coef, 1, i, j, dx, dy)
     for f in range(4):
         for i in range(nx):
             im = (i - 1) % nx

@@ -188,10 +188,8 @@ class ConfinedGasPDE(PDEBase):
     def solve(self, state, t_range, dt=None, tracker="auto", *, backend="numpy", solver="runge-kutta",
               ret_info=False, **kwargs):
         """py-pde's :meth:`~pde.pdes.base.PDEBase.solve` on the numpy backend (the compiled
-        kernels are called from it), after extending the reference trajectory to the end time
-        and loading :mod:`confgas.pde.imex` (the ``"imex"`` solver)."""
-        from . import imex  # noqa: F401  (registers the solver)
-
+        kernels are called from it), after extending the reference trajectory to the end time.
+        ``solver="imex"`` is :class:`confgas.pde.imex.IMEXSolver`."""
         t_end = t_range if np.isscalar(t_range) else t_range[1]
         self.reference.extend(float(t_end) + 1.0)
         self.last_rhs_failure = None

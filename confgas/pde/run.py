@@ -47,8 +47,10 @@ SCENE_KEYS = {"alpha", "delta_star0", "t_end", "box", "k0", "grid", "scheme", "s
 
 def run(pde: ConfinedGasPDE, state, t_end, path, *, solver="runge-kutta", tolerance=1e-8, adaptive=True,
         dt=None, imex_scheme="ars443", track=None, sample_interval=1.0, snapshot_every=0, progress=True,
-        parameters=None):
+        parameters=None, trackers_extra=()):
     """Evolve ``state`` to ``t_end`` and write ``path`` (see :mod:`confgas.pde.storage`).
+
+    ``trackers_extra`` are further py-pde trackers, e.g. ``pde.MemoryStorage().tracker(1.0)``.
 
     Returns ``(path, final_state, info)``.  On an unphysical state the
     :class:`~confgas.errors.UnphysicalStateError` propagates and ``path.part`` keeps every sample
@@ -71,7 +73,9 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver="runge-kutta", tolera
                            shape=list(grid.shape), tolerance=kwargs["tolerance"], adaptive=adaptive,
                            status="running")
         writer = H5Tracker(group, pde, grid, track, interrupts=sample_interval, snapshots=snapshot_every)
-        tracker_list = [writer] + ([trackers.ProgressTracker(interrupts=sample_interval)] if progress else [])
+        tracker_list = [writer, *trackers_extra]
+        if progress:
+            tracker_list.append(trackers.ProgressTracker(interrupts=sample_interval))
         try:
             final, info = pde.solve(pde.project(state), t_end, dt=dt, tracker=tracker_list, solver=solver,
                                     ret_info=True, **kwargs)

@@ -39,3 +39,15 @@ def test_cli_runs_a_packaged_scene_with_overrides(tmp_path, capsys):
     assert main(["--out", str(tmp_path), "--set", "alpha=1.5", "--set", "delta_star0=1e-3",
                  "--set", "t_end=1", "--set", "k0=0.2"]) == 1
     assert "alpha" in capsys.readouterr().err
+
+
+def test_run_accepts_py_pde_storage(tmp_path):
+    from pde import MemoryStorage
+
+    from confgas.pde import ConfinedGasPDE, initial, make_grid
+    from confgas.pde.run import run
+    storage = MemoryStorage()
+    grid = make_grid([10.0, 10.0], (8, 8))
+    run(ConfinedGasPDE(0.9, 1e-3), initial.with_modes(grid, [dict(k=2 * np.pi / 10, rho=1e-3)]), 2.0,
+        tmp_path / "r.h5", progress=False, trackers_extra=[storage.tracker(1.0)])
+    assert np.allclose(storage.times, [0, 1, 2]) and storage[0].data.shape == (4, 8, 8)
