@@ -4,7 +4,7 @@
 
 Prints a table and writes ``benchmarks/results/bench_md.md`` and ``bench_md.png``:
 * Numba compile time (cold cache) and cache-load time, each in a fresh interpreter;
-* collisions/s for N = 2000, n = 0.05: elastic, and the seed's run (alpha = 0.7,
+* collisions per CPU second for N = 2000, n = 0.05: elastic, and the seed's run (alpha = 0.7,
   Delta = 1e-4 v0(0)/sqrt 2, tau = 0 -> 400 through the 1e7-fold cooling);
 * cost per collision (elastic, n = 0.05) for N = 1e3 ... 1e6, and state memory per disk.
 """
@@ -37,12 +37,15 @@ def startup_seconds(cache_dir):
 
 
 def rate(sim, collisions, chunk=None):
-    """Collisions per second over ``collisions`` collisions, run in chunks (like sampling)."""
+    """Collisions per CPU second over ``collisions`` collisions, run in chunks (like sampling).
+
+    CPU time of this (single-threaded) process, so that other jobs on the shared cores do not
+    count; they still share the caches, so repeat on a quiet machine for the best figures."""
     chunk = chunk or collisions
-    t = time.perf_counter()
+    t = time.process_time()
     for _ in range(collisions // chunk):
         sim.run(chunk)
-    return collisions / (time.perf_counter() - t)
+    return collisions / (time.process_time() - t)
 
 
 def main():

@@ -47,20 +47,8 @@ class EDMD:
 
     def __init__(self, positions, velocities, box, alpha=1.0, delta=0.0, *, cell_size=None,
                  sync_every=None, collapse_tol=COLLAPSE_TOL):
-        pos = np.array(positions, dtype=float)
-        vel = np.array(velocities, dtype=float)
-        if pos.ndim != 2 or pos.shape[1] != 2:
-            raise ValueError(f"positions must have shape (N, 2), got {pos.shape}")
-        n = check_int("N (number of disks)", pos.shape[0], 2)
-        if vel.shape != pos.shape:
-            raise ValueError(f"velocities must have shape {pos.shape}, got {vel.shape}")
-        for name, arr in (("positions", pos), ("velocities", vel)):
-            if not np.all(np.isfinite(arr)):
-                k = int(np.argmin(np.all(np.isfinite(arr), axis=1)))
-                raise ValueError(f"{name} of disk {k} = {arr[k]} are not finite")
-        box = float(check_range("box", box, 4.0, math.inf, hi_open=True))
-        check_range("positions", pos, 0.0, box, hi_open=True)
-        _check_no_overlap(pos, box)
+        pos, vel, box = _checked_state(positions, velocities, box)
+        n = len(pos)
         self.alpha = check_alpha(alpha)
         self.delta = float(check_nonnegative("delta", delta))
         density = n / box**2
@@ -210,6 +198,25 @@ class EDMD:
         self._clock, self._offset = float(state["clock"]), float(state["offset"])
         self._collisions = int(state["collisions"])
         return self
+
+
+def _checked_state(positions, velocities, box):
+    """Validated float copies of the initial state (ValueError naming what is wrong)."""
+    pos = np.array(positions, dtype=float)
+    vel = np.array(velocities, dtype=float)
+    if pos.ndim != 2 or pos.shape[1] != 2:
+        raise ValueError(f"positions must have shape (N, 2), got {pos.shape}")
+    check_int("N (number of disks)", pos.shape[0], 2)
+    if vel.shape != pos.shape:
+        raise ValueError(f"velocities must have shape {pos.shape}, got {vel.shape}")
+    for name, arr in (("positions", pos), ("velocities", vel)):
+        if not np.all(np.isfinite(arr)):
+            k = int(np.argmin(np.all(np.isfinite(arr), axis=1)))
+            raise ValueError(f"{name} of disk {k} = {arr[k]} are not finite")
+    box = float(check_range("box", box, 4.0, math.inf, hi_open=True))
+    check_range("positions", pos, 0.0, box, hi_open=True)
+    _check_no_overlap(pos, box)
+    return pos, vel, box
 
 
 def _check_no_overlap(pos, box):
