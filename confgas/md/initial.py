@@ -3,8 +3,8 @@
 The seed's MD (Sec. 4) starts from uniformly distributed disks with Gaussian velocities. To compare
 MD with the linear theory (seed (2.18)-(2.20)) and the PDE on one Fourier mode, a macroscopic
 perturbation ``amplitude * cos(k . r)`` can be imposed on the density ``rho`` (2.12), the velocity
-``w_par`` / ``w_perp`` along / across ``k`` in units of ``v0(0)`` (2.13), or the temperature
-``theta`` (2.14), with ``k = harmonic * 2 pi / L`` along ``x`` or ``y``.
+``w_par`` / ``w_perp`` along ``k_hat`` / ``z_hat x k_hat`` in units of ``v0(0)`` (2.13), or the
+temperature ``theta`` (2.14), with ``k = harmonic * 2 pi / L`` along ``x`` or ``y``.
 """
 
 import math
@@ -111,10 +111,10 @@ def impose_velocity_mode(positions, velocities, box, temperature, mode):
     c = np.cos(mode.phase(positions, box))
     if mode.field == "theta":
         v *= np.sqrt(1 + mode.amplitude * c)[:, None]
-    else:
+    else:  # w_par along k_hat, w_perp along z_hat x k_hat (+y for k along x, -x for k along y)
         along = 0 if mode.direction == "x" else 1
-        axis = along if mode.field == "w_par" else 1 - along
-        v[:, axis] += mode.amplitude * math.sqrt(2 * temperature) * c
+        axis, sign = (along, 1.0) if mode.field == "w_par" else (1 - along, 1.0 - 2.0 * along)
+        v[:, axis] += sign * mode.amplitude * math.sqrt(2 * temperature) * c
     return v - v.mean(axis=0)
 
 

@@ -21,17 +21,18 @@ def test_random_state_is_reproducible_and_thermal():
     assert abs(obs["a2"]) < 4 * np.sqrt(20 / (4 * 300))  # Gaussian: std of the a2 estimate sqrt(5/N)
 
 
-@pytest.mark.parametrize("field, direction, observable", [
-    ("rho", "x", "n_kx"), ("w_par", "x", "ux_kx"), ("w_perp", "y", "ux_ky"),
-    ("w_perp", "x", "uy_kx"), ("theta", "y", "theta_ky"),
+@pytest.mark.parametrize("field, direction, observable, sign", [
+    ("rho", "x", "n_kx", 1), ("w_par", "x", "ux_kx", 1), ("w_perp", "y", "ux_ky", -1),
+    ("w_perp", "x", "uy_kx", 1), ("theta", "y", "theta_ky", 1),
 ])
-def test_imposed_mode_shows_in_its_observable(field, direction, observable):
+def test_imposed_mode_shows_in_its_observable(field, direction, observable, sign):
     """A mode A cos(k.r) gives a cos-component ~ N A / 2 (velocity scaled by v0(0), T
-    normalised); the thermal noise of the sum is ~ sqrt(N)/2, so 5 sigma is ~ 0.05 N A/2 here."""
+    normalised; w_perp along z x k, i.e. -x for k along y); the thermal noise of the sum is
+    ~ sqrt(N)/2, so 5 sigma is ~ 0.05 N A/2 here."""
     n, amp = 4000, 0.3
     mode = ImposedMode(field, amp, direction)
     obs = sample(*random_state(n, 0.05, 1.0, seed=1, mode=mode))["modes"]
-    assert obs[observable][0] == pytest.approx(n * amp / 2, rel=0.25)
+    assert sign * obs[observable][0] == pytest.approx(n * amp / 2, rel=0.25)
     assert abs(obs[observable][1]) < 0.25 * n * amp / 2
     other = "n_ky" if observable != "n_ky" else "n_kx"
     assert abs(obs[other][0]) < 0.25 * n * amp / 2
