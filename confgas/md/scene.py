@@ -17,8 +17,9 @@ Scene keys (in a ``[md]`` table, or at the top level of the dict):
 ``cell_size``      minimal cell side (default ~ 1/sqrt(n))
 ``plots``          figures to draw: ``fig5`` (u_x modes), ``fig6`` (density modes), ``fig7``
                    (first snapshot), ``fig8`` (u_y modes), ``temperature`` (T/T0 with T_st)
-``[md.mode]``      optional imposed mode: ``field`` (rho, w_par, w_perp, theta),
-                   ``amplitude``, ``direction`` (x, y), ``harmonic`` (default 1)
+``[md.mode]``      optional imposed mode ``amplitude * cos(k.r)``: ``field`` (rho; w_par along
+                   k; w_perp along z x k; theta), ``amplitude`` (velocities in units of v0(0)),
+                   ``direction`` of k (x, y), ``harmonic`` (k = harmonic 2 pi / L, default 1)
 =================  ==========================================================================
 
 The samples are taken on the tau schedule (collision counts ``round(tau N / 2)``), never on time.

@@ -102,3 +102,13 @@ def test_no_overlap_while_cooling_and_clustering():
         assert not pairs, f"overlapping pairs {sorted(pairs)[:3]} at tau = {sim.tau}"
     assert 0.5 * np.mean(np.sum(sim.velocities**2, axis=1)) < 1e-2
     np.testing.assert_allclose(sim.velocities.sum(axis=0), 0.0, atol=1e-12)
+
+
+def test_elastic_energy_and_momentum_over_many_collisions():
+    """alpha = 1, Delta = 0 over 1e5 collisions and 5 synchronisations: energy and momentum
+    drift only by accumulated round-off (~ sqrt(1e5) ulp)."""
+    sim = EDMD.random(1000, 0.05, 1.0, seed=9, sync_every=20_000)
+    e0, p0 = np.sum(sim.velocities**2), sim.velocities.sum(axis=0)
+    sim.run(100_000)
+    assert np.sum(sim.velocities**2) == pytest.approx(e0, rel=1e-12)
+    np.testing.assert_allclose(sim.velocities.sum(axis=0), p0, atol=1e-11)
