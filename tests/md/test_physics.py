@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from confgas.errors import UnphysicalStateError
 from confgas.md import EDMD
@@ -151,6 +152,8 @@ def test_seed_run_transverse_mode_grows_then_decays():
         obs = sample(sim.positions, sim.velocities, sim.box)
         perp.append(max(np.hypot(*obs["modes"]["ux_ky"]), np.hypot(*obs["modes"]["uy_kx"])))
         temps.append(obs["temperature"])
+        if tau % 25 == 0:  # clustered configurations: still no overlap
+            assert not cKDTree(sim.positions, boxsize=sim.box).query_pairs(1.0 - 1e-9)
     perp = np.array(perp)
     peak = int(np.argmax(perp))
     assert perp[peak] > 20 * 30 and 50 < peak < 200
