@@ -114,8 +114,8 @@ class IMEXSolver(AdaptiveSolverBase):
         grid = state.grid
         shape = tuple(grid.shape)
         rhs = self.pde.make_rhs(grid)
-        gx, gy, lap = (np.ascontiguousarray(v) for v in self.pde.symbols(grid))
-        gx, gy, lap = gx.astype(complex), gy.astype(complex), lap.astype(float)
+        gx, gy, lap = self.pde.symbols(grid)
+        gx, gy, lap = (np.ascontiguousarray(v, dtype=d) for v, d in ((gx, complex), (gy, complex), (lap, float)))
         mask = np.ascontiguousarray(self.pde.dealias_mask(grid), dtype=float)
         a_im, a_ex, c = TABLEAUX[self.scheme]
         u_h = U_H[:, None, None]
@@ -131,18 +131,14 @@ class IMEXSolver(AdaptiveSolverBase):
             x0 = fft(u - u_h)
             impl, expl = [], []
             for i in range(len(c)):
-                r = x0.copy()
-                for j in range(i):
-                    r += dt * (a_ex[i, j] * expl[j] + a_im[i, j] * impl[j])
-                t_i = t + c[i] * dt
-                rates = self.pde.homogeneous_rates(t_i)
+                r = x0 + dt * sum(a_ex[i, j] * expl[j] + a_im[i, j] * impl[j] for j in range(i))
+                rates = self.pde.homogeneous_rates(t + c[i] * dt)
                 x, lx = np.empty_like(r), np.empty_like(r)
                 implicit_stage(r, gx, gy, lap, mask, np.array([rates[f] for f in fields]), dt * a_im[i, i], x, lx)
-                if i == len(c) - 1:
-                    return u_h + ifft(x)
-                impl.append(lx)
-                expl.append(fft(rhs(u_h + ifft(x), t_i)) - lx)
-            raise AssertionError("unreachable")
+                if i < len(c) - 1:      # the last stage is the step (stiffly accurate)
+                    impl.append(lx)
+                    expl.append(fft(rhs(u_h + ifft(x), t + c[i] * dt)) - lx)
+            return u_h + ifft(x)
 
         return step
 
