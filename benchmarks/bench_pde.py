@@ -140,10 +140,10 @@ def main():
         amps_s = {f: 0.1 * a for f, a in SEED_AMPS.items()}
         mm = linear_modes(alpha=ALPHA, delta_star0=D0, k=k, s=s, **amps_s)
         ref = np.array([mm.rho, mm.w_par, mm.w_perp, mm.theta]).T[:, None, :]
-        for solver in ("runge-kutta", "imex"):
-            got, seconds, info = evolve("spectral", solver, n, 1e-9, amps_s, s, [(k, 0)], k=k)
+        for solver, tol in (("runge-kutta", 1e-9), ("imex", 1e-9), ("imex", 1e-11)):
+            got, seconds, info = evolve("spectral", solver, n, tol, amps_s, s, [(k, 0)], k=k)
             dt_mean = info["dt_statistics"]["mean"]
-            line = (f"| {case} | {solver} | 1e-09 | {rel_error(got, ref):.2e} | {seconds:.2f} | {info['steps']} | "
+            line = (f"| {case} | {solver} | {tol:.0e} | {rel_error(got, ref):.2e} | {seconds:.2f} | {info['steps']} | "
                     f"{dt_mean:.3g} |")
             lines.append(line)
             print(line, flush=True)

@@ -67,7 +67,10 @@ class ConfinedGasPDE(PDEBase):
             raise ValueError(f"scheme = {scheme!r} must be one of {SCHEMES}")
         self.scheme = scheme
         self.table = table or TransportTable(self.alpha, delta_range=(0.0, D_TABLE_MAX))
+        if self.table.alpha != self.alpha:
+            raise ValueError(f"table.alpha = {self.table.alpha!r} must equal alpha = {self.alpha!r}")
         self.kernel_data = self.table.kernel_data
+        self.d_max = float(self.kernel_data[0][lookup.D_MAX])   # largest tabulated Delta*
         self.reference = Reference(self.table, self.delta_star0)
         self.last_rhs_failure = None
         self._spectral = {}
@@ -79,7 +82,8 @@ class ConfinedGasPDE(PDEBase):
     def homogeneous_rates(self, s: float) -> dict:
         """The coefficients of (2.18)–(2.20) at Delta*_H(s) (for the linear operator)."""
         c = np.empty(lookup.N_COEFF)
-        lookup.coefficients(*self.kernel_data, self.delta_h(s), c)
+        if lookup.coefficients(*self.kernel_data, self.delta_h(s), c) != lookup.OK:
+            c[:] = math.nan
         return dict(zip(lookup.COEFF_FIELDS, c))
 
     # ---------------------------------------------------------------- discretisation
@@ -162,7 +166,7 @@ class ConfinedGasPDE(PDEBase):
         if status == eq.OK:
             d_h = self.delta_h(t)
             i = int(np.argmin(prim[3]))
-            if not (math.isfinite(d_h) and d_h / math.sqrt(prim[3].flat[i]) < D_TABLE_MAX):
+            if not (math.isfinite(d_h) and d_h / math.sqrt(prim[3].flat[i]) <= self.d_max):
                 status, where = eq.OUT_OF_TABLE, i
         if status == eq.OK:
             return

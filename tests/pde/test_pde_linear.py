@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from helpers import CASES, linear_reference, relative_error, run_mode
+from pde_helpers import CASES, linear_reference, relative_error, run_mode
 
 S = np.linspace(0, 100, 26)
 
