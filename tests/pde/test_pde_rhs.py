@@ -63,3 +63,21 @@ def test_fd_rhs_converges_at_second_order():
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     print("observed FD orders", orders)
     assert np.all((orders > 1.8) & (orders < 2.2)), orders
+
+
+@pytest.mark.parametrize("scheme", ["fd", "spectral"])
+def test_run_conserves_mass_and_scales_momentum(scheme):
+    """Over a nonlinear run (random fields, rms 0.1, plus a uniform flow 0.05 so sum M != 0):
+    every RK stage conserves sum N, so the run does to round-off (1e-13); sum M follows the
+    scalar ODE dM/ds = (zeta*_H/2) M, i.e. M(s)/M(0) = Delta*_H(s)/Delta*_H(0) (EQ §2), to the
+    step tolerance (1e-10 absolute; accepted 1e-8 relative)."""
+    pde = ConfinedGasPDE(0.8, 0.01, scheme=scheme)
+    grid = make_grid([20.0, 20.0], (16, 16))
+    rho, wx, wy, theta = initial.random_primitives(grid, 0.1, 1.0, seed=11)
+    state = pde.project(initial.from_primitives(grid, rho, wx + 0.05, wy, theta))
+    out = pde.solve(state, 10.0, tracker=None, adaptive=True, tolerance=1e-10)
+    n0, n1 = state.data[0].sum(), out.data[0].sum()
+    m0, m1 = state.data[1].sum(), out.data[1].sum()
+    assert abs(n1 / n0 - 1) < 1e-13
+    assert abs(m1 / m0 / (pde.delta_h(10.0) / 0.01) - 1) < 1e-8
+    assert pde.delta_h(10.0) / 0.01 > 1.5     # the momentum factor is far from 1
