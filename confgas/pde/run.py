@@ -1,7 +1,7 @@
 """Running the PDE: :func:`run` (objects in, HDF5 file out) and :func:`run_scene` (a scene dict).
 
 Scene keys (the ``[pde]`` table of a scene; ``alpha`` and ``delta_star0`` may also sit at the top
-level).  Amplitudes are a number or ``[re, im]``; lengths in l = 1/(n_H sigma), time in s.
+level or in the project scene's ``[model]`` and ``[initial]`` tables).  Amplitudes are a number or ``[re, im]``; lengths in l = 1/(n_H sigma), time in s.
 
 =================  =========================================================================
 ``alpha``           restitution coefficient, 0 < alpha <= 1 (required)
@@ -115,11 +115,13 @@ def _scene_box(cfg, modes):
 
 
 def scene_config(scene: dict) -> dict:
-    """The PDE configuration of a scene: its ``[pde]`` table plus top-level alpha/delta_star0."""
+    """The PDE configuration of a scene: its ``[pde]`` table, with ``alpha`` and ``delta_star0``
+    also taken from the top level or from the project scene tables ``[model]``/``[initial]``."""
     cfg = dict(scene.get("pde", scene))
-    for key in ("alpha", "delta_star0"):
-        if key not in cfg and key in scene:
-            cfg[key] = scene[key]
+    for key, table in (("alpha", "model"), ("delta_star0", "initial")):
+        for source in (scene, scene.get(table, {})):
+            if key not in cfg and key in source:
+                cfg[key] = source[key]
     unknown = set(cfg) - SCENE_KEYS
     if unknown:
         raise ValueError(f"unknown PDE scene keys {sorted(unknown)}; allowed: {sorted(SCENE_KEYS)}")

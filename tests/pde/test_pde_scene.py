@@ -51,3 +51,11 @@ def test_run_accepts_py_pde_storage(tmp_path):
     run(ConfinedGasPDE(0.9, 1e-3), initial.with_modes(grid, [dict(k=2 * np.pi / 10, rho=1e-3)]), 2.0,
         tmp_path / "r.h5", progress=False, trackers_extra=[storage.tracker(1.0)])
     assert np.allclose(storage.times, [0, 1, 2]) and storage[0].data.shape == (4, 8, 8)
+
+
+def test_scene_config_reads_project_scene_tables():
+    from confgas.pde.run import scene_config
+    cfg = scene_config({"model": {"alpha": 0.8}, "initial": {"delta_star0": 0.1}, "pde": {"t_end": 1.0}})
+    assert cfg == {"alpha": 0.8, "delta_star0": 0.1, "t_end": 1.0}
+    with pytest.raises(ValueError, match="needs 'delta_star0'"):
+        scene_config({"model": {"alpha": 0.8}, "pde": {"t_end": 1.0}})
