@@ -62,11 +62,11 @@ def main():
     elastic = EDMD.random(n, 0.05, 1.0, seed=1, alpha=1.0)
     elastic.run(n)
     r_el = rate(elastic, 400 * n // 2 if not args.quick else 50 * n, chunk=n // 4)
-    rows.append(("N = 2000, n = 0.05, alpha = 1", f"{r_el:.3g} collisions/s"))
+    rows.append(("N = 2000, n = 0.05, alpha = 1", f"{r_el:.3g} collisions per CPU second"))
     seed_run = EDMD.random(n, 0.05, 1.0, seed=1, alpha=0.7, delta=1e-4 * math.sqrt(2 * 1.0) / math.sqrt(2))  # 1e-4 v0(0)/sqrt 2
     r_seed = rate(seed_run, 400 * n // 2, chunk=n // 4)  # sampling every tau = 0.25, as the scenes
     t_ratio = 0.5 * (seed_run.velocities ** 2).sum(axis=1).mean()
-    rows.append(("N = 2000, seed run alpha = 0.7, tau 0 -> 400", f"{r_seed:.3g} collisions/s (T/T0 = {t_ratio:.3g})"))
+    rows.append(("N = 2000, seed run alpha = 0.7, tau 0 -> 400", f"{r_seed:.3g} collisions per CPU second (T/T0 = {t_ratio:.3g})"))
 
     sizes = [10**3, 10**4, 10**5] + ([] if args.quick else [10**6])
     costs = []
@@ -85,7 +85,8 @@ def main():
     print("\n".join(f"{a:<{width}}  {b}" for a, b in rows))
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / "bench_md.md").write_text(f"# confgas.md benchmark\n\n{table}\n\n"
-                                         f"Machine: {os.cpu_count()} cores shared; one core used.\n")
+                                         f"Machine: {os.cpu_count()} cores shared with other jobs (load average "
+                                         f"{os.getloadavg()[0]:.1f} at the end); one core used.\n")
     fig, ax = plt.subplots(figsize=(5, 3.5))
     ax.semilogx(sizes, costs, "o-")
     ax.set(xlabel="N (n = 0.05, alpha = 1)", ylabel="cost per collision (us)", ylim=(0, 1.3 * max(costs)),
