@@ -98,17 +98,17 @@ class IMEXSolver(AdaptiveSolverBase):
         backend: only ``"numpy"`` (the RHS kernels are compiled by themselves).
         adaptive: adapt the step (step doubling) to ``tolerance``.
         tolerance: absolute error per step for adaptive stepping.
-        scheme: ``"ars443"`` (default) or ``"ars222"``.
+        tableau: ``"ars443"`` (default) or ``"ars222"``.
     """
 
     name = "imex"
 
-    def __init__(self, pde, *, backend="numpy", adaptive=False, tolerance=1e-4, scheme="ars443"):
-        if scheme not in TABLEAUX:
-            raise ValueError(f"scheme = {scheme!r} must be one of {sorted(TABLEAUX)}")
+    def __init__(self, pde, *, backend="numpy", adaptive=False, tolerance=1e-4, tableau="ars443"):
+        if tableau not in TABLEAUX:
+            raise ValueError(f"tableau = {tableau!r} must be one of {sorted(TABLEAUX)}")
         super().__init__(pde, backend="numpy", adaptive=adaptive, tolerance=tolerance)
-        self.scheme = scheme
-        self.info["scheme"] = scheme
+        self.tableau = tableau
+        self.info["tableau"] = tableau
 
     def _make_single_step_variable_dt(self, state):
         grid = state.grid
@@ -117,7 +117,7 @@ class IMEXSolver(AdaptiveSolverBase):
         gx, gy, lap = self.pde.symbols(grid)
         gx, gy, lap = (np.ascontiguousarray(v, dtype=d) for v, d in ((gx, complex), (gy, complex), (lap, float)))
         mask = np.ascontiguousarray(self.pde.dealias_mask(grid), dtype=float)
-        a_im, a_ex, c = TABLEAUX[self.scheme]
+        a_im, a_ex, c = TABLEAUX[self.tableau]
         u_h = U_H[:, None, None]
         fields = ("zeta", "eta", "kappa", "mu", "zeta1", "psi")
 

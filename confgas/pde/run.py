@@ -63,7 +63,7 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver="runge-kutta", tolera
     track = track if track is not None else [(2 * math.pi / (grid.axes_bounds[0][1] - grid.axes_bounds[0][0]), 0.0)]
     kwargs = dict(adaptive=adaptive, tolerance=float(check_positive("tolerance", tolerance)))
     if solver == "imex":
-        kwargs["scheme"] = imex_scheme
+        kwargs["tableau"] = imex_scheme
     path = Path(path)
     with open_run_file(path) as h5:
         write_parameters(h5, parameters or {})

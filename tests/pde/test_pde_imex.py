@@ -16,15 +16,15 @@ def final_modes(solver, **kwargs):
     return mode_amplitudes(out.data, grid, [(K, 0), (2 * K, 0)])
 
 
-@pytest.mark.parametrize("scheme, order", [("ars222", 2), ("ars443", 3)])
-def test_imex_order(scheme, order):
+@pytest.mark.parametrize("tableau, order", [("ars222", 2), ("ars443", 3)])
+def test_imex_order(tableau, order):
     """Fixed steps dt = 2, 1, 0.5 (lambda dt up to ~1) on a nonlinear mode (amplitude 1e-2, so
     the explicit part matters too) against RK45 at tolerance 1e-13: observed orders within 0.4
     of the design order (the nonlinear 2k harmonic included)."""
     ref = final_modes("runge-kutta", adaptive=True, tolerance=1e-13)
-    errors = [np.abs(final_modes("imex", dt=dt, adaptive=False, scheme=scheme) - ref).max() for dt in (2.0, 1.0, 0.5)]
+    errors = [np.abs(final_modes("imex", dt=dt, adaptive=False, tableau=tableau) - ref).max() for dt in (2.0, 1.0, 0.5)]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    print(scheme, "errors", errors, "orders", orders)
+    print(tableau, "errors", errors, "orders", orders)
     assert np.all(np.abs(orders - order) < 0.4), orders
 
 
