@@ -45,12 +45,37 @@ def test_haff_law_per_collision():
     """Delta = 0: dT/dtau = -(1 - alpha^2)/2 T c(a2), c = (1 + 3a2/16)/(1 - a2/16) (each collision
     removes (1 - alpha^2) T on average, <g_n^2>_coll = 4T for a Maxwellian; N/2 collisions per
     unit tau). At alpha = 0.7, a2_HCS = 0.002, so c = 1.0005. Random walk of ln T:
-    std = (1 - alpha^2) sqrt(tau / 2N) = 0.6 % at N = 20000, tau = 5; tolerance 2 %."""
+    std = (1 - alpha^2) sqrt(tau / 2N) = 0.6 % at N = 20000, tau = 5; tolerance 2 %.
+    Dilute gas, n = 0.01 (measured deviation +0.7 % at tau = 5): the law neglects velocity
+    correlations, and at n = 0.05 the gas cools slower, by 1.5-1.9 % at tau = 5 and 6-7 % at
+    tau = 10 (N = 2000-80000), at n = 0.2 by 4 % and 18 %."""
     alpha, N = 0.7, 20000
-    sim = EDMD.random(N, 0.05, 1.0, seed=3, alpha=alpha)
+    sim = EDMD.random(N, 0.01, 1.0, seed=3, alpha=alpha)
     for tau in range(1, 6):
         sim.run(N // 2)
         assert temperature(sim) == pytest.approx(math.exp(-(1 - alpha**2) / 2 * tau), rel=0.02)
+
+
+def test_homogeneous_cooling_follows_theory():
+    """T(tau) through the 1e7-fold cooling of the Delta model against the theory's homogeneous
+    state (EQ §2: dD/ds = zeta* D/2 with the normal-solution a2, tau(s) from the collision
+    rate), in a dilute (n = 0.01) small box that keeps the shear mode stable (k_min l = 2.8 >
+    k_perp). Mean of ln T over 8 runs; tolerance 3 standard errors + 2 %. (At n = 0.05 the MD
+    lags behind by about 2 collisions per particle: T is 24 % high at tau = 25, 77 % at 50.)"""
+    from confgas.theory import homogeneous
+
+    N, taus = 500, np.array([5, 10, 25, 50, 75, 100, 150])
+    log_t = np.empty((8, len(taus)))
+    for seed in range(8):
+        sim = EDMD.random(N, 0.01, 1.0, seed=seed, alpha=0.7, delta=1e-4)
+        for i, tau in enumerate(taus):
+            sim.run(tau * N // 2 - sim.collisions)
+            log_t[seed, i] = math.log(temperature(sim))
+    s = np.linspace(0.0, 80.0, 8001)
+    theory = homogeneous(0.7, 1e-4 / math.sqrt(2.0), s)
+    expected = np.log(np.interp(taus, theory.tau, theory.T_ratio))
+    err = log_t.std(axis=0, ddof=1) / math.sqrt(len(log_t))
+    assert np.all(np.abs(log_t.mean(axis=0) - expected) < 3 * err + 0.02)
 
 
 @pytest.fixture(scope="module")
