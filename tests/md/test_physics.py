@@ -184,3 +184,9 @@ def test_seed_run_transverse_mode_grows_then_decays():
     assert perp[peak] > 20 * 30 and 50 < peak < 200
     assert perp[350:].max() < 0.15 * perp[peak]
     assert np.mean(temps[300:]) == pytest.approx(9.6884e-8, rel=0.02)
+
+
+def test_gas_at_rest_stops_with_a_clear_error():
+    pos = np.array([[1.0, 1.0], [3.0, 3.0]])
+    with pytest.raises(UnphysicalStateError, match="no further event: every disk is at rest"):
+        EDMD(pos, np.zeros((2, 2)), 10.0).run(1)
