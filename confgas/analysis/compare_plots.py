@@ -46,3 +46,38 @@ def table_markdown(rows, k, n_runs):
         if z2 is not None:
             lines.append(f"| mean z^2 ({a} vs {b}) | " + " | ".join(f"{v:.3g}" for v in z2) + " |")
     return "\n".join(lines) + "\n"
+
+
+def plot_spontaneous(s, tau, results, noise, path, title=""):
+    """Re and Im of the four fields at k_min along x and y: MD, PDE, linear theory vs tau."""
+    fig, axes = plt.subplots(4, 4, figsize=(16, 11), sharex=True)
+    for d, direction in enumerate("xy"):
+        for part_i, part in enumerate((np.real, np.imag)):
+            row = 2 * d + part_i
+            for j, f in enumerate(FIELDS):
+                ax = axes[row, j]
+                ax.plot(tau, part(results[direction]["md"][:, j]), color="C0", lw=0.8, label="MD")
+                for name, style in STYLE.items():
+                    ax.plot(tau, part(results[direction][name][:, j]), label=name, **style)
+                ax.axhspan(-noise[j], noise[j], color="0.9", zorder=0)
+                ax.set_title(f"{'Re' if part_i == 0 else 'Im'} {MODE_LABELS[f]}, $k\\parallel {direction}$",
+                             fontsize=9)
+    for ax in axes[-1]:
+        ax.set_xlabel(r"$\tau$ (collisions per particle)")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(title + "  (grey band: twice the single-mode noise)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def departure_markdown(rows, noise):
+    """Table of the first s at which PDE / linear theory leave the MD by more than ``noise``."""
+    lines = ["first s at which |X - MD| exceeds twice the single-mode noise "
+             f"({', '.join(f'{f}: {v:.3g}' for f, v in zip(FIELDS, noise))}); rms |X - MD| over the run", "",
+             "| k along | X | " + " | ".join(f"first s ({f})" for f in FIELDS) + " | "
+             + " | ".join(f"rms ({f})" for f in FIELDS) + " |", "|---|---|" + "---|" * (2 * len(FIELDS))]
+    for direction, other, first, rms in rows:
+        lines.append(f"| {direction} | {other} | " + " | ".join(f"{v:.3g}" for v in first) + " | "
+                     + " | ".join(f"{v:.3g}" for v in rms) + " |")
+    return "\n".join(lines) + "\n"

@@ -52,11 +52,11 @@ import h5py
 
 from ..io import atomic_h5, write_parameters
 from ..params import check_alpha, check_int, check_nonnegative, check_positive, check_range
-from . import imposed, theory_runs
+from . import imposed, spontaneous, theory_runs
 
 THEORY = ("coefficients", "homogeneous", "linear")
 EXTERNAL = {"md": "confgas.md.scene", "pde": "confgas.pde.run"}   # component -> module with run_scene
-COMPARISONS = ("imposed",)        # MD ensemble + PDE + linear theory from one initial mode
+COMPARISONS = ("imposed", "spontaneous")   # MD + PDE + linear theory from one initial state
 TOP_KEYS = {"name", "description", "model", "initial", *THEORY, *EXTERNAL, *COMPARISONS}
 DEFAULTS = {
     "coefficients": dict(delta_min=1e-4, delta_max=0.5, points=500, fields=["a2"], title=None),
@@ -68,6 +68,7 @@ SECTION_KEYS = {
     "initial": {"delta_star0", "k", "rho", "w_par", "w_perp", "theta", "w_par_reading"},
     **{comp: set(keys) for comp, keys in DEFAULTS.items()},
     "imposed": set(imposed.DEFAULTS),
+    "spontaneous": set(spontaneous.DEFAULTS),
 }
 
 
@@ -146,6 +147,8 @@ def run_scene(scene, outdir=None) -> Path:
             figures += theory_runs.run_linear(scene["linear"], alpha, init, h5, outdir, name)
         if "imposed" in scene:
             figures += imposed.run_imposed(scene["imposed"], alpha, init["delta_star0"], h5, outdir, name)
+        if "spontaneous" in scene:
+            figures += spontaneous.run_spontaneous(scene["spontaneous"], alpha, init["delta_star0"], h5, outdir, name)
     for comp, module_name in EXTERNAL.items():
         if comp in scene:
             module = importlib.import_module(module_name)   # imported (and compiled) only when named

@@ -1,0 +1,60 @@
+"""Coarse-graining and the spontaneous-fluctuation comparison."""
+
+import h5py
+import numpy as np
+import pytest
+
+from confgas.analysis import load_scene, modes, run_scene
+from confgas.analysis.coarse import coarse_grain
+from confgas.md.initial import ImposedMode, random_state
+
+
+def test_coarse_graining_keeps_totals_and_modes():
+    pos, vel, box = random_state(3000, 0.05, 1.0, 4, ImposedMode("w_perp", 0.2, "x"))
+    rho, wx, wy, theta = coarse_grain(pos, vel, box, (32, 32), 3)
+    t0 = 0.5 * np.mean(np.sum(vel**2, axis=1))
+    n = 1 + rho
+    # k = 0 terms: mass, momentum and kinetic energy of the box are exact (grid means of
+    # band-limited fields are exact on a grid finer than the band)
+    assert n.mean() == pytest.approx(1.0, abs=1e-12)
+    np.testing.assert_allclose([(n * wx).mean(), (n * wy).mean()], 0.0, atol=1e-12)
+    e = n * ((1 + theta) * t0 + t0 * (wx**2 + wy**2))      # n (T + u^2/2) with u = w sqrt(2 T0)
+    assert e.mean() == pytest.approx(t0, rel=1e-12)
+    # the k_min mode of the density field is the particles' own (band-limited fields are exact)
+    from confgas.pde.model import make_grid
+    from confgas.pde.modes import mode_amplitude
+
+    grid = make_grid([box, box], [32, 32])
+    k = [2 * np.pi / box, 0.0]
+    want = modes.particle_modes(pos, vel, box, [k], 1.0)[0]
+    assert mode_amplitude(rho, grid, k) == pytest.approx(want[0], abs=1e-12)
+    # velocity: primitive u = p/n differs from p at second order (rho_k ~ 0.05 x w ~ 0.2)
+    assert mode_amplitude(wy, grid, k) == pytest.approx(want[2], abs=0.02)
+    assert abs(want[2] - 0.2) < 0.08          # the imposed mode, within thermal noise
+
+
+def test_coarse_graining_bad_input():
+    pos, vel, box = random_state(200, 0.05, 1.0, 0)
+    with pytest.raises(ValueError, match="harmonics"):
+        coarse_grain(pos, vel, box, (32, 32), 0)
+    with pytest.raises(ValueError, match="grid finer"):
+        coarse_grain(pos, vel, box, (8, 8), 4)
+
+
+def test_spontaneous_scene_reduced(tmp_path):
+    sc = load_scene("compare_spontaneous")
+    sc["spontaneous"].update(N=1000, tau_max=20, tau_start=5, harmonics=2, pde={"grid": [32, 32]})
+    out = run_scene(sc, tmp_path)
+    with h5py.File(out / "run.h5") as h5:
+        g = h5["compare/spontaneous"]
+        s = g["s"][()]
+        for d in ("x", "y"):
+            md, pde, lin = (g[f"k_{d}/{key}"][()] for key in ("md", "pde", "linear"))
+            # all three start from the MD's k_min amplitudes at tau_start (the PDE through the
+            # coarse-grained fields: exact for rho, second order for the others)
+            np.testing.assert_allclose(lin[0], md[0], atol=1e-12)
+            assert abs(pde[0, 0] - md[0, 0]) < 1e-9
+            np.testing.assert_allclose(pde[0], md[0], atol=0.03)
+            assert np.all(np.isfinite(g[f"k_{d}/rms_pde"][()]))
+    assert s[0] == 0 and np.all(np.diff(s) > 0)
+    assert "first s" in (out / "compare_spontaneous_spontaneous.md").read_text()
