@@ -59,3 +59,19 @@ def test_scene_config_reads_project_scene_tables():
     assert cfg == {"alpha": 0.8, "delta_star0": 0.1, "t_end": 1.0}
     with pytest.raises(ValueError, match="needs 'delta_star0'"):
         scene_config({"model": {"alpha": 0.8}, "pde": {"t_end": 1.0}})
+
+
+def test_run_scene_from_field_arrays(tmp_path):
+    """The path the analysis uses for coarse-grained MD: fields from an .npz file."""
+    from confgas.pde import make_grid
+    from confgas.pde.modes import mode_amplitudes
+    grid = make_grid([10.0, 10.0], (8, 8))
+    x = np.moveaxis(grid.cell_coords, -1, 0)[0]
+    np.savez(tmp_path / "f.npz", rho=0.01 * np.cos(2 * np.pi * x / 10), w_x=np.zeros((8, 8)),
+             w_y=np.zeros((8, 8)), theta=np.zeros((8, 8)))
+    path = run_scene(dict(alpha=0.9, delta_star0=1e-3, pde=dict(t_end=0.5, box=[10.0, 10.0], grid=[8, 8],
+                                                                 fields=str(tmp_path / "f.npz"), progress=False)),
+                     tmp_path)
+    with h5py.File(path) as h5:
+        assert abs(h5["pde/modes/value"][0, 0, 0] - 0.01) < 1e-15
+        assert np.allclose(h5["pde/wavevectors"][()], [[2 * np.pi / 10, 0]])
