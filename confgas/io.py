@@ -79,15 +79,17 @@ def atomic_h5(path, mode: str = "w"):
 
 
 @contextlib.contextmanager
-def open_run_file(path):
+def open_run_file(path, resume: bool = False):
     """Open ``<path>.part`` for a run that appends samples; rename to ``path`` on success.
 
-    On an exception the ``.part`` file stays, holding every sample flushed so far.
+    On an exception the ``.part`` file stays, holding every sample flushed so far;
+    ``resume=True`` reopens that file for appending (restart from a checkpoint) instead of
+    starting it afresh.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     part = path.with_name(path.name + ".part")
-    with h5py.File(part, "w") as h5:
+    with h5py.File(part, "a" if resume else "w") as h5:
         yield h5
     os.replace(part, path)
 
@@ -95,19 +97,31 @@ def open_run_file(path):
 class Series:
     """A growing H5MD-style time series: ``<group>/<name>/{step,time,value}``.
 
-    ``append`` adds one sample and flushes the file.
+    ``append`` adds one sample and flushes the file; :meth:`reopen` continues a series already
+    on disk.  Chunks hold up to ~1 MiB of values (whole snapshots of large systems one by one).
     """
 
     def __init__(self, group: h5py.Group, name: str, shape=(), dtype=float, unit: str | None = None):
         self.group = group.require_group(name)
         shape = tuple(shape)
+        per_sample = max(1, int(np.prod(shape)) * np.dtype(dtype).itemsize)
+        rows = int(min(256, max(1, 2**20 // per_sample)))
         self.step = self.group.create_dataset("step", (0,), maxshape=(None,), dtype=np.int64)
         self.time = self.group.create_dataset("time", (0,), maxshape=(None,), dtype=float)
         self.value = self.group.create_dataset(
-            "value", (0, *shape), maxshape=(None, *shape), dtype=dtype, chunks=(64, *shape) if shape else (256,)
-        )
+            "value", (0, *shape), maxshape=(None, *shape), dtype=dtype, chunks=(rows, *shape))
         if unit is not None:
             self.value.attrs["unit"] = unit
+
+    @classmethod
+    def reopen(cls, group: h5py.Group, name: str, length: int) -> "Series":
+        """The series ``group/name`` already on disk, cut back to its first ``length`` samples."""
+        self = cls.__new__(cls)
+        self.group = group[name]
+        self.step, self.time, self.value = self.group["step"], self.group["time"], self.group["value"]
+        for ds in (self.step, self.time, self.value):
+            ds.resize(length, axis=0)
+        return self
 
     def __len__(self) -> int:
         return self.step.shape[0]

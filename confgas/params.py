@@ -17,13 +17,19 @@ def check_range(name, value, lo=-math.inf, hi=math.inf, *, lo_open=False, hi_ope
     if arr.size == 0:
         raise ValueError(f"{name} is empty; it must hold values in {allowed}")
     if not np.all(np.isfinite(arr)) and not (np.isinf(hi) and not hi_open and np.all(arr > lo)):
-        raise ValueError(f"{name} = {value!r} is not finite; allowed range {allowed}")
+        raise ValueError(f"{name} = {_show(value)} is not finite; allowed range {allowed}")
     bad = (arr <= lo) if lo_open else (arr < lo)
     bad |= (arr >= hi) if hi_open else (arr > hi)
     if np.any(bad):
         shown = arr.flat[np.argmax(bad.ravel())]
-        raise ValueError(f"{name} = {shown!r} is outside the allowed range {allowed}")
+        raise ValueError(f"{name} = {float(shown)!r} is outside the allowed range {allowed}")
     return value
+
+
+def _show(value):
+    """A value for an error message: plain floats rather than numpy reprs."""
+    arr = np.asarray(value, dtype=float)
+    return repr(float(arr)) if arr.ndim == 0 else repr(arr.tolist())
 
 
 def check_alpha(alpha):

@@ -35,7 +35,8 @@ from ..params import check_positive, check_range
 from . import plots
 from .engine import EDMD
 from .initial import ImposedMode
-from .storage import H5MDWriter, open_run_file, read_checkpoint, write_checkpoint
+from ..io import open_run_file
+from .storage import H5MDWriter, read_checkpoint, write_checkpoint
 
 KNOWN_KEYS = {"N", "density", "T0", "alpha", "delta", "delta_star0", "seed", "tau_max", "sample_every",
               "snapshots", "checkpoint_every", "cell_size", "plots", "mode", "name", "description"}

@@ -17,9 +17,6 @@ Checkpoint file: every state array of :meth:`EDMD.get_state` as a dataset, the s
 attributes, plus the number of samples already written; written whole and renamed atomically.
 """
 
-import contextlib
-import os
-from pathlib import Path
 
 import h5py
 import numpy as np
@@ -28,16 +25,6 @@ from .. import __version__
 from ..io import Series, atomic_h5, write_parameters
 from . import observables
 from .engine import EDMD
-
-
-class _Reopened(Series):
-    """A :class:`confgas.io.Series` already on disk, cut back to its first ``length`` samples."""
-
-    def __init__(self, group, name, length):  # noqa: super().__init__ would create the datasets
-        self.group = group[name]
-        self.step, self.time, self.value = self.group["step"], self.group["time"], self.group["value"]
-        for ds in (self.step, self.time, self.value):
-            ds.resize(length, axis=0)
 
 
 class H5MDWriter:
@@ -53,7 +40,7 @@ class H5MDWriter:
             _write_header(h5, sim, parameters)
             make = lambda group, name, shape=(): Series(h5.require_group(group), name, shape)  # noqa: E731
         else:
-            make = lambda group, name, shape=(): _Reopened(  # noqa: E731
+            make = lambda group, name, shape=(): Series.reopen(  # noqa: E731
                 h5[group], name, resume_snapshots if group == "particles/all" else resume_samples)
         self.scalars = {name: make("observables", name) for name in ("temperature", "a2", "a3", "collisions_per_particle")}
         self.momentum = make("observables", "momentum", (2,))
@@ -101,18 +88,6 @@ def _write_header(h5, sim, parameters):
     box.attrs["dimension"] = 2
     box.attrs["boundary"] = np.array([b"periodic", b"periodic"])
     box.create_dataset("edges", data=[sim.box, sim.box])
-
-
-@contextlib.contextmanager
-def open_run_file(path, resume=False):
-    """Like :func:`confgas.io.open_run_file`, but ``resume=True`` reopens an existing
-    ``<path>.part`` for appending instead of starting it afresh."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    part = path.with_name(path.name + ".part")
-    with h5py.File(part, "a" if resume else "w") as h5:
-        yield h5
-    os.replace(part, path)
 
 
 def write_checkpoint(path, sim, **counters):
