@@ -7,13 +7,17 @@ discretisations), :mod:`.reference` (homogeneous reference Delta*_H(s)), :mod:`.
 (``run``, ``run_scene``), ``__main__`` (CLI).
 """
 
-from . import _cache, equations, fd, imex, reference, spectral
+from pathlib import Path
+
+from ..numba_cache import refresh
+from . import equations, fd, imex, reference, spectral
 from .model import ConfinedGasPDE, make_grid, make_state
 from .modes import MODE_FIELDS, mode_amplitude, mode_amplitudes
 from .run import run_scene
 
-_cache.refresh([equations.local_coefficients, fd.rhs, spectral._nodal_fluxes, imex.implicit_stage,
-                reference._integrate])
+_THEORY = Path(__file__).parent.parent / "theory"
+refresh([equations.local_coefficients, fd.rhs, spectral._nodal_fluxes, imex.implicit_stage, reference._integrate],
+        [_THEORY / f"{m}.py" for m in ("lookup", "closed_forms", "normal_solutions")])
 
 __all__ = ["MODE_FIELDS", "ConfinedGasPDE", "make_grid", "make_state", "mode_amplitude", "mode_amplitudes",
            "run_scene"]

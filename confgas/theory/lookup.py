@@ -17,10 +17,12 @@ garbage silently.
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 from numba import njit
 
+from ..numba_cache import refresh
 from . import closed_forms as cf
 from .normal_solutions import D_START, GAP, N_FIELDS
 
@@ -114,3 +116,8 @@ def coefficients_many(meta, y_cool, m_cool, y_heat, m_heat, special, d):
     for i in range(n):
         status[i] = coefficients(meta, y_cool, m_cool, y_heat, m_heat, special, d[i], values[i])
     return values, status
+
+
+# the kernels embed closed_forms and the constants of normal_solutions: recompile when they change
+refresh([_zeta, _z_coef, _psi, _hermite, normal_solution, coefficients, coefficients_many],
+        [Path(cf.__file__), Path(__file__).parent / "normal_solutions.py"])
