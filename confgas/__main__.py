@@ -26,6 +26,7 @@ def main(argv=None) -> int:
             print(f"error: {err}", file=sys.stderr)
             return 2
         print(f"{scene}: wrote {outdir}")
+        print((outdir / "summary.md").read_text(), end="")
     return 0
 
 

@@ -44,6 +44,7 @@ scene does not name are neither imported nor compiled; ``run.h5`` lists them und
 
 import importlib
 import json
+import time
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -129,30 +130,54 @@ def _validate(data: dict) -> dict:
 
 
 def run_scene(scene, outdir=None) -> Path:
-    """Run every component the scene names; return the folder with ``run.h5`` and figures."""
+    """Run every component the scene names; return the folder with ``run.h5`` and figures.
+
+    ``outdir/summary.md`` (also in ``run.h5`` as ``parameters.attrs["summary"]``) says what was
+    computed, how long it took, and what was left out and why.
+    """
     scene = load_scene(scene)
     outdir = Path(outdir or Path("out") / scene["name"])
     outdir.mkdir(parents=True, exist_ok=True)
     name, alpha = scene["name"], scene.get("model", {}).get("alpha")
     init = scene.get("initial", {})
-    skipped = [c for c in (*THEORY, *EXTERNAL, *COMPARISONS) if c not in scene]
-    figures = []
+    runners = {
+        "coefficients": lambda h5: theory_runs.run_coefficients(scene["coefficients"], alpha, h5, outdir, name),
+        "homogeneous": lambda h5: theory_runs.run_homogeneous(scene["homogeneous"], alpha, init, h5, outdir, name),
+        "linear": lambda h5: theory_runs.run_linear(scene["linear"], alpha, init, h5, outdir, name),
+        "imposed": lambda h5: imposed.run_imposed(scene["imposed"], alpha, init["delta_star0"], h5, outdir, name),
+        "spontaneous": lambda h5: spontaneous.run_spontaneous(scene["spontaneous"], alpha, init["delta_star0"], h5,
+                                                              outdir, name),
+    }
+    heavy = {"md", "pde", "imposed", "spontaneous"}     # the components that need MD or PDE kernels
+    done = []
+    left_out = [f"{c}: not named in the scene ({'its code was not imported or compiled' if c in heavy else 'not run'})"
+                for c in (*runners, *EXTERNAL) if c not in scene]
+    if "snapshot_every" not in scene.get("pde", {}):
+        left_out.append("PDE field snapshots: not requested (mode amplitudes only)")
     with atomic_h5(outdir / "run.h5") as h5:
-        write_parameters(h5, {"scene": json.dumps(scene), "skipped": skipped})
-        if "coefficients" in scene:
-            figures += theory_runs.run_coefficients(scene["coefficients"], alpha, h5, outdir, name)
-        if "homogeneous" in scene:
-            figures += theory_runs.run_homogeneous(scene["homogeneous"], alpha, init, h5, outdir, name)
-        if "linear" in scene:
-            figures += theory_runs.run_linear(scene["linear"], alpha, init, h5, outdir, name)
-        if "imposed" in scene:
-            figures += imposed.run_imposed(scene["imposed"], alpha, init["delta_star0"], h5, outdir, name)
-        if "spontaneous" in scene:
-            figures += spontaneous.run_spontaneous(scene["spontaneous"], alpha, init["delta_star0"], h5, outdir, name)
+        write_parameters(h5, {"scene": json.dumps(scene)})
+        for comp, runner in runners.items():
+            if comp in scene:
+                start = time.perf_counter()
+                figures = runner(h5)
+                done.append((comp, time.perf_counter() - start, [f.name for f in figures]))
+        _summarise(h5, outdir, done, left_out)
     for comp, module_name in EXTERNAL.items():
         if comp in scene:
+            start = time.perf_counter()
             module = importlib.import_module(module_name)   # imported (and compiled) only when named
             path = module.run_scene(scene, outdir)
+            done.append((comp, time.perf_counter() - start, [Path(path).name]))
             with h5py.File(outdir / "run.h5", "r+") as h5:
                 h5[comp] = h5py.ExternalLink(Path(path).name, "/")
+                _summarise(h5, outdir, done, left_out)
     return outdir
+
+
+def _summarise(h5, outdir, done, left_out):
+    lines = ["computed:"] + [f"  {c}: {t:.2f} s -> {', '.join(files)}" for c, t, files in done]
+    lines += ["left out:"] + [f"  {reason}" for reason in left_out]
+    text = "\n".join(lines) + "\n"
+    h5["parameters"].attrs["summary"] = text
+    h5["parameters"].attrs["skipped"] = json.dumps([r.split(":")[0] for r in left_out if "not named" in r])
+    (outdir / "summary.md").write_text(text)

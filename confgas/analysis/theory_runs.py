@@ -30,7 +30,8 @@ def run_coefficients(sec, alpha, h5, outdir, name):
     tab = table_for(alpha, sec["delta_min"], sec["delta_max"])
     c = tab(d)
     grp = h5.create_group("theory/coefficients")
-    grp.attrs.update(alpha=alpha, delta_star_st=tab.steady.delta_star, a2_st=tab.steady.a2)
+    grp.attrs.update(alpha=alpha, delta_star_st=tab.steady.delta_star, a2_st=tab.steady.a2,
+                     table_delta_range=tab.delta_range)
     grp["delta_star"] = d
     for f in COEFF_NAMES:
         grp[f] = getattr(c, f)
@@ -69,7 +70,8 @@ def run_linear(sec, alpha, init, h5, outdir, name):
     d_st = tab.steady.delta_star
     delta_T = ((d_st / m.delta_star) ** 2 - 1) / 100
     grp = h5.create_group("theory/linear")
-    grp.attrs.update(alpha=alpha, k=init["k"], delta_star0=d0, w_par_reading=init.get("w_par_reading", "literal"))
+    grp.attrs.update(alpha=alpha, k=init["k"], delta_star0=d0, w_par_reading=init.get("w_par_reading", "literal"),
+                     table_delta_range=tab.delta_range)
     for f in ("s", "delta_star", "T_ratio", "tau", "rho", "w_par", "w_perp", "theta", "lambda_perp"):
         grp[f] = getattr(m, f)
     grp["delta_T_star"] = delta_T
@@ -81,9 +83,10 @@ def run_linear(sec, alpha, init, h5, outdir, name):
 def run_homogeneous(sec, alpha, init, h5, outdir, name):
     """Homogeneous evolution T_H(s), Delta*_H(s), tau(s)."""
     s = np.linspace(0.0, sec["s_max"], sec["samples"])
-    h = homogeneous(alpha, init["delta_star0"], s, table=table_for(alpha, init["delta_star0"]))
+    tab = table_for(alpha, init["delta_star0"])
+    h = homogeneous(alpha, init["delta_star0"], s, table=tab)
     grp = h5.create_group("theory/homogeneous")
-    grp.attrs.update(alpha=alpha, delta_star0=init["delta_star0"])
+    grp.attrs.update(alpha=alpha, delta_star0=init["delta_star0"], table_delta_range=tab.delta_range)
     for f in ("s", "delta_star", "T_ratio", "tau", "t", "a2"):
         grp[f] = getattr(h, f)
     path = outdir / f"{name}_homogeneous.png"
