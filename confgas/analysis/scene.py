@@ -150,7 +150,7 @@ def run_scene(scene, outdir=None) -> Path:
     }
     heavy = {"md", "pde", "imposed", "spontaneous"}     # the components that need MD or PDE kernels
     done = []
-    left_out = [f"{c}: not named in the scene ({'its code was not imported or compiled' if c in heavy else 'not run'})"
+    left_out = [f"{c}: not named in the scene ({'no MD or PDE kernel imported or compiled' if c in heavy else 'not run'})"
                 for c in (*runners, *EXTERNAL) if c not in scene]
     if "snapshot_every" not in scene.get("pde", {}):
         left_out.append("PDE field snapshots: not requested (mode amplitudes only)")
