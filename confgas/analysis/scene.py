@@ -32,8 +32,11 @@ Schema (every table optional except ``[model]`` when a theory component is named
     samples = 801
     rtol = 1e-10
 
+    [imposed]                          # MD ensemble vs PDE vs linear theory: confgas.analysis.imposed
+    [spontaneous]                      # MD trajectory -> PDE and linear: confgas.analysis.spontaneous
+    [sweep]                            # one run per value of a key: confgas.analysis.sweep
     [md]                               # event-driven MD: keys of confgas.md.scene
-    [pde]                              # nonlinear PDE: keys of confgas.pde (when present)
+    [pde]                              # nonlinear PDE: keys of confgas.pde.run
 
 Output, in one folder per run: ``run.h5`` with ``parameters/`` (the scene as JSON, package
 versions), ``theory/<component>/`` datasets, and external links ``md`` and ``pde`` to the files
@@ -53,12 +56,12 @@ import h5py
 
 from ..io import atomic_h5, write_parameters
 from ..params import check_alpha, check_int, check_nonnegative, check_positive, check_range
-from . import imposed, spontaneous, theory_runs
+from . import imposed, spontaneous, sweep, theory_runs
 
 THEORY = ("coefficients", "homogeneous", "linear")
 EXTERNAL = {"md": "confgas.md.scene", "pde": "confgas.pde.run"}   # component -> module with run_scene
 COMPARISONS = ("imposed", "spontaneous")   # MD + PDE + linear theory from one initial state
-TOP_KEYS = {"name", "description", "model", "initial", *THEORY, *EXTERNAL, *COMPARISONS}
+TOP_KEYS = {"name", "description", "model", "initial", "sweep", *THEORY, *EXTERNAL, *COMPARISONS}
 DEFAULTS = {
     "coefficients": dict(delta_min=1e-4, delta_max=0.5, points=500, fields=["a2"], title=None),
     "homogeneous": dict(s_max=100.0, samples=501, title=None),
@@ -126,6 +129,8 @@ def _validate(data: dict) -> dict:
                 check_int(f"{comp}.samples", data[comp]["samples"], 2)
     if "linear" in data:
         check_nonnegative("initial.k", data.get("initial", {}).get("k", float("nan")))
+    if "sweep" in data:
+        sweep.check(data["sweep"], data)
     return data
 
 
@@ -138,6 +143,14 @@ def run_scene(scene, outdir=None) -> Path:
     scene = load_scene(scene)
     outdir = Path(outdir or Path("out") / scene["name"])
     outdir.mkdir(parents=True, exist_ok=True)
+    if "sweep" in scene:
+        start = time.perf_counter()
+        figures = sweep.run_sweep(scene, outdir)
+        with atomic_h5(outdir / "run.h5") as h5:
+            write_parameters(h5, {"scene": json.dumps(scene)})
+            _summarise(h5, outdir, [("sweep", time.perf_counter() - start, [f.name for f in figures])],
+                       [f"points: one full run each in sweep/ ({len(scene['sweep']['values'])} values)"])
+        return outdir
     name, alpha = scene["name"], scene.get("model", {}).get("alpha")
     init = scene.get("initial", {})
     runners = {

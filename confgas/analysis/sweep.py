@@ -1,0 +1,109 @@
+"""Sweeps: one scene run per value of a parameter, through the executor.
+
+Scene table ``[sweep]``::
+
+    parameter = "imposed.amplitude"    dotted path of the scene key to vary ("model.alpha",
+                                       "initial.delta_star0", "imposed.N", "linear.s_max", ...)
+    values = [0.02, 0.05, 0.1]
+    executor = "local"                 or "serial", "dask" (scheduler = "tcp://..." optional)
+
+Each point runs the whole scene (without its ``[sweep]``) in ``outdir/sweep/<i>_<value>/`` as its
+own task, so a crashed point is reported and rerun alone.  Inside a point, MD ensembles run
+serially (the points themselves are the parallel tasks).  The summary figure plots, per field,
+the discrepancies the point's comparison wrote (``rms_*`` and ``z2_*`` datasets of
+``compare/imposed``), or for theory-only scenes nothing but the point list.
+"""
+
+import copy
+import json
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .executor import EXECUTORS, Task, run_tasks  # noqa: E402
+from .modes import FIELDS  # noqa: E402
+from .tasks import scene_task  # noqa: E402
+
+KEYS = {"parameter", "values", "executor", "scheduler", "workers"}
+
+
+def check(sec, scene):
+    """Validate a ``[sweep]`` table against the scene it varies."""
+    unknown = set(sec) - KEYS
+    if unknown:
+        raise ValueError(f"scene: unknown keys {sorted(unknown)} in [sweep]; allowed {sorted(KEYS)}")
+    if "parameter" not in sec or not sec.get("values"):
+        raise ValueError("[sweep] needs parameter = 'table.key' and a non-empty values list")
+    table, _, key = sec["parameter"].partition(".")
+    if not key or table not in scene or not isinstance(scene[table], dict):
+        raise ValueError(f"sweep.parameter = {sec['parameter']!r}: the scene has no table [{table}] to vary")
+    if sec.get("executor", "local") not in EXECUTORS:
+        raise ValueError(f"sweep.executor = {sec['executor']!r}; allowed {EXECUTORS}")
+
+
+def point_scene(scene, parameter, value):
+    """The scene of one point: the parameter set, no [sweep], MD ensembles serial."""
+    sub = copy.deepcopy({k: v for k, v in scene.items() if k != "sweep"})
+    table, _, key = parameter.partition(".")
+    sub[table][key] = value
+    if "imposed" in sub:
+        sub["imposed"]["executor"] = "serial"
+    sub["name"] = f"{scene['name']}_{key}{value}"
+    return sub
+
+
+def run_sweep(scene, outdir):
+    """Run every point; write ``outdir/sweep/tasks.json``, ``sweep.json`` and a summary figure."""
+    sec = scene["sweep"]
+    tasks = [Task(f"{i}_{v}", scene_task, outdir / "sweep" / f"{i}_{v}",
+                  dict(scene=point_scene(scene, sec["parameter"], v)), expect="run.h5")
+             for i, v in enumerate(sec["values"])]
+    outcomes = run_tasks(tasks, executor=sec.get("executor", "local"), scheduler=sec.get("scheduler"),
+                         workers=sec.get("workers"), report=outdir / "sweep" / "tasks.json")
+    points = []
+    for value, out in zip(sec["values"], outcomes):
+        point = {"value": value, "status": out.status, "error": out.error}
+        if out.status in ("ok", "skipped"):
+            with h5py.File(out.path, "r") as h5:
+                if "compare/imposed" in h5:
+                    g = h5["compare/imposed"]
+                    point.update({name: g[name][()].tolist() for name in g if name.startswith(("rms_", "z2_"))})
+        points.append(point)
+    (outdir / "sweep.json").write_text(json.dumps({"parameter": sec["parameter"], "points": points}, indent=1))
+    figure = outdir / f"{scene['name']}_sweep.png"
+    _plot(sec["parameter"], points, figure)
+    return [figure]
+
+
+def _plot(parameter, points, path):
+    ok = [p for p in points if any(k.startswith("rms_") for k in p)]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    for j, f in enumerate(FIELDS):
+        if ok:
+            x = [p["value"] for p in ok]
+            axes[0].plot(x, [p["rms_md_vs_linear"][j] for p in ok], "o-", color=f"C{j}", label=f)
+            axes[0].plot(x, [p["rms_pde_vs_linear"][j] for p in ok], "s--", color=f"C{j}")
+            if "z2_md_vs_linear" in ok[0]:
+                axes[1].plot(x, [p["z2_md_vs_linear"][j] for p in ok], "o-", color=f"C{j}", label=f)
+    axes[0].set_ylabel("rms difference / amplitude")
+    axes[0].set_title("o: MD - linear,  s: PDE - linear", fontsize=9)
+    axes[0].set_ylim(bottom=1e-5)   # below: round-off of fields the mode does not excite
+    axes[1].set_ylabel("mean z^2, MD vs linear")
+    axes[1].axhline(1, color="0.6", lw=0.8)
+    for ax in axes:
+        ax.set_xlabel(parameter)
+        ax.set_yscale("log")
+    failed = [str(p["value"]) for p in points if p["status"] == "failed"]
+    fig.suptitle(f"sweep of {parameter}" + (f" (failed: {', '.join(failed)})" if failed else ""), fontsize=10)
+    if ok:
+        axes[0].legend(fontsize=8)
+    else:
+        axes[0].text(0.5, 0.5, "no comparison in this scene:\nsee each point's run.h5", ha="center",
+                     transform=axes[0].transAxes)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
