@@ -81,3 +81,25 @@ def departure_markdown(rows, noise):
         lines.append(f"| {direction} | {other} | " + " | ".join(f"{v:.3g}" for v in first) + " | "
                      + " | ".join(f"{v:.3g}" for v in rms) + " |")
     return "\n".join(lines) + "\n"
+
+
+def plot_snapshots(positions, box, density, tau_md, tau_pde, path):
+    """MD particle positions (top) and the PDE density n/n_H (bottom) at about the same tau."""
+    n = len(tau_md)
+    fig, axes = plt.subplots(2, n, figsize=(4.2 * n, 8.2), squeeze=False)
+    vmax = max(float(np.max(d)) for d in density)
+    for i in range(n):
+        top, bottom = axes[0, i], axes[1, i]
+        top.scatter(positions[i][:, 0], positions[i][:, 1], s=1.5, color="k", lw=0)
+        top.set_title(f"MD, tau = {tau_md[i]:g}", fontsize=9)
+        im = bottom.imshow(density[i].T, origin="lower", extent=(0, box, 0, box), cmap="viridis", vmin=0, vmax=vmax)
+        bottom.set_title(f"PDE n/n_H, tau = {tau_pde[i]:.1f}", fontsize=9)
+        for ax in (top, bottom):
+            ax.set_aspect("equal")
+            ax.set_xlim(0, box)
+            ax.set_ylim(0, box)
+            ax.set_xticks([])
+            ax.set_yticks([])
+    fig.colorbar(im, ax=axes[1].tolist(), shrink=0.8)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

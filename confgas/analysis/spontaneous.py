@@ -8,6 +8,7 @@ Scene table ``[spontaneous]`` (with ``[model] alpha`` and ``[initial] delta_star
     tau_max = 150  sample_every = 0.5
     tau_start = 10                           where the PDE and the linear theory start
     harmonics = 3                            coarse-graining keeps |k| <= harmonics * k_min
+    snapshots = [40, 80]                     tau of side-by-side MD particles / PDE density maps
     pde = {grid = [64, 64], scheme = "spectral", tolerance = 1e-7}   (32^2 under-resolves clusters)
 
 Noise level: a mode of N particles fluctuates by ~2 sigma_f/sqrt(N) (sigma_f = 1 for rho and
@@ -27,6 +28,7 @@ from .md_data import read_md, s_of_tau
 from .modes import FIELDS, from_pde
 
 DEFAULTS = dict(N=2000, density=0.05, seed=1, tau_max=150.0, sample_every=0.5, tau_start=10.0, harmonics=3,
+                snapshots=[],
                 pde=dict(grid=[64, 64], scheme="spectral", solver="runge-kutta", tolerance=1e-7))
 PDE_KEYS = {"grid", "scheme", "solver", "imex_scheme", "tolerance"}
 SIGMA = np.array([1.0, 1 / math.sqrt(2), 1 / math.sqrt(2), 1.0])   # per-particle spread of each field
@@ -37,7 +39,7 @@ def run_md(sec, alpha, delta_star0, outdir):
 
     scene = {"md": dict(N=sec["N"], density=sec["density"], T0=1.0, alpha=alpha, delta_star0=delta_star0,
                         seed=sec["seed"], tau_max=sec["tau_max"], sample_every=sec["sample_every"],
-                        snapshots=[sec["tau_start"]], checkpoint_every=sec["tau_max"])}
+                        snapshots=[sec["tau_start"], *sec["snapshots"]], checkpoint_every=sec["tau_max"])}
     path = outdir / "md" / "md.h5"
     return path if path.exists() else md_task(outdir / "md", scene=scene)
 
@@ -70,8 +72,10 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     (outdir / "pde").mkdir(parents=True, exist_ok=True)
     npz = outdir / "pde" / "start_fields.npz"
     np.savez(npz, **dict(zip(("rho", "w_x", "w_y", "theta"), fields)))
+    interval = min(0.25, s[-1] / 200)
     cfg = dict(alpha=alpha, delta_star0=d_start, t_end=float(s[-1]), box=[box_l, box_l], fields=str(npz),
-               track=[[k, 0.0], [0.0, k]], sample_interval=min(0.25, s[-1] / 200), progress=False,
+               track=[[k, 0.0], [0.0, k]], sample_interval=interval, progress=False,
+               snapshot_every=max(1, int(s[-1] / interval) // 100) if sec["snapshots"] else 0,
                **{key: v for key, v in sec["pde"].items() if key in PDE_KEYS})
     pde_path = pde_run_scene({"pde": cfg}, outdir / "pde")
     with h5py.File(pde_path, "r") as f:
@@ -104,4 +108,15 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         f"alpha={alpha}, N={sec['N']}, PDE and linear theory from the MD at tau={sec['tau_start']:g} "
         f"(Delta*={d_start:.3g}), k_min={k:.4g}"))
     (outdir / f"{name}_spontaneous.md").write_text(compare_plots.departure_markdown(rows, noise))
-    return [fig]
+    if not sec["snapshots"]:
+        return [fig]
+    maps = outdir / f"{name}_snapshots.png"
+    with h5py.File(md_path, "r") as fm, h5py.File(pde_path, "r") as fp:
+        positions = fm["particles/all/position/value"][1:]
+        s_maps = np.interp(sec["snapshots"], tau, s)
+        times = fp["pde/fields/time"][()]
+        pick = [int(np.argmin(np.abs(times - x))) for x in s_maps]
+        density = [1 + fp["pde/fields/value"][i, 0] for i in pick]
+        compare_plots.plot_snapshots(positions, md.box, density, sec["snapshots"],
+                                     [float(np.interp(times[i], s, tau)) for i in pick], maps)
+    return [fig, maps]

@@ -43,7 +43,7 @@ def test_coarse_graining_bad_input():
 
 def test_spontaneous_scene_reduced(tmp_path):
     sc = load_scene("compare_spontaneous")
-    sc["spontaneous"].update(N=1000, tau_max=20, tau_start=5, harmonics=2, pde={"grid": [32, 32]})
+    sc["spontaneous"].update(N=1000, tau_max=20, tau_start=5, harmonics=2, pde={"grid": [32, 32]}, snapshots=[15])
     out = run_scene(sc, tmp_path)
     with h5py.File(out / "run.h5") as h5:
         g = h5["compare/spontaneous"]
@@ -58,3 +58,4 @@ def test_spontaneous_scene_reduced(tmp_path):
             assert np.all(np.isfinite(g[f"k_{d}/rms_pde"][()]))
     assert s[0] == 0 and np.all(np.diff(s) > 0)
     assert "first s" in (out / "compare_spontaneous_spontaneous.md").read_text()
+    assert (out / "compare_spontaneous_snapshots.png").stat().st_size > 10_000
