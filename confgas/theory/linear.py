@@ -58,7 +58,8 @@ class LinearModes:
     w_par: np.ndarray
     w_perp: np.ndarray
     theta: np.ndarray
-    lambda_perp: np.ndarray
+    lambda_perp: np.ndarray   # (3.2) along the trajectory
+    k_perp: np.ndarray        # (3.3) along the trajectory; 0 where zeta* <= 0
 
 
 def linear_modes(alpha, delta_star0, k, s, *, rho=0.0, w_par=0.0, w_perp=0.0, theta=0.0, rtol=1e-10,
@@ -91,9 +92,10 @@ def linear_modes(alpha, delta_star0, k, s, *, rho=0.0, w_par=0.0, w_perp=0.0, th
             raise RuntimeError(f"linear-mode integration failed: {sol.message}")
         y = sol.y
     modes = scale * (y[N_HOM:N_HOM + 4] + 1j * y[N_HOM + 4:])
-    d, a2 = y[0], y[1]
-    lam = cf.zeta(a, d, a2) / 2 - y[3] * k * k
-    return LinearModes(a, k, s, d, (d0 / d) ** 2, y[N_HOM - 2], *modes, lam)
+    d, a2, eta = y[0], y[1], y[3]
+    z = cf.zeta(a, d, a2)
+    return LinearModes(a, k, s, d, (d0 / d) ** 2, y[N_HOM - 2], *modes, z / 2 - eta * k * k,
+                       np.sqrt(np.clip(z, 0.0, None) / (2 * eta)))
 
 
 def shear_mode(alpha, delta_star0, k, s, w_perp0=1.0, *, table: TransportTable | None = None) -> np.ndarray:

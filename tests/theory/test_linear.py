@@ -81,6 +81,16 @@ def test_bad_input():
         linear_modes(0.8, 1e-3, float("inf"), s)
 
 
+def test_k_perp_along_the_trajectory():
+    # lambda_perp changes sign where k_perp(s) crosses k (3.2)-(3.3)
+    s = np.linspace(0, 200, 2001)
+    m = linear_modes(0.9, 1e-3, 0.2, s, w_perp=1e-4)
+    assert m.k_perp[0] == pytest.approx(0.756553, abs=1e-6)
+    i = np.argmax(m.lambda_perp < 0)
+    assert m.k_perp[i - 1] >= 0.2 >= m.k_perp[i]
+    assert m.k_perp[-1] < 1e-3
+
+
 def test_k_perp_vanishes_at_the_steady_state():
     tab = TransportTable(0.8)
     assert tab(tab.steady.delta_star).k_perp < 1e-6
