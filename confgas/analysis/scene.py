@@ -165,7 +165,7 @@ def run_scene(scene, outdir=None) -> Path:
     done = []
     left_out = [f"{c}: not named in the scene ({'no MD or PDE kernel imported or compiled' if c in heavy else 'not run'})"
                 for c in (*runners, *EXTERNAL) if c not in scene]
-    if "snapshot_every" not in scene.get("pde", {}):
+    if not (scene.get("pde", {}).get("snapshot_every") or scene.get("spontaneous", {}).get("snapshots")):
         left_out.append("PDE field snapshots: not requested (mode amplitudes only)")
     with atomic_h5(outdir / "run.h5") as h5:
         write_parameters(h5, {"scene": json.dumps(scene)})
