@@ -2,20 +2,41 @@
 
 Fluxes (:func:`confgas.pde.equations.flux`) are evaluated at cell faces from the arithmetic
 means of the two neighbouring cells (fields and transport prefactors); derivatives normal to a
-face are compact two-point differences (so the viscous and conductive terms damp the
-checkerboard mode), tangential ones are means of the central differences of the two cells.
-The update is the difference of face fluxes, so sum(N) is conserved to round-off and sum(M)
-changes only by the homogeneous factor (zeta*_H/2) sum(M).
+face are compact two-point differences (so the viscous and conductive terms damp the velocity
+and temperature checkerboards), tangential ones are means of the central differences of the two
+cells.
 
-Linearised about the homogeneous state, the scheme's Fourier symbols are exactly
-``grad -> i sin(k h)/h`` and ``laplacian -> -(2/h)^2 sin^2(k h/2)`` per axis
-(:func:`symbols`), which the IMEX solver uses for its implicit part.
+Pressure–velocity coupling (Rhie–Chow type).  With face means alone the pressure gradient felt
+by the momentum equation is the wide central stencil, blind to a pressure checkerboard, which is
+then a neutral mode (and nonlinear aliasing feeds it).  So the face velocity that advects N, M
+and E is corrected to
+
+    omega_f = mean(omega) - c_f [(p_R - p_L)/h - (G_L + G_R)/2]
+            = mean(omega) + c_f (p_RR - 3 p_R + 3 p_L - p_LL)/(4 h)
+
+(p = N T~/2, G the cells' central gradients of p, c_f = BETA h/(N_f sqrt(T~_f)): a time
+h/(sound speed) per unit density).  The correction is -c_f h^2 (d^3 p)/4 = O(h^3), so the scheme
+stays second order, and conservative (still a difference of face fluxes).  It moves mass with
+its momentum and energy, so linearised it adds only ``pc (rho + theta)/2`` to d rho/ds (the
+temperature equation is unchanged), with ``pc = -sum_a (4 BETA/h_a) sin^4(k_a h_a/2)``: a
+pressure checkerboard at k_a h_a = pi starts decaying at the rate 2 BETA/h per such axis, and
+no mode is neutral any more.
+
+The update is the difference of face fluxes, so sum(N) is conserved to round-off and sum(M)
+changes only by the homogeneous factor (zeta*_H/2) sum(M).  Linearised about the homogeneous
+state, the scheme's Fourier symbols are exactly ``grad -> i sin(k h)/h``, ``laplacian ->
+-(2/h)^2 sin^2(k h/2)`` per axis and ``pc`` (:func:`symbols`), which the IMEX solver uses for
+its implicit part.
 """
+
+import math
 
 import numpy as np
 from numba import njit
 
 from . import equations as eq
+
+BETA = 0.5   # Rhie–Chow coefficient: c_f = BETA h/(N_f sqrt(T~_f)) (see the module docstring)
 
 
 @njit(cache=True)
@@ -35,14 +56,24 @@ def _face_flux(prim, coef, a, i, j, dx, dy):
     def tangential(f):
         return (prim[f, ip, jp] - prim[f, im, jm] + prim[f, kp, lp] - prim[f, km, lm]) / (4 * h_t)
 
+    def mean(f):
+        return 0.5 * (prim[f, i, j] + prim[f, k, l])
+
+    def pressure(p, q):
+        return 0.5 * prim[0, p, q] * prim[3, p, q]
+
     if a == 0:
         dwxx, dwyx, dwxy, dwyy = normal(1), normal(2), tangential(1), tangential(2)
     else:
         dwxy, dwyy, dwxx, dwyx = normal(1), normal(2), tangential(1), tangential(2)
-    return eq.flux(a, 0.5 * (prim[0, i, j] + prim[0, k, l]), 0.5 * (prim[1, i, j] + prim[1, k, l]),
-                   0.5 * (prim[2, i, j] + prim[2, k, l]), 0.5 * (prim[3, i, j] + prim[3, k, l]),
-                   0.5 * (coef[0, i, j] + coef[0, k, l]), 0.5 * (coef[1, i, j] + coef[1, k, l]),
-                   0.5 * (coef[2, i, j] + coef[2, k, l]), dwxx, dwxy, dwyx, dwyy, normal(3), normal(0))
+    n, wx, wy, t = mean(0), mean(1), mean(2), mean(3)
+    fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, 0.5 * (coef[0, i, j] + coef[0, k, l]),
+                               0.5 * (coef[1, i, j] + coef[1, k, l]), 0.5 * (coef[2, i, j] + coef[2, k, l]),
+                               dwxx, dwxy, dwyx, dwyy, normal(3), normal(0))
+    # Rhie–Chow: the extra mass flux n (omega_f - mean omega), carrying its momentum and energy
+    fc = BETA / (4 * math.sqrt(t)) * (pressure((k + di) % nx, (l + dj) % ny) - 3 * pressure(k, l)
+                                      + 3 * pressure(i, j) - pressure((i - di) % nx, (j - dj) % ny))
+    return fn + fc, fmx + fc * wx, fmy + fc * wy, fe + fc * 0.5 * (t + wx * wx + wy * wy)
 
 
 @njit(cache=True)
@@ -77,11 +108,13 @@ def rhs(u, out, dx, dy, d_h, zeta_h, kd):
 
 
 def symbols(grid):
-    """Fourier symbols (gx, gy, lap) of the linearised scheme on the rfft2 wavevector grid."""
+    """Fourier symbols (gx, gy, lap, pc) of the linearised scheme on the rfft2 wavevector grid;
+    ``pc`` is the Rhie–Chow term, d rho/ds += pc (rho + theta)/2 (module docstring)."""
     (nx, ny), (dx, dy) = grid.shape, grid.discretization
     kx = 2 * np.pi * np.fft.fftfreq(nx, d=dx)[:, None]
     ky = 2 * np.pi * np.fft.rfftfreq(ny, d=dy)[None, :]
     gx = 1j * np.sin(kx * dx) / dx + 0 * ky
     gy = 1j * np.sin(ky * dy) / dy + 0 * kx
     lap = -(2 / dx * np.sin(kx * dx / 2)) ** 2 - (2 / dy * np.sin(ky * dy / 2)) ** 2
-    return gx, gy, lap
+    pc = -4 * BETA * (np.sin(kx * dx / 2) ** 4 / dx + np.sin(ky * dy / 2) ** 4 / dy)
+    return gx, gy, lap, pc

@@ -3,11 +3,12 @@
 Split ``du/ds = L(s) (u - u_H) + [F(u, s) - L(s) (u - u_H)]``: ``L(s)`` is the linearisation
 about the homogeneous state u_H = (1, 0, 0, 1/2), diagonal in Fourier space with a 4x4 block per
 wavevector (EQ §6, (2.18)–(2.20), written for the conservative variables and with the
-discretisation's own symbols), treated implicitly; the nonlinear remainder is explicit.  The
-coefficients of L are evaluated at Delta*_H of each stage.  Schemes: ARS(2,2,2) (order 2) and
-ARS(4,4,3) (order 3) of Ascher, Ruuth & Spiteri, Appl. Numer. Math. 25, 151 (1997); both are
-stiffly accurate (the step is the last stage).  ``adaptive=True`` uses py-pde's step-doubling
-error estimate (absolute max-norm, the fields are O(1)) and its step-size controller.
+discretisation's own symbols, including the FD pressure-coupling term), treated implicitly; the
+nonlinear remainder is explicit.  The coefficients of L are evaluated at Delta*_H of each stage.
+Schemes: ARS(2,2,2) (order 2) and ARS(4,4,3) (order 3) of Ascher, Ruuth & Spiteri, Appl. Numer.
+Math. 25, 151 (1997); both are stiffly accurate (the step is the last stage).
+``adaptive=True`` uses py-pde's step-doubling error estimate (absolute max-norm, the fields are
+O(1)) and its step-size controller.
 """
 
 import numpy as np
@@ -31,11 +32,14 @@ U_H = np.array([1.0, 0.0, 0.0, 0.5])
 
 
 @njit(cache=True)
-def _primitive_block(gx, gy, lap, c, a):
-    """L in the primitive basis (rho, w_x, w_y, theta) at one wavevector, (2.18)–(2.20);
-    ``c`` = (zeta, eta, kappa, mu, zeta1, psi) at Delta*_H."""
+def _primitive_block(gx, gy, lap, pc, c, a):
+    """L in the primitive basis (rho, w_x, w_y, theta) at one wavevector, (2.18)–(2.20) plus the
+    discretisation's pressure-coupling term ``pc (rho + theta)/2`` in d rho/ds (zero if
+    spectral, :func:`confgas.pde.fd.symbols`); ``c`` = (zeta, eta, kappa, mu, zeta1, psi) at
+    Delta*_H."""
     z, eta, kap, mu, z1, psi = c[0], c[1], c[2], c[3], c[4], c[5]
     a[:, :] = 0.0
+    a[0, 0] = a[0, 3] = 0.5 * pc
     a[0, 1], a[0, 2] = -gx, -gy
     a[1, 0] = a[1, 3] = -0.5 * gx
     a[2, 0] = a[2, 3] = -0.5 * gy
@@ -46,7 +50,7 @@ def _primitive_block(gx, gy, lap, c, a):
 
 
 @njit(cache=True)
-def implicit_stage(r, gx, gy, lap, mask, c, gamma, x, lx):
+def implicit_stage(r, gx, gy, lap, pc, mask, c, gamma, x, lx):
     """Per wavevector: x = (I - gamma L)^-1 r and lx = L x, for the Fourier coefficients
     ``r`` (4, nx, ny//2+1) of the conservative deviations (dN, dM_x, dM_y, dE = (rho+theta)/2)."""
     a = np.empty((4, 4), dtype=np.complex128)
@@ -57,7 +61,7 @@ def implicit_stage(r, gx, gy, lap, mask, c, gamma, x, lx):
                 x[:, i, j] = 0.0
                 lx[:, i, j] = 0.0
                 continue
-            _primitive_block(gx[i, j], gy[i, j], lap[i, j], c, a)
+            _primitive_block(gx[i, j], gy[i, j], lap[i, j], pc[i, j], c, a)
             # primitive right-hand side: rho = dN, w = dM, theta = 2 dE - dN
             m[0, 4], m[1, 4], m[2, 4], m[3, 4] = r[0, i, j], r[1, i, j], r[2, i, j], 2 * r[3, i, j] - r[0, i, j]
             for p in range(4):
@@ -90,6 +94,19 @@ def implicit_stage(r, gx, gy, lap, mask, c, gamma, x, lx):
             lx[3, i, j] = 0.5 * (ap[0] + ap[3])
 
 
+def operator_symbols(pde, grid):
+    """(gx, gy, lap, pc, mask) of ``pde``'s discretisation on ``grid`` as :func:`implicit_stage`
+    takes them."""
+    return tuple(np.ascontiguousarray(v, dtype=d) for v, d in
+                 zip((*pde.symbols(grid), pde.dealias_mask(grid)), (complex, complex, float, float, float)))
+
+
+def operator_rates(pde, s):
+    """The coefficients ``c`` of :func:`_primitive_block` at Delta*_H(s)."""
+    rates = pde.homogeneous_rates(s)
+    return np.array([rates[f] for f in ("zeta", "eta", "kappa", "mu", "zeta1", "psi")])
+
+
 class IMEXSolver(AdaptiveSolverBase):
     """Implicit–explicit Runge–Kutta (ARS family) for :class:`ConfinedGasPDE`.
 
@@ -114,12 +131,9 @@ class IMEXSolver(AdaptiveSolverBase):
         grid = state.grid
         shape = tuple(grid.shape)
         rhs = self.pde.make_rhs(grid)
-        gx, gy, lap = self.pde.symbols(grid)
-        gx, gy, lap = (np.ascontiguousarray(v, dtype=d) for v, d in ((gx, complex), (gy, complex), (lap, float)))
-        mask = np.ascontiguousarray(self.pde.dealias_mask(grid), dtype=float)
+        symbols = operator_symbols(self.pde, grid)
         a_im, a_ex, c = TABLEAUX[self.tableau]
         u_h = U_H[:, None, None]
-        fields = ("zeta", "eta", "kappa", "mu", "zeta1", "psi")
 
         def fft(f):
             return sfft.rfft2(f, axes=(-2, -1))
@@ -132,9 +146,8 @@ class IMEXSolver(AdaptiveSolverBase):
             impl, expl = [], []
             for i in range(len(c)):
                 r = x0 + dt * sum(a_ex[i, j] * expl[j] + a_im[i, j] * impl[j] for j in range(i))
-                rates = self.pde.homogeneous_rates(t + c[i] * dt)
                 x, lx = np.empty_like(r), np.empty_like(r)
-                implicit_stage(r, gx, gy, lap, mask, np.array([rates[f] for f in fields]), dt * a_im[i, i], x, lx)
+                implicit_stage(r, *symbols, operator_rates(self.pde, t + c[i] * dt), dt * a_im[i, i], x, lx)
                 if i < len(c) - 1:      # the last stage is the step (stiffly accurate)
                     impl.append(lx)
                     expl.append(fft(rhs(u_h + ifft(x), t + c[i] * dt)) - lx)

@@ -88,8 +88,12 @@ class ConfinedGasPDE(PDEBase):
 
     # ---------------------------------------------------------------- discretisation
     def symbols(self, grid):
-        """(gx, gy, lap): Fourier symbols of the linearised discretisation (rfft2 layout)."""
-        return fd.symbols(grid) if self.scheme == "fd" else spectral_symbols(grid)
+        """(gx, gy, lap, pc): Fourier symbols of the linearised discretisation (rfft2 layout);
+        ``pc`` is the FD pressure-coupling term (:func:`confgas.pde.fd.symbols`), zero if spectral."""
+        if self.scheme == "fd":
+            return fd.symbols(grid)
+        gx, gy, lap = spectral_symbols(grid)
+        return gx, gy, lap, np.zeros_like(lap)
 
     def dealias_mask(self, grid):
         """Modes the scheme evolves (all for FD)."""

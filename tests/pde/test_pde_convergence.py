@@ -40,7 +40,7 @@ def test_spectral_rhs_converges_faster_than_any_power():
 ])
 def test_solution_converges(scheme, ns, check):
     """Nonlinear run (amplitudes up to 0.1) to s = 20 against spectral 48^2; time error kept
-    below 1e-11 by the tolerance.  Measured: FD orders 2.20, 2.05 (16, 32, 64); spectral errors
+    below 1e-11 by the tolerance.  Measured: FD orders 2.17, 2.06 (16, 32, 64); spectral errors
     3.4e-3, 2.3e-4, 7.1e-6, 9.9e-8 at 8, 12, 16, 24 (local orders 6.6, 12, 10.5: ln e roughly
     linear in n).  Accepted: FD 1.7–2.3; spectral all local orders > 5 and 1e-6 at 24^2."""
     def run(scheme, n):

@@ -26,7 +26,7 @@ def test_spectral_mode_follows_linear_theory(case, solver):
 def test_fd_mode_follows_linear_theory():
     """FD at 64^2 (k h = 0.1 for Fig. 4): the phase error of the modified wavenumbers,
     (k h)^2/6 ~ 2e-3 per unit phase, accumulates over ~10 oscillations to ~1e-2 (measured
-    6.2e-3, w_par); tolerance 1e-2, which a wrong coefficient fails (e.g. eta off by 5 % changes
+    6.1e-3, w_par); tolerance 1e-2, which a wrong coefficient fails (e.g. eta off by 5 % changes
     w_perp(100) by exp(-0.05 eta k^2 100) - 1 = 4 %)."""
     alpha, d0, k, amps = CASES["fig4"]
     amps = {f: 0.1 * a for f, a in amps.items()}
