@@ -5,6 +5,7 @@ import pytest
 
 from confgas.pde import ConfinedGasPDE, initial, make_grid
 from confgas.pde import equations as eq
+from confgas.pde.fd import BETA
 from confgas.pde.spectral import SpectralRHS, wavenumbers
 
 
@@ -30,6 +31,62 @@ def test_spectral_rhs_equals_numpy_reference(alpha, d_h, amplitude):
     u = spec.project(initial.random_fields(grid, amplitude, 0.6, seed=3).data)
     got = pde.make_rhs(grid)(u, 0.0)
     ref = spec.ifft(spec.mask * spec.fft(eq.rhs_reference(u, grad, d_h, pde.table)))
+    assert np.abs(got - ref).max() < 1e-9 * np.abs(ref).max()
+
+
+def fd_rhs_reference(u, h, d_h, table):
+    """Plain-numpy finite-volume right-hand side (the scheme of :mod:`confgas.pde.fd`, written
+    with whole-array shifts; the Rhie–Chow face velocity in its defining form)."""
+    n = u[0]
+    w = [u[1] / n, u[2] / n]
+    t = 2 * u[3] / n - w[0] ** 2 - w[1] ** 2
+    c = table(d_h / np.sqrt(t))
+    zeta_h = float(table(d_h).zeta)
+    visc, cond, duf = np.sqrt(t) * c.eta, 0.5 * np.sqrt(t) * c.kappa, 0.5 * t ** 1.5 * c.mu / n
+    p = n * t / 2
+
+    def shift(f, a, m=1):                # f at the cell m steps up along axis a
+        return np.roll(f, -m, axis=a)
+
+    def central(f, a):
+        return (shift(f, a) - shift(f, a, -1)) / (2 * h[a])
+
+    div_c = central(w[0], 0) + central(w[1], 1)
+    out = np.array([0 * n, zeta_h / 2 * u[1], zeta_h / 2 * u[2],
+                    zeta_h * u[3] - (n * np.sqrt(t) * c.zeta + c.zeta1 * div_c) * n * t / 2])
+    for a in (0, 1):
+        def face(f):
+            return (f + shift(f, a)) / 2
+
+        def grad(f, b):                  # d f/d x_b at the face normal to a
+            return (shift(f, a) - f) / h[a] if b == a else face(central(f, b))
+
+        nf, wf, tf = face(n), [face(w[0]), face(w[1])], face(t)
+        dw = [[grad(w[i], j) for j in (0, 1)] for i in (0, 1)]          # dw[i][j] = d w_i/d x_j
+        div = dw[0][0] + dw[1][1]
+        stress = [nf * tf / 2 * (a == j) - face(visc) * (dw[a][j] + dw[j][a] - div * (a == j)) for j in (0, 1)]
+        c_f = BETA * h[a] / (nf * np.sqrt(tf))
+        w_adv = wf[a] - c_f * (grad(p, a) - face(central(p, a)))
+        e_f = nf * (tf + wf[0] ** 2 + wf[1] ** 2) / 2
+        fluxes = [nf * w_adv, nf * w_adv * wf[0] + stress[0], nf * w_adv * wf[1] + stress[1],
+                  e_f * w_adv + stress[0] * wf[0] + stress[1] * wf[1] - face(cond) * grad(t, a)
+                  - face(duf) * grad(n, a)]
+        for f, flux in enumerate(fluxes):
+            out[f] -= (flux - shift(flux, a, -1)) / h[a]
+    return out
+
+
+@pytest.mark.parametrize("alpha, d_h, amplitude", [(0.9, 1e-3, 0.05), (0.9, 0.0781695, 0.3), (0.5, 0.7, 0.2)])
+def test_fd_rhs_equals_numpy_reference(alpha, d_h, amplitude):
+    """The compiled FD kernel against :func:`fd_rhs_reference` on random fields with content up
+    to the grid scale (checkerboards included): same arithmetic up to ordering and the Chebyshev
+    interpolation of the coefficients (1e-12), so 1e-9 of the RHS scale, as for the spectral
+    kernel; dropping the Rhie–Chow term changes the RHS by ~0.5 of its scale."""
+    pde = ConfinedGasPDE(alpha, d_h, scheme="fd")
+    grid = make_grid([40.0, 30.0], (24, 20))
+    u = initial.random_fields(grid, amplitude, 10.0, seed=3).data
+    got = pde.make_rhs(grid)(u, 0.0)
+    ref = fd_rhs_reference(u, grid.discretization, d_h, pde.table)
     assert np.abs(got - ref).max() < 1e-9 * np.abs(ref).max()
 
 
