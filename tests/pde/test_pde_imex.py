@@ -1,9 +1,11 @@
-"""The IMEX schemes have their design order and are stable far beyond the explicit limit."""
+"""The IMEX schemes have their design order, are stable far beyond the explicit limit, and their
+implicit operator is the linearisation of each discretisation."""
 
 import numpy as np
 import pytest
+import scipy.fft as sfft
 
-from confgas.pde import ConfinedGasPDE, initial, make_grid, mode_amplitudes
+from confgas.pde import ConfinedGasPDE, imex, initial, make_grid, mode_amplitudes
 
 K = 0.2
 MODE = dict(k=K, rho=1e-2, w_par=1e-2, w_perp=1e-3, theta=-1e-2)
@@ -41,3 +43,26 @@ def test_imex_stable_at_100x_the_explicit_step():
     m = linear_modes(alpha=0.9, delta_star0=1e-3, k=k, s=[0.0, 20.0], **amps)
     ref = np.array([m.rho[-1], m.w_par[-1], m.w_perp[-1], m.theta[-1]])
     assert np.abs(mode_amplitudes(out.data, grid, [(k, 0)])[0] - ref).max() < 1e-2 * 1e-5
+
+
+@pytest.mark.parametrize("scheme", ["fd", "spectral"])
+def test_implicit_operator_is_the_linearised_rhs(scheme):
+    """The IMEX block L (the scheme's symbols, incl. the FD Rhie–Chow term) applied to a random
+    perturbation with content up to the grid scale equals the central difference
+    [F(u_H + e v) - F(u_H - e v)]/(2 e) of the compiled RHS: error O(e^2) ~ 1e-8 plus round-off
+    1e-16/e = 1e-12 of the scale (measured 3.7e-9 fd, 1.4e-9 spectral); accepted 1e-7.  With the
+    FD pc term dropped the mismatch is 0.48."""
+    pde = ConfinedGasPDE(0.9, 1e-3, scheme=scheme)
+    grid = make_grid([20.0, 15.0], (16, 12))
+    v = pde.project(initial.random_fields(grid, 0.3, 10.0, seed=7)).data - imex.U_H[:, None, None]
+    rhs = pde.make_rhs(grid)
+    e = 1e-4
+    u_h = np.broadcast_to(imex.U_H[:, None, None], v.shape)
+
+    def fft(f):
+        return sfft.rfft2(f, axes=(-2, -1))
+
+    want = fft((rhs(u_h + e * v, 0.0) - rhs(u_h - e * v, 0.0)) / (2 * e))
+    x, lx = np.empty_like(want), np.empty_like(want)
+    imex.implicit_stage(fft(v), *imex.operator_symbols(pde, grid), imex.operator_rates(pde, 0.0), 0.0, x, lx)
+    assert np.abs(lx - want).max() < 1e-7 * np.abs(want).max()
