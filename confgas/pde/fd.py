@@ -14,13 +14,14 @@ and E is corrected to
     omega_f = mean(omega) - c_f [(p_R - p_L)/h - (G_L + G_R)/2]
             = mean(omega) + c_f (p_RR - 3 p_R + 3 p_L - p_LL)/(4 h)
 
-(p = N T~/2, G the cells' central gradients of p, c_f = BETA h/(N_f sqrt(T~_f)): a time
-h/(sound speed) per unit density).  The correction is -c_f h^2 (d^3 p)/4 = O(h^3), so the scheme
-stays second order, and conservative (still a difference of face fluxes).  It moves mass with
-its momentum and energy, so linearised it adds only ``pc (rho + theta)/2`` to d rho/ds (the
-temperature equation is unchanged), with ``pc = -sum_a (4 BETA/h_a) sin^4(k_a h_a/2)``: a
-pressure checkerboard at k_a h_a = pi starts decaying at the rate 2 BETA/h per such axis, and
-no mode is neutral any more.
+(p = N T~/2, G the cells' central gradients of p, c_f = BETA h/(N_f sqrt(T~_f)): a time h/(sound
+speed) per unit density, the sound speed being sqrt(T~) up to O(zeta_1)).  The bracket is
+-(h^2/4) d^3 p + O(h^4), so the correction is O(c_f h^2) = O(h^3): the scheme stays second
+order, and conservative (still a difference of face fluxes).  It moves mass with its momentum
+and energy, so linearised it adds only ``pc (rho + theta)/2`` to d rho/ds (the temperature
+equation is unchanged), with ``pc = -sum_a (4 BETA/h_a) sin^4(k_a h_a/2)``: a pressure
+checkerboard at k_a h_a = pi starts decaying at the rate 2 BETA/h per such axis, and no
+checkerboard is neutral any more.
 
 The update is the difference of face fluxes, so sum(N) is conserved to round-off and sum(M)
 changes only by the homogeneous factor (zeta*_H/2) sum(M).  Linearised about the homogeneous
