@@ -33,10 +33,9 @@ def augmented_rhs(alpha, d0, y):
 
 def initial_state(table: TransportTable, delta_star0: float) -> np.ndarray:
     """Augmented state at s = 0: Delta*(0), the normal solution there, tau = t = 0."""
-    c = table(delta_star0)
     y = np.zeros(N_HOM)
     y[0] = delta_star0
-    y[1:1 + ns.N_FIELDS] = [c.a2, c.da2, c.eta, c.kappa, c.mu, c.zeta1 / cf.z_coef(table.alpha, delta_star0, c.a2)]
+    y[1:1 + ns.N_FIELDS] = table.normal_state(delta_star0)
     return y
 
 

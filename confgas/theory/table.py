@@ -136,6 +136,14 @@ class TransportTable:
             out = {k: float(v) for k, v in out.items()}
         return Coefficients(**out)
 
+    def normal_state(self, delta_star) -> np.ndarray:
+        """The normal-solution state (a2, da2/dDelta*, eta*, kappa*, mu*, eps) at one Delta*
+        (:data:`confgas.theory.normal_solutions.FIELDS`), as the ODEs of EQ §5 carry it."""
+        d = float(check_positive("delta_star", delta_star))
+        y = np.empty(ns.N_FIELDS)
+        self._raise_for(np.array([lookup.normal_solution(*self.kernel_data, d, y)]), np.array([d]))
+        return y
+
     def _raise_for(self, status, d):
         bad = np.flatnonzero(status != lookup.OK)
         if bad.size == 0:

@@ -191,3 +191,13 @@ def test_concurrent_builders_leave_one_valid_file(fresh_cache):
 
 def _build_eta(alpha):
     return TransportTable(alpha)(0.1).eta
+
+
+def test_normal_state_matches_the_coefficients():
+    tab = TransportTable(0.8)
+    for d in (1e-13, 0.05, tab.steady.delta_star, 0.4):
+        y, c = tab.normal_state(d), tab(d)
+        np.testing.assert_allclose(y[:5], [c.a2, c.da2, c.eta, c.kappa, c.mu], rtol=1e-14)
+        assert y[5] * cf.z_coef(0.8, d, y[0]) == pytest.approx(c.zeta1, rel=1e-12, abs=1e-300)
+    with pytest.raises(ValueError, match="above"):
+        tab.normal_state(3.0)
