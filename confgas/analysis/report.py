@@ -16,7 +16,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import h5py
 import matplotlib
 import numpy as np
 
@@ -25,7 +24,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from ..io import package_versions  # noqa: E402
 from . import extremes, imposed  # noqa: E402
-from .md_data import read_md  # noqa: E402
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 PAGES = {"bench_theory.py": "theory", "bench_pde.py": "bench_pde", "bench_md.py": "bench_md"}

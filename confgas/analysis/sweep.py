@@ -22,7 +22,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 from .executor import EXECUTORS, Task, run_tasks  # noqa: E402
 from .modes import FIELDS  # noqa: E402
@@ -72,6 +71,10 @@ def run_sweep(scene, outdir):
                 if "compare/imposed" in h5:
                     g = h5["compare/imposed"]
                     point.update({name: g[name][()].tolist() for name in g if name.startswith(("rms_", "z2_"))})
+                if "compare/spontaneous" in h5:
+                    g = h5["compare/spontaneous"]
+                    point.update({f"{name}_{d}": g[f"k_{d}/{name}"][()].tolist() for d in "xy"
+                                  for name in ("first_departure_pde", "first_departure_linear")})
         points.append(point)
     (outdir / "sweep.json").write_text(json.dumps({"parameter": sec["parameter"], "points": points}, indent=1))
     figure = outdir / f"{scene['name']}_sweep.png"
@@ -80,6 +83,8 @@ def run_sweep(scene, outdir):
 
 
 def _plot(parameter, points, path):
+    if any("first_departure_pde_x" in p for p in points):
+        return _plot_departures(parameter, points, path)
     ok = [p for p in points if any(k.startswith("rms_") for k in p)]
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     for j, f in enumerate(FIELDS):
@@ -104,6 +109,25 @@ def _plot(parameter, points, path):
     else:
         axes[0].text(0.5, 0.5, "no comparison in this scene:\nsee each point's run.h5", ha="center",
                      transform=axes[0].transAxes)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _plot_departures(parameter, points, path):
+    """Spontaneous comparisons: first s at which PDE (squares) and linear theory (circles) leave
+    the MD, per field and orientation, against the swept parameter."""
+    ok = [p for p in points if "first_departure_pde_x" in p]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    for ax, d in zip(axes, "xy"):
+        x = [p["value"] for p in ok]
+        for j, f in enumerate(FIELDS):
+            ax.plot(x, [p[f"first_departure_linear_{d}"][j] for p in ok], "o:", color=f"C{j}", label=f"{f} linear")
+            ax.plot(x, [p[f"first_departure_pde_{d}"][j] for p in ok], "s-", color=f"C{j}", label=f"{f} PDE")
+        ax.set_title(f"k along {d}", fontsize=9)
+        ax.set_xlabel(parameter)
+    axes[0].set_ylabel("first s with |X - MD| > 2 x noise")
+    axes[1].legend(fontsize=7, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

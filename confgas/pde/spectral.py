@@ -24,7 +24,7 @@ def wavenumbers(grid):
 
 def dealias_mask(grid):
     """1 where |k_a| < (2/3) k_Nyquist,a on both axes, else 0 (rfft2 layout)."""
-    (nx, ny), (dx, dy) = grid.shape, grid.discretization
+    dx, dy = grid.discretization
     kx, ky = wavenumbers(grid)
     keep = (np.abs(kx) < (2 / 3) * np.pi / dx) & (np.abs(ky) < (2 / 3) * np.pi / dy)
     return keep.astype(float)

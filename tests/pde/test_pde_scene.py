@@ -64,7 +64,6 @@ def test_scene_config_reads_project_scene_tables():
 def test_run_scene_from_field_arrays(tmp_path):
     """The path the analysis uses for coarse-grained MD: fields from an .npz file."""
     from confgas.pde import make_grid
-    from confgas.pde.modes import mode_amplitudes
     grid = make_grid([10.0, 10.0], (8, 8))
     x = np.moveaxis(grid.cell_coords, -1, 0)[0]
     np.savez(tmp_path / "f.npz", rho=0.01 * np.cos(2 * np.pi * x / 10), w_x=np.zeros((8, 8)),

@@ -1,7 +1,6 @@
 """TransportTable: agreement with an independent ODE solution, accuracy, range handling, cache."""
 
 import math
-import os
 import warnings
 
 import h5py
