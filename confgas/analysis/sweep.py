@@ -83,8 +83,10 @@ def run_sweep(scene, outdir):
 
 
 def _plot(parameter, points, path):
+    failed = [str(p["value"]) for p in points if p["status"] == "failed"]
+    title = f"sweep of {parameter}" + (f" (failed: {', '.join(failed)}; see sweep/tasks.json)" if failed else "")
     if any("first_departure_pde_x" in p for p in points):
-        return _plot_departures(parameter, points, path)
+        return _plot_departures(parameter, points, path, title)
     ok = [p for p in points if any(k.startswith("rms_") for k in p)]
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
     for j, f in enumerate(FIELDS):
@@ -102,8 +104,7 @@ def _plot(parameter, points, path):
     for ax in axes:
         ax.set_xlabel(parameter)
         ax.set_yscale("log")
-    failed = [str(p["value"]) for p in points if p["status"] == "failed"]
-    fig.suptitle(f"sweep of {parameter}" + (f" (failed: {', '.join(failed)})" if failed else ""), fontsize=10)
+    fig.suptitle(title, fontsize=10)
     if ok:
         axes[0].legend(fontsize=8)
     else:
@@ -114,7 +115,7 @@ def _plot(parameter, points, path):
     plt.close(fig)
 
 
-def _plot_departures(parameter, points, path):
+def _plot_departures(parameter, points, path, title):
     """Spontaneous comparisons: first s at which PDE (squares) and linear theory (circles) leave
     the MD, per field and orientation, against the swept parameter."""
     ok = [p for p in points if "first_departure_pde_x" in p]
@@ -128,6 +129,7 @@ def _plot_departures(parameter, points, path):
         ax.set_xlabel(parameter)
     axes[0].set_ylabel("first s with |X - MD| > 2 x noise")
     axes[1].legend(fontsize=7, ncol=2)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
