@@ -72,9 +72,12 @@ def run_tasks(tasks, *, executor="local", scheduler=None, workers=None, report=N
     elif executor == "local" and todo:
         n = workers or min(len(todo), os.cpu_count() or 1)
         with ProcessPoolExecutor(n, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(_call, t) for t in todo]
+            futures = {pool.submit(_call, t): t.key for t in todo}
             for fut in as_completed(futures):
-                out = fut.result()
+                try:
+                    out = fut.result()
+                except Exception as err:   # noqa: BLE001 - the worker process itself died
+                    out = Outcome(futures[fut], "failed", None, f"worker process died: {type(err).__name__}: {err}")
                 results[out.key] = out
     elif executor == "dask" and todo:
         results.update(_run_dask(todo, scheduler, workers))

@@ -8,6 +8,8 @@ Scene table ``[imposed]`` (with ``[model] alpha`` and ``[initial] delta_star0``)
     amplitude = 0.1     (velocity in units v0(0); rho, theta relative)
     direction = "x"     k along x or y;  harmonic = 1: k = harmonic * 2 pi l/L (units 1/l)
     seeds = 8           MD ensemble size (seeds 0 .. seeds-1)
+    time_axis = "collisions"   or "temperature": map MD samples to s by collision count or by
+                        the measured T(tau)/T(0) (see :mod:`confgas.analysis.md_data`)
     antithetic = true   each seed runs with +amplitude and -amplitude from the same thermal state;
                         the member is (run+ - run-)/2, which cancels the spontaneous fluctuation
                         already present in the initial state (and every even-order term)
@@ -26,11 +28,11 @@ import numpy as np
 from ..theory import linear_modes
 from . import compare_plots
 from .executor import Task, run_tasks
-from .md_data import enskog_chi, read_md, s_of_tau
+from .md_data import enskog_chi, read_md, s_of_tau, s_of_temperature
 from .modes import FIELDS, from_pde
 from .tasks import md_task
 
-DEFAULTS = dict(N=4000, density=0.05, field="w_perp", amplitude=0.1, direction="x", harmonic=1, seeds=8, antithetic=True,
+DEFAULTS = dict(N=4000, density=0.05, field="w_perp", amplitude=0.1, direction="x", harmonic=1, seeds=8, antithetic=True, time_axis="collisions",
                 tau_max=60.0, sample_every=0.5, executor="local", scheduler=None, workers=None,
                 pde=dict(grid=[32, 32], scheme="spectral", solver="runge-kutta", tolerance=1e-9))
 PDE_KEYS = {"grid", "scheme", "solver", "imex_scheme", "tolerance"}
@@ -54,7 +56,7 @@ def md_scene(sec, alpha, delta_star0, seed, sign=1):
 
 
 def run_md_ensemble(sec, alpha, delta_star0, outdir):
-    """Run the ensemble through the executor; return (members' amplitudes (M, n, 4), tau, outcomes).
+    """Run the ensemble; return (members' amplitudes (M, n, 4), tau, mean T(tau)/T(0), outcomes).
 
     A member is one run, or with ``antithetic`` the half-difference of the +/- pair of a seed.
     Members with a failed run are left out (and reported in the outcomes).
@@ -66,7 +68,7 @@ def run_md_ensemble(sec, alpha, delta_star0, outdir):
     outcomes = run_tasks(tasks, executor=sec["executor"], scheduler=sec["scheduler"], workers=sec["workers"],
                          report=outdir / "md" / "tasks.json")
     by_key = {o.key: read_md(o.path) for o in outcomes if o.status in ("ok", "skipped")}
-    members, tau = [], None
+    members, temps, tau = [], [], None
     for i in range(sec["seeds"]):
         runs = [by_key.get(f"seed{i}{'+-'[j]}") for j in range(len(signs))]
         if any(r is None for r in runs):
@@ -74,9 +76,12 @@ def run_md_ensemble(sec, alpha, delta_star0, outdir):
         n = min(len(r.tau) for r in runs)
         modes = [r.modes(sec["direction"])[:n] for r in runs]
         members.append(modes[0] if len(modes) == 1 else (modes[0] - modes[1]) / 2)
+        temps += [r.temperature[:n] / r.temperature[0] for r in runs]
         tau = runs[0].tau[:n] if tau is None or len(tau) > n else tau
-    n = min(len(m) for m in members) if members else 0
-    return np.stack([m[:n] for m in members]) if members else None, None if tau is None else tau[:n], outcomes
+    if not members:
+        return None, None, None, outcomes
+    n = min(len(m) for m in members)
+    return (np.stack([m[:n] for m in members]), tau[:n], np.mean([t[:n] for t in temps], axis=0), outcomes)
 
 
 def run_pde(sec, alpha, delta_star0, s_max, outdir):
@@ -124,11 +129,16 @@ def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
     """Run the three descriptions, write ``compare/imposed/`` into ``h5``, a figure and a table."""
     sec = {**DEFAULTS, **sec, "pde": {**DEFAULTS["pde"], **sec.get("pde", {})}}
     box, length, box_l, k, kvec = geometry(sec)
-    members, tau, outcomes = run_md_ensemble(sec, alpha, delta_star0, outdir)
+    members, tau, t_ratio, outcomes = run_md_ensemble(sec, alpha, delta_star0, outdir)
     if members is None:
         raise RuntimeError(f"no complete MD ensemble member: {next(o.error for o in outcomes if o.error)}")
     md_mean, md_se = ensemble_stats(members)
-    s = s_of_tau(alpha, delta_star0, tau)
+    if sec["time_axis"] == "temperature":
+        s = s_of_temperature(alpha, delta_star0, t_ratio)
+    elif sec["time_axis"] == "collisions":
+        s = s_of_tau(alpha, delta_star0, tau)
+    else:
+        raise ValueError(f"imposed.time_axis = {sec['time_axis']!r}; allowed 'collisions' or 'temperature'")
     lin = linear_modes(alpha, delta_star0, k, s, **{sec["field"]: sec["amplitude"]})
     linear = np.stack([getattr(lin, f) for f in FIELDS], axis=-1)
     s_pde, pde_modes = run_pde(sec, alpha, delta_star0, s[-1], outdir)
@@ -142,9 +152,12 @@ def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
                      members=len(members), antithetic=sec["antithetic"],
                      runs_failed=sum(o.status == "failed" for o in outcomes),
                      enskog_chi=enskog_chi(sec["density"]), fields=",".join(FIELDS),
-                     time_axis="s from MD collisions per particle via the dilute theory's tau(s); "
-                               "the seed's (2.15) time is s/enskog_chi")
-    for key, value in dict(tau=tau, s=s, md_mean=md_mean, md_se=md_se, pde=pde, linear=linear).items():
+                     time_axis=sec["time_axis"], time_axis_note=(
+                         "s from MD collisions per particle via the dilute theory's tau(s); the seed's (2.15) "
+                         "time is s/enskog_chi" if sec["time_axis"] == "collisions" else
+                         "s where the theory's T_H(s)/T_H(0) equals the MD ensemble's T(tau)/T(0)"))
+    for key, value in dict(tau=tau, s=s, md_T_ratio=t_ratio, md_mean=md_mean, md_se=md_se, pde=pde,
+                           linear=linear).items():
         grp[key] = value
     for a, b, rms, z2 in table:
         grp[f"rms_{a}_vs_{b}"] = rms

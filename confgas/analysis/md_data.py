@@ -1,11 +1,16 @@
 """Reading MD runs for comparison: canonical mode amplitudes on the theory's time axis s.
 
-Time axis: the MD counts collisions per particle ``tau``; the dilute theory has
-``dtau/ds = sqrt(2 pi)(1 - a2/16)`` (EQ §2).  :func:`s_of_tau` maps a measured ``tau`` to the ``s``
-at which the homogeneous theory has had as many collisions per particle.  At density ``n`` the
-Enskog factor ``chi(n)`` (:func:`enskog_chi`, 1.065 at n = 0.05) raises the collision rate per
-unit of the seed's (2.15) time, so that time is ``s / chi``; cooling per collision is the same,
-which is why collisions are the clock used to compare.
+Time axis, two mappings of a measured MD sample to the theory's time ``s``:
+
+* by collisions (default): the MD counts collisions per particle ``tau``; the dilute theory has
+  ``dtau/ds = sqrt(2 pi)(1 - a2/16)`` (EQ §2), and :func:`s_of_tau` gives the ``s`` at which the
+  homogeneous theory has had as many collisions.  At density ``n`` the Enskog factor ``chi(n)``
+  (:func:`enskog_chi`, 1.065 at n = 0.05) raises the collision rate per unit of the seed's (2.15)
+  time, so that time is ``s / chi``; cooling per collision is the same to Enskog order.
+* by temperature: :func:`s_of_temperature` gives the ``s`` at which ``T_H(s)/T_H(0)`` equals the
+  MD's measured ``T(tau)/T(0)``, so the homogeneous state (Delta*) is matched exactly whatever the
+  MD's cooling per collision (it lags the dilute theory by ~2 collisions per particle at
+  n = 0.05); it needs T to stay clear of its steady plateau, where the inversion is ill-posed.
 """
 
 import math
@@ -34,6 +39,25 @@ def s_of_tau(alpha, delta_star0, tau):
     if h.tau[-1] < tau.max():
         raise RuntimeError("s_of_tau: homogeneous grid too short")   # cannot happen: rate >= 0.9 sqrt(2 pi)
     return np.interp(tau, h.tau, grid)
+
+
+def s_of_temperature(alpha, delta_star0, t_ratio, s_max=None):
+    """Theory time s with T_H(s)/T_H(0) = ``t_ratio`` (monotone inversion, EQ §2)."""
+    t_ratio = np.asarray(t_ratio, dtype=float)
+    s_max = s_max or 50.0
+    while True:
+        grid = np.linspace(0.0, s_max, 20 * int(s_max) + 201)
+        h = homogeneous(alpha, delta_star0, grid)
+        lo, hi = np.sort(h.T_ratio[[0, -1]])
+        if lo <= t_ratio.min() and t_ratio.max() <= hi or s_max > 1e4:
+            break
+        s_max *= 2
+    order = np.argsort(h.T_ratio)
+    if not (h.T_ratio[order[0]] <= t_ratio.min() and t_ratio.max() <= h.T_ratio[order[-1]]):
+        raise ValueError(f"s_of_temperature: T/T(0) in [{t_ratio.min():.4g}, {t_ratio.max():.4g}] is not reached "
+                         f"by the homogeneous theory (its range up to s = {s_max:g}: "
+                         f"[{h.T_ratio.min():.4g}, {h.T_ratio.max():.4g}]); use time_axis = 'collisions'")
+    return np.interp(t_ratio, h.T_ratio[order], grid[order])
 
 
 @dataclass(frozen=True)

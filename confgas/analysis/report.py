@@ -56,7 +56,7 @@ def md_error_vs_cost(outdir, ensemble_dir=None):
     members averaged: the spread of the means of disjoint blocks of m members (16 members)."""
     sec = {**imposed.DEFAULTS, "N": 2000, "seeds": 16, "tau_max": 20.0, "executor": "local"}
     ensemble_dir = Path(ensemble_dir or outdir / "md_ensemble")
-    members, tau, outcomes = imposed.run_md_ensemble(sec, 0.9, 1e-3, ensemble_dir)
+    members, _, _, outcomes = imposed.run_md_ensemble(sec, 0.9, 1e-3, ensemble_dir)
     cpu = np.mean([o.seconds for o in outcomes if o.status == "ok"] or [np.nan]) * 2   # a member is a pair
     final = members[:, -1, 2].real
     rows = []

@@ -87,3 +87,18 @@ def test_particles_sampled_from_pde_fields_give_the_pde_modes():
     # of each cell changes a mode by (k dx)^2/12 ~ 3e-3 relative; dropped products <= 1e-3
     np.testing.assert_allclose(got, pde, atol=1.2e-2)
     assert abs(got[0] - 0.1j) < 1.2e-2
+
+
+def test_time_axis_mappings_invert_the_homogeneous_theory():
+    import numpy as np
+
+    from confgas.analysis.md_data import s_of_tau, s_of_temperature
+    from confgas.theory import homogeneous
+
+    s = np.linspace(0, 30, 7)
+    h = homogeneous(0.9, 1e-3, s)
+    # both inversions are linear interpolations on a 0.05 grid: error ~1e-4 in s
+    np.testing.assert_allclose(s_of_tau(0.9, 1e-3, h.tau), s, atol=2e-3)
+    np.testing.assert_allclose(s_of_temperature(0.9, 1e-3, h.T_ratio), s, atol=2e-3)
+    with pytest.raises(ValueError, match="not reached"):
+        s_of_temperature(0.9, 1e-3, [1.0, 1e-9])     # below the steady plateau T_st/T(0) = 1.6e-4
