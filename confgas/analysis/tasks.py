@@ -31,11 +31,6 @@ def md_task(outdir, *, scene):
     return run_scene(scene, outdir, progress=False)
 
 
-def failing_task(outdir, *, message):
-    """Raise ``RuntimeError(message)``: exercises the crash reporting of the executor."""
-    raise RuntimeError(message)
-
-
 def scene_task(outdir, *, scene):
     """One full scene run (e.g. one point of a sweep) -> ``outdir/run.h5``."""
     from .scene import run_scene

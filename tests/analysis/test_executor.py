@@ -2,6 +2,7 @@
 reported per task and a rerun redoes only the missing ones."""
 
 import json
+import os
 
 import h5py
 import numpy as np
@@ -9,6 +10,16 @@ import pytest
 
 from confgas.analysis import tasks
 from confgas.analysis.executor import Task, run_tasks
+
+
+def failing_task(outdir, *, message):
+    """Raises: a task that crashes (spawned workers import this module by the test's sys.path)."""
+    raise RuntimeError(message)
+
+
+def dying_task(outdir):
+    """Kills its worker process outright, as a segfault or the OOM killer would."""
+    os._exit(3)
 
 
 def sweep(root):
@@ -24,7 +35,7 @@ def read(path):
 
 
 def test_local_and_serial_agree_and_failures_are_reported(tmp_path):
-    tasks_ = sweep(tmp_path / "local") + [Task("bad", tasks.failing_task, tmp_path / "bad", dict(message="boom"))]
+    tasks_ = sweep(tmp_path / "local") + [Task("bad", failing_task, tmp_path / "bad", dict(message="boom"))]
     out = run_tasks(tasks_, executor="local", workers=2, report=tmp_path / "tasks.json")
     assert [o.status for o in out] == ["ok", "ok", "failed"]
     assert "boom" in out[2].error
@@ -36,6 +47,12 @@ def test_local_and_serial_agree_and_failures_are_reported(tmp_path):
     # rerun: finished tasks are skipped, only the crashed one runs again
     again = run_tasks(tasks_, executor="serial")
     assert [o.status for o in again] == ["skipped", "skipped", "failed"]
+
+
+def test_a_dead_worker_is_a_failed_task(tmp_path):
+    out = run_tasks([Task("dies", dying_task, tmp_path / "d")] + sweep(tmp_path / "ok")[:1], executor="local",
+                    workers=1)
+    assert out[0].status == "failed" and "worker process died" in out[0].error
 
 
 def test_dask_local_cluster_gives_identical_results(tmp_path):
