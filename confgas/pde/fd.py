@@ -41,8 +41,10 @@ BETA = 0.5   # Rhie–Chow coefficient: c_f = BETA h/(N_f sqrt(T~_f)) (see the m
 
 
 @njit(cache=True)
-def _face_flux(prim, coef, a, i, j, dx, dy):
-    """Fluxes through the face between cell (i, j) and its upper neighbour along axis ``a``."""
+def face_derivatives(prim, a, i, j, dx, dy):
+    """Compact derivatives at the face between cell (i, j) and its upper neighbour along axis
+    ``a``: ``(dwxx, dwxy, dwyx, dwyy, dT/dx_a, dN/dx_a)`` (``dwxy`` = d omega_x/dy); two-point
+    differences normal to the face, means of the two cells' central differences along it."""
     nx, ny = prim.shape[1], prim.shape[2]
     di, dj = (1, 0) if a == 0 else (0, 1)          # normal step
     ti, tj = dj, di                                # tangential step
@@ -57,24 +59,57 @@ def _face_flux(prim, coef, a, i, j, dx, dy):
     def tangential(f):
         return (prim[f, ip, jp] - prim[f, im, jm] + prim[f, kp, lp] - prim[f, km, lm]) / (4 * h_t)
 
+    if a == 0:
+        dwxx, dwyx, dwxy, dwyy = normal(1), normal(2), tangential(1), tangential(2)
+    else:
+        dwxy, dwyy, dwxx, dwyx = normal(1), normal(2), tangential(1), tangential(2)
+    return dwxx, dwxy, dwyx, dwyy, normal(3), normal(0)
+
+
+@njit(cache=True)
+def _face_flux(prim, coef, a, i, j, dx, dy):
+    """Fluxes through the face between cell (i, j) and its upper neighbour along axis ``a``."""
+    nx, ny = prim.shape[1], prim.shape[2]
+    di, dj = (1, 0) if a == 0 else (0, 1)          # normal step
+    k, l = (i + di) % nx, (j + dj) % ny
+
     def mean(f):
         return 0.5 * (prim[f, i, j] + prim[f, k, l])
 
     def pressure(p, q):
         return 0.5 * prim[0, p, q] * prim[3, p, q]
 
-    if a == 0:
-        dwxx, dwyx, dwxy, dwyy = normal(1), normal(2), tangential(1), tangential(2)
-    else:
-        dwxy, dwyy, dwxx, dwyx = normal(1), normal(2), tangential(1), tangential(2)
+    dwxx, dwxy, dwyx, dwyy, dta, dna = face_derivatives(prim, a, i, j, dx, dy)
     n, wx, wy, t = mean(0), mean(1), mean(2), mean(3)
     fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, 0.5 * (coef[0, i, j] + coef[0, k, l]),
                                0.5 * (coef[1, i, j] + coef[1, k, l]), 0.5 * (coef[2, i, j] + coef[2, k, l]),
-                               dwxx, dwxy, dwyx, dwyy, normal(3), normal(0))
+                               dwxx, dwxy, dwyx, dwyy, dta, dna)
     # Rhie–Chow: the extra mass flux n (omega_f - mean omega), carrying its momentum and energy
     fc = BETA / (4 * math.sqrt(t)) * (pressure((k + di) % nx, (l + dj) % ny) - 3 * pressure(k, l)
                                       + 3 * pressure(i, j) - pressure((i - di) % nx, (j - dj) % ny))
     return fn + fc, fmx + fc * wx, fmy + fc * wy, fe + fc * 0.5 * (t + wx * wx + wy * wy)
+
+
+@njit(cache=True)
+def central_divergence(prim, dx, dy, div_w):
+    """div omega per cell from central differences (for the zeta_1 source)."""
+    nx, ny = prim.shape[1], prim.shape[2]
+    for i in range(nx):
+        for j in range(ny):
+            div_w[i, j] = ((prim[1, (i + 1) % nx, j] - prim[1, (i - 1) % nx, j]) / (2 * dx)
+                           + (prim[2, i, (j + 1) % ny] - prim[2, i, (j - 1) % ny]) / (2 * dy))
+
+
+@njit(cache=True)
+def flux_divergence(fx, fy, dx, dy, out):
+    """``out = -div F`` from the face fluxes (``fx[:, i, j]``: face i+1/2, ``fy``: face j+1/2)."""
+    nf, nx, ny = fx.shape
+    for f in range(nf):
+        for i in range(nx):
+            im = (i - 1) % nx
+            for j in range(ny):
+                jm = (j - 1) % ny
+                out[f, i, j] = -((fx[f, i, j] - fx[f, im, j]) / dx + (fy[f, i, j] - fy[f, i, jm]) / dy)
 
 
 @njit(cache=True)
@@ -92,18 +127,12 @@ def rhs(u, out, dx, dy, d_h, zeta_h, kd):
     fx = np.empty((4, nx, ny))
     fy = np.empty((4, nx, ny))
     div_w = np.empty((nx, ny))
+    central_divergence(prim, dx, dy, div_w)
     for i in range(nx):
         for j in range(ny):
-            div_w[i, j] = ((prim[1, (i + 1) % nx, j] - prim[1, (i - 1) % nx, j]) / (2 * dx)
-                           + (prim[2, i, (j + 1) % ny] - prim[2, i, (j - 1) % ny]) / (2 * dy))
             fx[0, i, j], fx[1, i, j], fx[2, i, j], fx[3, i, j] = _face_flux(prim, coef, 0, i, j, dx, dy)
             fy[0, i, j], fy[1, i, j], fy[2, i, j], fy[3, i, j] = _face_flux(prim, coef, 1, i, j, dx, dy)
-    for f in range(4):
-        for i in range(nx):
-            im = (i - 1) % nx
-            for j in range(ny):
-                jm = (j - 1) % ny
-                out[f, i, j] = -((fx[f, i, j] - fx[f, im, j]) / dx + (fy[f, i, j] - fy[f, i, jm]) / dy)
+    flux_divergence(fx, fy, dx, dy, out)
     eq.add_sources(u, coef, div_w, zeta_h, out)
     return eq.OK, -1
 

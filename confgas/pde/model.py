@@ -4,7 +4,7 @@ The state is a :class:`pde.FieldCollection` ``[n, m, e]`` (scalar N = n/n_H, vec
 M = N omega, scalar E) of the conservative scaled variables of :mod:`confgas.pde.equations`, on a
 periodic :class:`pde.CartesianGrid` in units of l = 1/(n_H sigma); time is the collision time s.
 The right-hand side is a compiled (``@njit(cache=True)``) kernel of the chosen discretisation,
-``"fd"`` (:mod:`.fd`) or ``"spectral"`` (:mod:`.spectral`); it runs on py-pde's ``numpy``
+``"fd"`` (:mod:`.fd`), ``"fv"`` (:mod:`.fv`, shock capturing) or ``"spectral"`` (:mod:`.spectral`); it runs on py-pde's ``numpy``
 backend, so py-pde compiles nothing per ``solve()`` and a new process loads the kernels from the
 Numba cache.
 
@@ -24,12 +24,12 @@ from ..errors import UnphysicalStateError
 from ..params import check_alpha, check_positive
 from ..theory import TransportTable, lookup
 from . import equations as eq
-from . import fd
+from . import fd, fv
 from .reference import Reference, delta_h
 from .spectral import SpectralRHS
 from .spectral import symbols as spectral_symbols
 
-SCHEMES = ("fd", "spectral")
+SCHEMES = ("fd", "fv", "spectral")
 D_TABLE_MAX = 2.0   # Delta* range of the table (its d_far); the local Delta* must stay below
 
 
@@ -51,7 +51,8 @@ class ConfinedGasPDE(PDEBase):
     Args:
         alpha: coefficient of normal restitution, 0 < alpha <= 1.
         delta_star0: Delta*_H(0) of the homogeneous reference.
-        scheme: ``"spectral"`` (pseudo-spectral, 2/3 dealiased) or ``"fd"`` (finite volume).
+        scheme: ``"spectral"`` (pseudo-spectral, 2/3 dealiased), ``"fd"`` (finite volume) or
+            ``"fv"`` (finite volume with MUSCL/Rusanov shock capturing; not with ``solver="imex"``).
         table: a :class:`~confgas.theory.TransportTable` for ``alpha`` (built if omitted).
     """
 
@@ -92,12 +93,14 @@ class ConfinedGasPDE(PDEBase):
         ``pc`` is the FD pressure-coupling term (:func:`confgas.pde.fd.symbols`), zero if spectral."""
         if self.scheme == "fd":
             return fd.symbols(grid)
+        if self.scheme == "fv":
+            raise ValueError('scheme "fv" has no Fourier symbols (its limiter is nonlinear, see confgas.pde.fv)')
         gx, gy, lap = spectral_symbols(grid)
         return gx, gy, lap, np.zeros_like(lap)
 
     def dealias_mask(self, grid):
-        """Modes the scheme evolves (all for FD)."""
-        if self.scheme == "fd":
+        """Modes the scheme evolves (all for the finite-volume schemes)."""
+        if self.scheme in ("fd", "fv"):
             return np.ones((grid.shape[0], grid.shape[1] // 2 + 1))
         return self._spectral_rhs(grid).mask
 
@@ -117,11 +120,12 @@ class ConfinedGasPDE(PDEBase):
     def make_rhs(self, grid):
         """Function ``rhs(u, t) -> du/ds`` on plain arrays (NaN-filled on an unphysical stage)."""
         kd = self.kernel_data
-        if self.scheme == "fd":
+        if self.scheme in ("fd", "fv"):
             dx, dy = grid.discretization
+            scheme_rhs = fd.rhs if self.scheme == "fd" else fv.rhs
 
             def kernel(u, out, d_h, zeta_h):
-                return fd.rhs(u, out, dx, dy, d_h, zeta_h, kd)
+                return scheme_rhs(u, out, dx, dy, d_h, zeta_h, kd)
         else:
             spec = self._spectral_rhs(grid)
 
@@ -197,7 +201,10 @@ class ConfinedGasPDE(PDEBase):
               ret_info=False, **kwargs):
         """py-pde's :meth:`~pde.pdes.base.PDEBase.solve` on the numpy backend (the compiled
         kernels are called from it), after extending the reference trajectory to the end time.
-        ``solver="imex"`` is :class:`confgas.pde.imex.IMEXSolver`."""
+        ``solver="imex"`` is :class:`confgas.pde.imex.IMEXSolver` (not for ``scheme="fv"``)."""
+        if solver == "imex" and self.scheme == "fv":
+            raise ValueError('solver "imex" needs the linearised scheme as its implicit part; scheme "fv" '
+                             'is nonlinear (limited), use an explicit solver such as "runge-kutta"')
         t_end = t_range if np.isscalar(t_range) else t_range[1]
         self.reference.extend(float(t_end) + 1.0)
         self.last_rhs_failure = None

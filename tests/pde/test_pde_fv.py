@@ -1,0 +1,146 @@
+"""The shock-capturing finite-volume scheme ``"fv"`` (MUSCL/van Leer + Rusanov, :mod:`confgas.pde.fv`)."""
+
+import numpy as np
+import pytest
+from pde import trackers
+
+from confgas.errors import UnphysicalStateError
+from confgas.pde import ConfinedGasPDE, initial, make_grid
+from confgas.pde import fv
+from confgas.pde.run import run
+from confgas.theory import steady_state
+from pde_helpers import CASES, linear_reference, relative_error, run_mode
+
+
+def test_van_leer_limiter():
+    """Harmonic mean of the one-sided differences when they agree in sign (so the central
+    difference for a smooth monotone profile, to O(h^2)), zero at an extremum, never more than
+    twice the smaller difference (the face value stays between the neighbours)."""
+    assert fv.van_leer(1.0, 1.0) == 1.0
+    assert fv.van_leer(1.0, 3.0) == pytest.approx(1.5)
+    assert fv.van_leer(-1.0, 2.0) == 0.0 and fv.van_leer(0.0, 2.0) == 0.0
+    rng = np.random.default_rng(1)
+    for a, b in rng.normal(size=(100, 2)):
+        assert abs(fv.van_leer(a, b)) <= 2 * min(abs(a), abs(b)) + 1e-15
+
+
+def test_rusanov_flux_is_consistent_and_upwinds():
+    """Equal states: the Euler flux itself (N w_a, N w_a w + p e_a, (E + p) w_a with p = N T~/2).
+    A density jump at rest: the dissipation -(c/2) dN with c = sqrt(T~) = sqrt(gamma p/N), gamma = 2."""
+    n, wx, wy, t = 1.3, 0.4, -0.2, 0.7
+    p, e = n * t / 2, n * t / 2 + n * (wx ** 2 + wy ** 2) / 2
+    got = fv.rusanov(0, n, wx, wy, t, n, wx, wy, t)
+    assert np.allclose(got, [n * wx, n * wx * wx + p, n * wx * wy, (e + p) * wx], rtol=1e-14)
+    got = fv.rusanov(1, 1.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.0, 1.0)
+    c = np.sqrt(1.0)
+    assert np.allclose(got, [-c / 2 * 1.0, 0.0, (0.5 + 1.0) / 2, -c / 2 * 0.5], rtol=1e-14)
+
+
+def test_fv_conserves_mass_and_momentum():
+    """sum dN/ds = 0 and sum dM/ds = (zeta*_H/2) sum M to round-off (1e-13 of the flux scale), as
+    for the other schemes (tests/pde/test_pde_rhs.py): the face fluxes telescope.  Random fields
+    with content up to the grid scale, so the limiter is active."""
+    pde = ConfinedGasPDE(0.8, 0.05, scheme="fv")
+    grid = make_grid([20.0, 20.0], (16, 16))
+    u = initial.random_fields(grid, 0.2, 10.0, seed=5).data
+    rate = pde.make_rhs(grid)(u, 0.0)
+    zeta_h = pde.homogeneous_rates(0.0)["zeta"]
+    scale = np.abs(rate).max() * u[0].size
+    assert abs(rate[0].sum()) < 1e-13 * scale
+    for a in (1, 2):
+        assert abs(rate[a].sum() - zeta_h / 2 * u[a].sum()) < 1e-13 * scale
+
+
+def test_fv_run_conserves_mass_and_scales_momentum():
+    """Over a nonlinear run (as test_pde_rhs.test_run_conserves_mass_and_scales_momentum): sum N
+    to round-off (1e-13), sum M(s)/M(0) = Delta*_H(s)/Delta*_H(0) to the step tolerance (1e-8)."""
+    pde = ConfinedGasPDE(0.8, 0.01, scheme="fv")
+    grid = make_grid([20.0, 20.0], (16, 16))
+    rho, wx, wy, theta = initial.random_primitives(grid, 0.1, 1.0, seed=11)
+    state = initial.from_primitives(grid, rho, wx + 0.05, wy, theta)
+    out = pde.solve(state, 10.0, tracker=None, adaptive=True, tolerance=1e-10)
+    assert abs(out.data[0].sum() / state.data[0].sum() - 1) < 1e-13
+    assert abs(out.data[1].sum() / state.data[1].sum() / (pde.delta_h(10.0) / 0.01) - 1) < 1e-8
+
+
+def test_fv_rejects_imex():
+    """The IMEX implicit part is the scheme's linearisation; the limited scheme has none."""
+    pde = ConfinedGasPDE(0.9, 1e-3, scheme="fv")
+    state = initial.with_modes(make_grid([10.0, 10.0], (8, 8)), [dict(k=(2 * np.pi / 10, 0), rho=1e-3)])
+    with pytest.raises(ValueError, match="imex"):
+        pde.solve(state, 1.0, tracker=None, solver="imex")
+
+
+def test_fv_mode_follows_linear_theory_at_second_order():
+    """Fig. 4 mode (amplitudes 0.1 x the seed's, as test_pde_linear) at 16^2, 32^2, 64^2 against
+    (2.18)–(2.20).  The nonlinear part (~4e-6) and the time error (tolerance 1e-11) are far below
+    the space error at these grids (>= 3e-3), so the error ratio per halving of h measures the
+    spatial order.  Measured max errors 0.224, 0.0296, 0.00485: orders 2.9, 2.6 (above 2: the
+    van Leer/Rusanov dissipation is O(h^3) and partly offsets the O(h^2) phase error of the
+    central face derivatives at these k h = 0.39 ... 0.1; clipping at the extrema does not reduce
+    it measurably).  Accepted: orders in (1.8, 3.5) and the 64^2 error below 1e-2, the FD
+    scheme's tolerance (test_pde_linear)."""
+    alpha, d0, k, amps = CASES["fig4"]
+    amps = {f: 0.1 * a for f, a in amps.items()}
+    s = np.linspace(0, 100, 26)
+    ref = linear_reference(alpha, d0, k, amps, s)
+    errors = np.array([relative_error(run_mode(alpha, d0, k, amps, s, scheme="fv", n=n, tolerance=1e-11), ref).max()
+                       for n in (16, 32, 64)])
+    orders = np.log2(errors[:-1] / errors[1:])
+    print("fv Fig. 4 errors", errors, "orders", orders)
+    assert np.all((orders > 1.8) & (orders < 3.5)), orders
+    assert errors[-1] < 1e-2, errors
+
+
+ALPHA = 0.9
+
+
+def colliding_streams(scheme, amplitude=2.0, length=100.0, nx=64, ny=4):
+    """Quasi-1D colliding streams w_x = A tanh[(L/(2 pi a)) sin(2 pi x/L)] (width a = 4 h; a
+    compression at L/2 and an expansion at 0, Mach A at T~ = 1) at the steady Delta*_st, where
+    the reference is constant.  The cells (h = 1.6 l) are coarser than the viscous shock width
+    (a few mean free paths ~ l), so the two shocks leaving the collision are under-resolved."""
+    pde = ConfinedGasPDE(ALPHA, steady_state(ALPHA).delta_star, scheme=scheme)
+    grid = make_grid([length, length * ny / nx], (nx, ny))
+    x = grid.cell_coords[..., 0]
+    width = 4 * length / nx
+    wx = amplitude * np.tanh(length / (2 * np.pi * width) * np.sin(2 * np.pi * x / length))
+    zero = np.zeros_like(x)
+    return pde, pde.project(initial.from_primitives(grid, zero, wx, zero, zero))
+
+
+def total_variation(f):
+    """Total variation along x (periodic) of a row."""
+    return np.abs(np.diff(f, append=f[:1])).sum()
+
+
+def test_fv_runs_through_colliding_streams():
+    """Mach-2 collision to s = 20 (the shocks have formed by s ~ 2 and travelled ~10 cells).
+    Positive N and T~ throughout; no spurious oscillations: TV(w_x) never exceeds its initial
+    value (the shocks only remove variation; measured: 7.90 -> 5.53, max ratio 1.000) and N keeps
+    a single maximum and minimum, TV(N) = 2 (max N - min N) (measured ratio 1.000); accepted 1 %
+    above.  The state stays quasi-1D (y-variation at round-off, accepted 1e-10)."""
+    pde, state = colliding_streams("fv")
+    tv0 = total_variation(state.data[1, :, 0] / state.data[0, :, 0])
+    samples = []
+    pde.solve(state, 20.0, tracker=[trackers.CallbackTracker(lambda f, t: samples.append(f.data.copy()),
+                                                             interrupts=1.0)], adaptive=True, tolerance=1e-6)
+    assert len(samples) == 21
+    for u in samples:
+        n = u[0]
+        t = 2 * u[3] / n - (u[1] ** 2 + u[2] ** 2) / n ** 2
+        assert n.min() > 0 and t.min() > 0
+        assert np.abs(u - u[:, :, :1]).max() < 1e-10
+        assert total_variation(u[1, :, 0] / n[:, 0]) <= 1.01 * tv0
+        assert total_variation(n[:, 0]) <= 1.01 * 2 * (n.max() - n.min())
+    n = samples[-1][0]
+    assert n.max() > 1.5 and n.min() < 0.5       # a strong compression and expansion happened
+
+
+def test_spectral_fails_on_colliding_streams(tmp_path):
+    """The same collision with the spectral scheme: Gibbs undershoots at the steepening front
+    drive T~ through zero within a few collision times (measured s ~ 2-4); the run stops with
+    UnphysicalStateError.  This is the failure the fv scheme removes."""
+    pde, state = colliding_streams("spectral")
+    with pytest.raises(UnphysicalStateError):
+        run(pde, state, 20.0, tmp_path / "shock.h5", tolerance=1e-6, progress=False)
