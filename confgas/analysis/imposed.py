@@ -22,20 +22,19 @@ The MD time axis is mapped to s by the collision count (:func:`md_data.s_of_tau`
 
 import math
 
-import h5py
 import numpy as np
 
 from ..theory import linear_modes
 from . import compare_plots
 from .executor import Task, run_tasks
 from .md_data import enskog_chi, read_md, s_of_tau, s_of_temperature
-from .modes import FIELDS, from_pde
+from .modes import FIELDS
+from .pde_data import pde_options, read_modes, resample
 from .tasks import md_task
 
 DEFAULTS = dict(N=4000, density=0.05, field="w_perp", amplitude=0.1, direction="x", harmonic=1, seeds=8, antithetic=True, time_axis="collisions",
                 tau_max=60.0, sample_every=0.5, executor="local", scheduler=None, workers=None,
                 pde=dict(grid=[32, 32], scheme="spectral", solver="runge-kutta", tolerance=1e-9))
-PDE_KEYS = {"grid", "scheme", "solver", "imex_scheme", "tolerance"}
 
 
 def geometry(sec):
@@ -91,11 +90,9 @@ def run_pde(sec, alpha, delta_star0, s_max, outdir):
     _, _, box_l, _, kvec = geometry(sec)
     cfg = dict(alpha=alpha, delta_star0=delta_star0, t_end=s_max, box=[box_l, box_l], track=[kvec],
                modes=[{"k": kvec, sec["field"]: sec["amplitude"]}], sample_interval=min(0.25, s_max / 200),
-               progress=False, **{k: v for k, v in sec["pde"].items() if k in PDE_KEYS})
-    path = pde_run_scene({"pde": cfg}, outdir / "pde")
-    with h5py.File(path, "r") as h5:
-        modes = from_pde(h5["pde/modes/value"][()], h5["pde/totals/value"][()])
-        return h5["pde/modes/time"][()], modes[:, 0, :]
+               progress=False, **pde_options(sec["pde"], "imposed"))
+    s_pde, modes = read_modes(pde_run_scene({"pde": cfg}, outdir / "pde"))
+    return s_pde, modes[:, 0, :]
 
 
 def ensemble_stats(members):
@@ -142,8 +139,7 @@ def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
     lin = linear_modes(alpha, delta_star0, k, s, **{sec["field"]: sec["amplitude"]})
     linear = np.stack([getattr(lin, f) for f in FIELDS], axis=-1)
     s_pde, pde_modes = run_pde(sec, alpha, delta_star0, s[-1], outdir)
-    pde = np.stack([np.interp(s, s_pde, pde_modes[:, j].real) + 1j * np.interp(s, s_pde, pde_modes[:, j].imag)
-                    for j in range(4)], axis=-1)
+    pde = resample(s, s_pde, pde_modes)
     curves = {"md": md_mean, "pde": pde, "linear": linear}
     table = discrepancy_table(curves, md_se, sec["amplitude"])
     grp = h5.create_group("compare/imposed")

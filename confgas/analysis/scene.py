@@ -57,6 +57,7 @@ import h5py
 from ..io import atomic_h5, write_parameters
 from ..params import check_alpha, check_int, check_nonnegative, check_positive, check_range
 from . import imposed, spontaneous, sweep, theory_runs
+from .pde_data import pde_options
 
 THEORY = ("coefficients", "homogeneous", "linear")
 EXTERNAL = {"md": "confgas.md.scene", "pde": "confgas.pde.run"}   # component -> module with run_scene
@@ -129,6 +130,9 @@ def _validate(data: dict) -> dict:
                 check_int(f"{comp}.samples", data[comp]["samples"], 2)
     if "linear" in data:
         check_nonnegative("initial.k", data.get("initial", {}).get("k", float("nan")))
+    for comp in COMPARISONS:
+        if comp in data:
+            pde_options(data[comp].get("pde", {}), comp)
     if "sweep" in data:
         sweep.check(data["sweep"], data)
     return data

@@ -25,12 +25,12 @@ from ..theory import linear_modes
 from . import compare_plots
 from .coarse import coarse_grain
 from .md_data import read_md, s_of_tau
-from .modes import FIELDS, from_pde
+from .modes import FIELDS
+from .pde_data import pde_options, read_modes, resample
 
 DEFAULTS = dict(N=2000, density=0.05, seed=1, tau_max=150.0, sample_every=0.5, tau_start=10.0, harmonics=3,
                 snapshots=[],
                 pde=dict(grid=[64, 64], scheme="spectral", solver="runge-kutta", tolerance=1e-7))
-PDE_KEYS = {"grid", "scheme", "solver", "imex_scheme", "tolerance"}
 SIGMA = np.array([1.0, 1 / math.sqrt(2), 1 / math.sqrt(2), 1.0])   # per-particle spread of each field
 
 
@@ -76,17 +76,15 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     cfg = dict(alpha=alpha, delta_star0=d_start, t_end=float(s[-1]), box=[box_l, box_l], fields=str(npz),
                track=[[k, 0.0], [0.0, k]], sample_interval=interval, progress=False,
                snapshot_every=max(1, int(s[-1] / interval) // 100) if sec["snapshots"] else 0,
-               **{key: v for key, v in sec["pde"].items() if key in PDE_KEYS})
+               **pde_options(sec["pde"], "spontaneous"))
     pde_path = pde_run_scene({"pde": cfg}, outdir / "pde")
-    with h5py.File(pde_path, "r") as f:
-        s_pde, pde_raw = f["pde/modes/time"][()], from_pde(f["pde/modes/value"][()], f["pde/totals/value"][()])
+    s_pde, pde_raw = read_modes(pde_path)
     results, rows = {}, []
     noise = 2 * 2 * SIGMA / math.sqrt(sec["N"])      # twice the single-mode noise level
     grp = h5.create_group("compare/spontaneous")
     for j, direction in enumerate("xy"):
         md_modes = md.modes(direction)[after]
-        pde = np.stack([np.interp(s, s_pde, pde_raw[:, j, f].real) + 1j * np.interp(s, s_pde, pde_raw[:, j, f].imag)
-                        for f in range(4)], axis=-1)
+        pde = resample(s, s_pde, pde_raw[:, j])
         lin = linear_modes(alpha, d_start, k, s, **dict(zip(FIELDS, md_modes[0])))
         linear = np.stack([getattr(lin, f) for f in FIELDS], axis=-1)
         results[direction] = {"md": md_modes, "pde": pde, "linear": linear}

@@ -45,3 +45,9 @@ def test_imposed_mode_full(tmp_path):
     md, lin = check(out, z2_max=4.0, snr=5)   # measured: min signal / max s.e. = 6.3
     # the shear mode grows (k < k_perp(0)) in MD as in the theory
     assert md[-1, 2].real > 1.3 * md[0, 2].real
+
+
+def test_unknown_pde_option_is_refused_before_anything_runs(tmp_path):
+    with pytest.raises(ValueError, match=r"imposed.pde: unknown keys \['grdi'\]"):
+        run_scene(scene(N=200, seeds=1, tau_max=1, executor="serial", pde={"grdi": [8, 8]}), tmp_path)
+    assert not (tmp_path / "md").exists()
