@@ -115,7 +115,7 @@ def flux_divergence(fx, fy, dx, dy, out):
 @njit(cache=True)
 def rhs(u, out, dx, dy, d_h, zeta_h, kd):
     """Fill ``out`` with du/ds; return ``(status, flat index of first bad cell)``."""
-    nf, nx, ny = u.shape
+    _, nx, ny = u.shape
     prim = np.empty((4, nx, ny))
     coef = np.empty((eq.N_COEF, nx, ny))
     status, where = eq.primitives(u, prim)

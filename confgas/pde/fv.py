@@ -7,7 +7,7 @@ prefactors; the zeta_1 source uses the central div omega (:func:`confgas.pde.fd.
 
 The Euler part (advection and pressure) is upwinded instead of centred: the primitive fields
 ``(N, omega_x, omega_y, T~)`` are reconstructed to both sides of every face from the cell values
-with van Leer limited slopes (MUSCL), and the face flux is the Rusanov (local Lax–Friedrichs) flux
+with minmod limited slopes (MUSCL), and the face flux is the Rusanov (local Lax–Friedrichs) flux
 
     F = [F_E(q_L) + F_E(q_R)]/2 - (s/2) (U(q_R) - U(q_L)),   s = max(|omega_a| + c) over L, R,
 
@@ -18,11 +18,14 @@ speed of EQ §6 without the collisional zeta_1 correction: (2.18)–(2.20) give
 ``omega^2 = k^2 (1 + zeta_1/2)`` at T~ = 1, and zeta_1 enters here through the non-conservative
 source ``-zeta_1 (N T~/2) div omega``, not through the flux.
 
-The van Leer slope ``2 a b/(a + b)`` (0 if the one-sided differences a, b differ in sign) is
-bounded by ``2 min(|a|, |b|)``, so a face value lies between the two neighbouring cell values:
-the reconstructed N and T~ are positive wherever the cell values are.  In smooth monotone flow the
-slope is the central difference to O(h^2) (2nd order); at extrema and shocks it drops to zero,
-and the flux is first-order upwind there.  The Rusanov dissipation also damps the pressure
+The minmod slope (the one-sided difference a or b of smaller modulus, 0 if they differ in sign)
+keeps a face value between the two neighbouring cell values: the reconstructed N and T~ are
+positive wherever the cell values are.  In smooth monotone flow the slope is a one-sided
+difference, exact for linear profiles (2nd order); at extrema and shocks it drops to zero, and
+the flux is first-order upwind there.  Minmod rather than van Leer (2 a b/(a + b)): with van
+Leer the MD-started alpha = 0.7 spontaneous run (64^2, L = 10) develops single-cell dips of T~
+at an oblique front between hot dilute and cold dense gas (T~ 5 vs 0.3, N 0.4 vs 10) and stops
+at s = 13.5 (local Delta* outside the table); with minmod it runs to s = 40.  The Rusanov dissipation also damps the pressure
 checkerboard, so no Rhie–Chow term is needed.
 
 The update is the difference of face fluxes (:func:`confgas.pde.fd.flux_divergence`): sum(N) is
@@ -43,11 +46,11 @@ from . import fd
 
 
 @njit(cache=True)
-def van_leer(a, b):
-    """Van Leer limited slope from the one-sided differences ``a`` (backward) and ``b`` (forward)."""
+def minmod(a, b):
+    """Minmod limited slope from the one-sided differences ``a`` (backward) and ``b`` (forward)."""
     if a * b <= 0.0:
         return 0.0
-    return 2.0 * a * b / (a + b)
+    return a if abs(a) < abs(b) else b
 
 
 @njit(cache=True)
@@ -61,8 +64,8 @@ def limited_slopes(prim, slopes):
             for j in range(ny):
                 jm, jp = (j - 1) % ny, (j + 1) % ny
                 q = prim[f, i, j]
-                slopes[0, f, i, j] = van_leer(q - prim[f, im, j], prim[f, ip, j] - q)
-                slopes[1, f, i, j] = van_leer(q - prim[f, i, jm], prim[f, i, jp] - q)
+                slopes[0, f, i, j] = minmod(q - prim[f, im, j], prim[f, ip, j] - q)
+                slopes[1, f, i, j] = minmod(q - prim[f, i, jm], prim[f, i, jp] - q)
 
 
 @njit(cache=True)
@@ -109,7 +112,7 @@ def _face_flux(prim, slopes, coef, a, i, j, dx, dy):
 @njit(cache=True)
 def rhs(u, out, dx, dy, d_h, zeta_h, kd):
     """Fill ``out`` with du/ds; return ``(status, flat index of first bad cell)``."""
-    nf, nx, ny = u.shape
+    _, nx, ny = u.shape
     prim = np.empty((4, nx, ny))
     coef = np.empty((eq.N_COEF, nx, ny))
     status, where = eq.primitives(u, prim)

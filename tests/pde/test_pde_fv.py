@@ -1,27 +1,30 @@
-"""The shock-capturing finite-volume scheme ``"fv"`` (MUSCL/van Leer + Rusanov, :mod:`confgas.pde.fv`)."""
+"""The shock-capturing finite-volume scheme ``"fv"`` (MUSCL/minmod + Rusanov, :mod:`confgas.pde.fv`)."""
 
+import math
+from pathlib import Path
+
+import h5py
 import numpy as np
 import pytest
 from pde import trackers
-
-from confgas.errors import UnphysicalStateError
-from confgas.pde import ConfinedGasPDE, initial, make_grid
-from confgas.pde import fv
-from confgas.pde.run import run
-from confgas.theory import steady_state
 from pde_helpers import CASES, linear_reference, relative_error, run_mode
 
+from confgas.errors import UnphysicalStateError
+from confgas.pde import ConfinedGasPDE, fv, initial, make_grid
+from confgas.pde.run import run
+from confgas.theory import steady_state
 
-def test_van_leer_limiter():
-    """Harmonic mean of the one-sided differences when they agree in sign (so the central
-    difference for a smooth monotone profile, to O(h^2)), zero at an extremum, never more than
-    twice the smaller difference (the face value stays between the neighbours)."""
-    assert fv.van_leer(1.0, 1.0) == 1.0
-    assert fv.van_leer(1.0, 3.0) == pytest.approx(1.5)
-    assert fv.van_leer(-1.0, 2.0) == 0.0 and fv.van_leer(0.0, 2.0) == 0.0
+
+def test_minmod_limiter():
+    """The one-sided difference of smaller modulus when they agree in sign (exact for a linear
+    profile), zero at an extremum; so a face value (cell value + slope/2) stays between the
+    neighbouring cell values."""
+    assert fv.minmod(1.0, 1.0) == 1.0
+    assert fv.minmod(1.0, 3.0) == 1.0 and fv.minmod(-3.0, -2.0) == -2.0
+    assert fv.minmod(-1.0, 2.0) == 0.0 and fv.minmod(0.0, 2.0) == 0.0
     rng = np.random.default_rng(1)
     for a, b in rng.normal(size=(100, 2)):
-        assert abs(fv.van_leer(a, b)) <= 2 * min(abs(a), abs(b)) + 1e-15
+        assert abs(fv.minmod(a, b)) <= min(abs(a), abs(b))
 
 
 def test_rusanov_flux_is_consistent_and_upwinds():
@@ -66,7 +69,7 @@ def test_fv_run_conserves_mass_and_scales_momentum():
 def test_fv_rejects_imex():
     """The IMEX implicit part is the scheme's linearisation; the limited scheme has none."""
     pde = ConfinedGasPDE(0.9, 1e-3, scheme="fv")
-    state = initial.with_modes(make_grid([10.0, 10.0], (8, 8)), [dict(k=(2 * np.pi / 10, 0), rho=1e-3)])
+    state = initial.with_modes(make_grid([10.0, 10.0], (8, 8)), [{"k": (2 * np.pi / 10, 0), "rho": 1e-3}])
     with pytest.raises(ValueError, match="imex"):
         pde.solve(state, 1.0, tracker=None, solver="imex")
 
@@ -74,12 +77,12 @@ def test_fv_rejects_imex():
 def test_fv_mode_follows_linear_theory_at_second_order():
     """Fig. 4 mode (amplitudes 0.1 x the seed's, as test_pde_linear) at 16^2, 32^2, 64^2 against
     (2.18)–(2.20).  The nonlinear part (~4e-6) and the time error (tolerance 1e-11) are far below
-    the space error at these grids (>= 3e-3), so the error ratio per halving of h measures the
-    spatial order.  Measured max errors 0.224, 0.0296, 0.00485: orders 2.9, 2.6 (above 2: the
-    van Leer/Rusanov dissipation is O(h^3) and partly offsets the O(h^2) phase error of the
-    central face derivatives at these k h = 0.39 ... 0.1; clipping at the extrema does not reduce
-    it measurably).  Accepted: orders in (1.8, 3.5) and the 64^2 error below 1e-2, the FD
-    scheme's tolerance (test_pde_linear)."""
+    the space error at these grids (>= 1e-2), so the error ratio per halving of h measures the
+    spatial order (k h = 0.39, 0.20, 0.10).  Measured max errors 0.448, 0.127, 0.0272 (w_perp):
+    orders 1.82, 2.23 (rho alone: 2.02, 2.11); the minmod clipping at the extrema costs a little
+    at the coarsest grid.  The 64^2 error is 4.5x the FD scheme's (6.1e-3): the one-sided minmod
+    slopes have a larger O(h^2) constant than the centred face means.  Accepted: orders in
+    (1.6, 2.6) (a 1st-order scheme gives 1) and the 64^2 error below 5e-2."""
     alpha, d0, k, amps = CASES["fig4"]
     amps = {f: 0.1 * a for f, a in amps.items()}
     s = np.linspace(0, 100, 26)
@@ -88,8 +91,8 @@ def test_fv_mode_follows_linear_theory_at_second_order():
                        for n in (16, 32, 64)])
     orders = np.log2(errors[:-1] / errors[1:])
     print("fv Fig. 4 errors", errors, "orders", orders)
-    assert np.all((orders > 1.8) & (orders < 3.5)), orders
-    assert errors[-1] < 1e-2, errors
+    assert np.all((orders > 1.6) & (orders < 2.6)), orders
+    assert errors[-1] < 5e-2, errors
 
 
 ALPHA = 0.9
@@ -117,7 +120,7 @@ def total_variation(f):
 def test_fv_runs_through_colliding_streams():
     """Mach-2 collision to s = 20 (the shocks have formed by s ~ 2 and travelled ~10 cells).
     Positive N and T~ throughout; no spurious oscillations: TV(w_x) never exceeds its initial
-    value (the shocks only remove variation; measured: 7.90 -> 5.53, max ratio 1.000) and N keeps
+    value (the shocks only remove variation; measured: 7.90 -> 5.19, max ratio 1.000) and N keeps
     a single maximum and minimum, TV(N) = 2 (max N - min N) (measured ratio 1.000); accepted 1 %
     above.  The state stays quasi-1D (y-variation at round-off, accepted 1e-10)."""
     pde, state = colliding_streams("fv")
@@ -144,3 +147,29 @@ def test_spectral_fails_on_colliding_streams(tmp_path):
     pde, state = colliding_streams("spectral")
     with pytest.raises(UnphysicalStateError):
         run(pde, state, 20.0, tmp_path / "shock.h5", tolerance=1e-6, progress=False)
+
+
+MD_CASE = Path(__file__).parents[2] / "out" / "sweep_spontaneous_seeds" / "sweep" / "1_2"
+
+
+@pytest.mark.slow
+def test_fv_runs_the_md_started_spontaneous_case(tmp_path):
+    """The alpha = 0.7 spontaneous run started from MD fields (64^2, L = 10, tolerance 1e-7): the
+    spectral and fd schemes stop at s ~ 11.4 (UnphysicalStateError, T~ -> 0 at shocklets); fv
+    runs to s = 40 with positive N and T~ (measured: ~200-390 s wall time on a shared core)."""
+    fields, md = MD_CASE / "pde" / "start_fields.npz", MD_CASE / "md" / "md.h5"
+    if not (fields.exists() and md.exists()):
+        pytest.skip(f"MD input not present in {MD_CASE}")
+    d = np.load(fields)
+    with h5py.File(md) as h:
+        vel = h["particles/all/velocity/value"][0]
+        delta = h["parameters"].attrs["delta"]
+    pde = ConfinedGasPDE(0.7, delta / math.sqrt(np.mean(np.sum(vel ** 2, 1))), scheme="fv")
+    grid = make_grid([10.0, 10.0], (64, 64))
+    state = initial.from_primitives(grid, d["rho"], d["w_x"], d["w_y"], d["theta"])
+    path, final, _ = run(pde, state, 40.0, tmp_path / "md_case.h5", tolerance=1e-7, progress=False)
+    with h5py.File(path) as h:
+        assert h["pde"].attrs["status"] == "complete"
+    n = final.data[0]
+    assert n.min() > 0
+    assert (2 * final.data[3] / n - (final.data[1] ** 2 + final.data[2] ** 2) / n ** 2).min() > 0
