@@ -113,15 +113,22 @@ def flux_divergence(fx, fy, dx, dy, out):
 
 
 @njit(cache=True)
+def cell_fields(u, d_h, kd, prim, coef):
+    """Primitive fields and transport prefactors per cell (:func:`confgas.pde.equations.primitives`,
+    :func:`~confgas.pde.equations.local_coefficients`); returns their ``(status, first bad cell)``."""
+    status, where = eq.primitives(u, prim)
+    if status != eq.OK:
+        return status, where
+    return eq.local_coefficients(prim, d_h, kd, coef)
+
+
+@njit(cache=True)
 def rhs(u, out, dx, dy, d_h, zeta_h, kd):
     """Fill ``out`` with du/ds; return ``(status, flat index of first bad cell)``."""
     _, nx, ny = u.shape
     prim = np.empty((4, nx, ny))
     coef = np.empty((eq.N_COEF, nx, ny))
-    status, where = eq.primitives(u, prim)
-    if status != eq.OK:
-        return status, where
-    status, where = eq.local_coefficients(prim, d_h, kd, coef)
+    status, where = cell_fields(u, d_h, kd, prim, coef)
     if status != eq.OK:
         return status, where
     fx = np.empty((4, nx, ny))

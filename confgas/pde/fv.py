@@ -115,10 +115,7 @@ def rhs(u, out, dx, dy, d_h, zeta_h, kd):
     _, nx, ny = u.shape
     prim = np.empty((4, nx, ny))
     coef = np.empty((eq.N_COEF, nx, ny))
-    status, where = eq.primitives(u, prim)
-    if status != eq.OK:
-        return status, where
-    status, where = eq.local_coefficients(prim, d_h, kd, coef)
+    status, where = fd.cell_fields(u, d_h, kd, prim, coef)
     if status != eq.OK:
         return status, where
     slopes = np.empty((2, 4, nx, ny))

@@ -6,6 +6,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+import test_pde_rhs as rhs_tests
 from pde import trackers
 from pde_helpers import CASES, linear_reference, relative_error, run_mode
 
@@ -40,30 +41,15 @@ def test_rusanov_flux_is_consistent_and_upwinds():
 
 
 def test_fv_conserves_mass_and_momentum():
-    """sum dN/ds = 0 and sum dM/ds = (zeta*_H/2) sum M to round-off (1e-13 of the flux scale), as
-    for the other schemes (tests/pde/test_pde_rhs.py): the face fluxes telescope.  Random fields
-    with content up to the grid scale, so the limiter is active."""
-    pde = ConfinedGasPDE(0.8, 0.05, scheme="fv")
-    grid = make_grid([20.0, 20.0], (16, 16))
-    u = initial.random_fields(grid, 0.2, 10.0, seed=5).data
-    rate = pde.make_rhs(grid)(u, 0.0)
-    zeta_h = pde.homogeneous_rates(0.0)["zeta"]
-    scale = np.abs(rate).max() * u[0].size
-    assert abs(rate[0].sum()) < 1e-13 * scale
-    for a in (1, 2):
-        assert abs(rate[a].sum() - zeta_h / 2 * u[a].sum()) < 1e-13 * scale
+    """sum dN/ds = 0 and sum dM/ds = (zeta*_H/2) sum M to round-off (1e-13 of the flux scale), the
+    check the other schemes pass (test_pde_rhs): the face fluxes telescope."""
+    rhs_tests.test_discretisation_conserves_mass_and_momentum("fv")
 
 
 def test_fv_run_conserves_mass_and_scales_momentum():
-    """Over a nonlinear run (as test_pde_rhs.test_run_conserves_mass_and_scales_momentum): sum N
-    to round-off (1e-13), sum M(s)/M(0) = Delta*_H(s)/Delta*_H(0) to the step tolerance (1e-8)."""
-    pde = ConfinedGasPDE(0.8, 0.01, scheme="fv")
-    grid = make_grid([20.0, 20.0], (16, 16))
-    rho, wx, wy, theta = initial.random_primitives(grid, 0.1, 1.0, seed=11)
-    state = initial.from_primitives(grid, rho, wx + 0.05, wy, theta)
-    out = pde.solve(state, 10.0, tracker=None, adaptive=True, tolerance=1e-10)
-    assert abs(out.data[0].sum() / state.data[0].sum() - 1) < 1e-13
-    assert abs(out.data[1].sum() / state.data[1].sum() / (pde.delta_h(10.0) / 0.01) - 1) < 1e-8
+    """Over a nonlinear run (test_pde_rhs): sum N to round-off (1e-13), sum M(s)/M(0) =
+    Delta*_H(s)/Delta*_H(0) to the step tolerance (1e-8)."""
+    rhs_tests.test_run_conserves_mass_and_scales_momentum("fv")
 
 
 def test_fv_rejects_imex():
