@@ -25,8 +25,9 @@ difference, exact for linear profiles (2nd order); at extrema and shocks it drop
 the flux is first-order upwind there.  Minmod rather than van Leer (2 a b/(a + b)): with van
 Leer the MD-started alpha = 0.7 spontaneous run (64^2, L = 10) develops single-cell dips of T~
 at an oblique front between hot dilute and cold dense gas (T~ 5 vs 0.3, N 0.4 vs 10) and stops
-at s = 13.5 (local Delta* outside the table); with minmod it runs to s = 40.  The Rusanov dissipation also damps the pressure
-checkerboard, so no Rhie–Chow term is needed.
+at s = 13.5 (local Delta* outside the table); with minmod it runs to s = 40.  At a
+checkerboard every cell is an extremum, the slopes vanish and the Rusanov term damps it at the
+rate ~ 2 s/h per axis, so no Rhie–Chow term is needed.
 
 The update is the difference of face fluxes (:func:`confgas.pde.fd.flux_divergence`): sum(N) is
 conserved to round-off and sum(M) changes only by the homogeneous factor (zeta*_H/2) sum(M).

@@ -4,9 +4,9 @@ The state is a :class:`pde.FieldCollection` ``[n, m, e]`` (scalar N = n/n_H, vec
 M = N omega, scalar E) of the conservative scaled variables of :mod:`confgas.pde.equations`, on a
 periodic :class:`pde.CartesianGrid` in units of l = 1/(n_H sigma); time is the collision time s.
 The right-hand side is a compiled (``@njit(cache=True)``) kernel of the chosen discretisation,
-``"fd"`` (:mod:`.fd`), ``"fv"`` (:mod:`.fv`, shock capturing) or ``"spectral"`` (:mod:`.spectral`); it runs on py-pde's ``numpy``
-backend, so py-pde compiles nothing per ``solve()`` and a new process loads the kernels from the
-Numba cache.
+``"fd"`` (:mod:`.fd`), ``"fv"`` (:mod:`.fv`, shock capturing) or ``"spectral"``
+(:mod:`.spectral`); it runs on py-pde's ``numpy`` backend, so py-pde compiles nothing per
+``solve()`` and a new process loads the kernels from the Numba cache.
 
 Guards: after every accepted step the post-step hook checks the state and raises
 :class:`confgas.errors.UnphysicalStateError` (cause, time, cell and position) for N <= 0,

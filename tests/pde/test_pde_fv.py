@@ -52,6 +52,24 @@ def test_fv_run_conserves_mass_and_scales_momentum():
     rhs_tests.test_run_conserves_mass_and_scales_momentum("fv")
 
 
+@pytest.mark.parametrize("axes", [(0,), (0, 1)])
+def test_fv_damps_the_density_checkerboard(axes):
+    """A density checkerboard at rest (T~ = 1): every cell is an extremum, the minmod slopes
+    vanish, the mean pressure and mass fluxes through each face cancel and the Rusanov term
+    -(c/2) dN with c = sqrt(T~) = 1 gives d rho/ds = -(2/h_a) rho per checkered axis exactly
+    (the rate of the FD scheme's Rhie–Chow term, 4 BETA/h with BETA = 1/2).  Linear in the
+    amplitude, so round-off plus O(amplitude) = 1e-6 relative."""
+    pde = ConfinedGasPDE(0.9, steady_state(0.9).delta_star, scheme="fv")
+    grid = make_grid([16.0, 12.0], (16, 12))
+    i, j = np.indices(grid.shape)
+    cb = (-1.0) ** sum((i, j)[a] for a in axes)
+    zero = np.zeros(grid.shape)
+    u = initial.from_primitives(grid, 1e-6 * cb, zero, zero, zero).data
+    rate = pde.make_rhs(grid)(u, 0.0)
+    expected = -sum(2 / grid.discretization[a] for a in axes) * 1e-6 * cb
+    assert np.abs(rate[0] - expected).max() < 1e-6 * np.abs(expected).max()
+
+
 def test_fv_rejects_imex():
     """The IMEX implicit part is the scheme's linearisation; the limited scheme has none."""
     pde = ConfinedGasPDE(0.9, 1e-3, scheme="fv")
@@ -141,8 +159,8 @@ MD_CASE = Path(__file__).parents[2] / "out" / "sweep_spontaneous_seeds" / "sweep
 @pytest.mark.slow
 def test_fv_runs_the_md_started_spontaneous_case(tmp_path):
     """The alpha = 0.7 spontaneous run started from MD fields (64^2, L = 10, tolerance 1e-7): the
-    spectral and fd schemes stop at s ~ 11.4 (UnphysicalStateError, T~ -> 0 at shocklets); fv
-    runs to s = 40 with positive N and T~ (measured: ~200-390 s wall time on a shared core)."""
+    spectral scheme stops at s ~ 11.4 (UnphysicalStateError, T~ -> 0 at shocklets; fd fails
+    too); fv runs to s = 40 with positive N and T~ (measured: 324 s wall time)."""
     fields, md = MD_CASE / "pde" / "start_fields.npz", MD_CASE / "md" / "md.h5"
     if not (fields.exists() and md.exists()):
         pytest.skip(f"MD input not present in {MD_CASE}")
