@@ -37,7 +37,8 @@ class EDMD:
         box: side ``L`` of the periodic square (``L >= 4``: at least 4 x 4 cells of side >= 1).
         alpha: coefficient of normal restitution, ``0 < alpha <= 1``.
         delta: the speed ``Delta >= 0`` added to the normal relative velocity.
-        cell_size: minimal cell side (>= 1); default ``1/sqrt(n)``, about one disk per cell.
+        cell_size: minimal cell side, in ``[1, box/4]``; default ``1/sqrt(n)`` (about one disk per
+            cell) clamped to that range, i.e. ``min(max(1, 1/sqrt(n)), box/4)``.
         sync_every: collisions between synchronisations of all particles (default ``20 N``).
         collapse_tol: for ``Delta = 0, alpha < 1``, a collision with ``|g_n|`` below
             ``collapse_tol * v_rms`` is taken as inelastic collapse and raises

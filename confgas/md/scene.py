@@ -14,7 +14,7 @@ Scene keys (in a ``[md]`` table, or at the top level of the dict):
 ``sample_every``   tau between samples of the observables (default 0.5)
 ``snapshots``      list of tau at which positions and velocities are stored (default none)
 ``checkpoint_every`` tau between checkpoints ``outdir/md_checkpoint.h5`` (default 50)
-``cell_size``      minimal cell side (default ~ 1/sqrt(n))
+``cell_size``      minimal cell side, in [1, L/4] (default 1/sqrt(n) clamped to that range)
 ``plots``          figures to draw: ``fig5`` (u_x modes), ``fig6`` (density modes), ``fig7``
                    (first snapshot), ``fig8`` (u_y modes), ``temperature`` (T/T0 with T_st)
 ``[md.mode]``      optional imposed mode ``amplitude * cos(k.r)``: ``field`` (rho; w_par along

@@ -28,7 +28,8 @@ def test_random_state_is_reproducible_and_thermal():
 def test_imposed_mode_shows_in_its_observable(field, direction, observable, sign):
     """A mode A cos(k.r) gives a cos-component ~ N A / 2 (velocity scaled by v0(0), T
     normalised; w_perp along z x k, i.e. -x for k along y); the thermal noise of the sum is
-    ~ sqrt(N)/2, so 5 sigma is ~ 0.05 N A/2 here."""
+    ~ sqrt(N)/2, so 5 sigma is 5 sqrt(N)/2 ~ 158 ~ 0.26 N A/2 here (N A/2 = 600), within rel=0.25
+    of the expected value to about 4.7 sigma."""
     n, amp = 4000, 0.3
     mode = ImposedMode(field, amp, direction)
     obs = sample(*random_state(n, 0.05, 1.0, seed=1, mode=mode))["modes"]
