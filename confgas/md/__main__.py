@@ -26,13 +26,13 @@ def load_scene(name):
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m confgas.md", description=__doc__.splitlines()[0])
     parser.add_argument("scene", help="scene TOML file or packaged scene name")
-    parser.add_argument("overrides", nargs="*", help="key=value overrides of [md] keys")
+    parser.add_argument("overrides", nargs="*", help="key=value overrides of md keys ([md] table, else top level)")
     parser.add_argument("--out", type=Path, default=None, help="output directory (default out/md/<scene>)")
     parser.add_argument("--restart", action="store_true", help="continue an interrupted run from its checkpoint")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     scene = load_scene(args.scene)
-    md = scene.setdefault("md", {})
+    md = scene.get("md", scene)   # the [md] table, or the top level of a scene without one
     for item in args.overrides:
         key, _, value = item.partition("=")
         md[key] = tomllib.loads(f"v = {value}")["v"]

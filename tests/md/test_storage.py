@@ -123,3 +123,15 @@ def test_cli_runs_a_packaged_scene_with_overrides(tmp_path):
         assert h5["parameters"].attrs["N"] == 100
         assert h5["observables/collisions_per_particle/value"][-1] == 4.0
     assert (tmp_path / "fig5.png").exists() and (tmp_path / "temperature.png").exists()
+
+
+def test_cli_scene_without_md_table(tmp_path):
+    """Keys at the top level of the file (no [md] table) are used, and overridden there."""
+    from confgas.md.__main__ import main
+
+    scene = tmp_path / "flat.toml"
+    scene.write_text("N = 60\ndensity = 0.05\nalpha = 0.9\ntau_max = 2\nsample_every = 1\n")
+    main([str(scene), "N=50", "--out", str(tmp_path / "out"), "--quiet"])
+    with h5py.File(tmp_path / "out" / "md.h5") as h5:
+        assert h5["parameters"].attrs["N"] == 50 and h5["parameters"].attrs["alpha"] == 0.9
+        assert h5["observables/collisions_per_particle/value"][-1] == 2.0
