@@ -74,3 +74,16 @@ def test_run_scene_from_field_arrays(tmp_path):
     with h5py.File(path) as h5:
         assert abs(h5["pde/modes/value"][0, 0, 0] - 0.01) < 1e-15
         assert np.allclose(h5["pde/wavevectors"][()], [[2 * np.pi / 10, 0]])
+
+
+def test_cli_scene_without_pde_table(tmp_path):
+    """Keys at the top level of the scene file (no [pde] table): --set overrides them there."""
+    from confgas.pde.__main__ import build_scene, parse_args
+    scene = tmp_path / "flat.toml"
+    scene.write_text("alpha = 0.9\ndelta_star0 = 1e-3\nt_end = 5.0\nk0 = 0.2\ngrid = [8, 8]\n"
+                     "modes = [{k = 0.2, rho = 1e-3}]\n")
+    built = build_scene(parse_args([str(scene), "--set", "t_end=1.0", "--set", "progress=false"]))
+    assert "pde" not in built and built["t_end"] == 1.0 and built["progress"] is False
+    assert main([str(scene), "--out", str(tmp_path), "--set", "t_end=1.0", "--set", "progress=false"]) == 0
+    with h5py.File(tmp_path / "pde.h5") as h5:
+        assert h5["pde/modes/time"][-1] == 1.0
