@@ -2,6 +2,7 @@
 and the conservation laws of the rule (2.1)-(2.2)."""
 
 import itertools
+import os
 
 import numpy as np
 import pytest
@@ -112,3 +113,19 @@ def test_elastic_energy_and_momentum_over_many_collisions():
     sim.run(100_000)
     assert np.sum(sim.velocities**2) == pytest.approx(e0, rel=1e-12)
     np.testing.assert_allclose(sim.velocities.sum(axis=0), p0, atol=1e-11)
+
+
+def test_kernel_cache_is_stamped_with_collision_source():
+    """confgas.md drops stale Numba caches of the kernels when collision.py (inlined by
+    run_events) changes: the stamp next to the cache hashes kernels.py and collision.py."""
+    import hashlib
+    from pathlib import Path
+
+    from confgas.md import collision, kernels
+
+    cache_dir = Path(kernels.run_events._cache._cache_path)
+    stamp = cache_dir / "confgas-kernels.sha1"
+    if not stamp.exists() and not os.access(cache_dir, os.W_OK):
+        pytest.skip("read-only Numba cache")
+    sources = Path(kernels.__file__).read_bytes() + Path(collision.__file__).read_bytes()
+    assert stamp.read_text() == hashlib.sha1(sources).hexdigest()
