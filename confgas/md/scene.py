@@ -25,6 +25,7 @@ Scene keys (in a ``[md]`` table, or at the top level of the dict):
 The samples are taken on the tau schedule (collision counts ``round(tau N / 2)``), never on time.
 """
 
+import json
 import math
 from pathlib import Path
 
@@ -36,7 +37,7 @@ from . import plots
 from .engine import EDMD
 from .initial import ImposedMode
 from ..io import open_run_file
-from .storage import H5MDWriter, read_checkpoint, write_checkpoint
+from .storage import H5MDWriter, checkpoint_scene, read_checkpoint, write_checkpoint
 
 KNOWN_KEYS = {"N", "density", "T0", "alpha", "delta", "delta_star0", "seed", "tau_max", "sample_every",
               "snapshots", "checkpoint_every", "cell_size", "plots", "mode", "name", "description"}
@@ -92,12 +93,30 @@ def build(md):
                        alpha=md["alpha"], delta=md["delta"], **options)
 
 
+def _check_restart(md, saved, tau, checkpoint):
+    """Refuse to continue ``checkpoint`` (at ``tau``) with a scene other than its own ``saved``."""
+    if saved is None:
+        raise ValueError(f"restart: {checkpoint} records no scene, cannot check it against this one; "
+                         "run without restart")
+    now = json.loads(json.dumps(md, sort_keys=True))
+    changed = sorted(k for k in set(now) | set(saved) if k != "tau_max" and now.get(k) != saved.get(k))
+    if changed:
+        raise ValueError(f"restart: the scene differs from the one of {checkpoint} in {changed} "
+                         f"(checkpoint: {[saved.get(k) for k in changed]}, scene: {[now.get(k) for k in changed]}); "
+                         "only tau_max may change")
+    if md["tau_max"] < tau:
+        raise ValueError(f"restart: tau_max = {md['tau_max']} is below the checkpoint's tau = {tau}")
+
+
 def run_scene(scene: dict, outdir: Path, *, restart: bool = False, progress: bool = True) -> Path:
     """Run the MD of ``scene`` (see module docstring), write ``outdir/md.h5`` and the requested
     PNG figures; return the path of the HDF5 file.
 
     With ``restart=True`` and an interrupted run in ``outdir`` (``md.h5.part`` and
-    ``md_checkpoint.h5``), the run continues from the checkpoint, bit for bit.
+    ``md_checkpoint.h5``), the run continues from the checkpoint, bit for bit.  The scene must
+    be the one the checkpoint was written with (its md section is stored there), except that
+    ``tau_max`` may change as long as it is not below the checkpoint's tau; otherwise
+    ``ValueError``.
     """
     md = md_section(scene)
     outdir = Path(outdir)
@@ -105,11 +124,14 @@ def run_scene(scene: dict, outdir: Path, *, restart: bool = False, progress: boo
     resume = restart and checkpoint.exists() and path.with_name(path.name + ".part").exists()
     if resume:
         sim, counters = read_checkpoint(checkpoint)
+        _check_restart(md, checkpoint_scene(checkpoint), sim.tau, checkpoint)
     else:
         sim, counters = build(md), {"samples": None, "snapshots": 0}
     with open_run_file(path, resume=resume) as h5:
         writer = H5MDWriter(h5, sim, {**md, "mode": md.get("mode")},
                             resume_samples=counters["samples"], resume_snapshots=counters["snapshots"])
+        if resume:
+            h5["parameters"].attrs["tau_max"] = md["tau_max"]
         with tqdm(total=md["tau_max"], initial=sim.tau, unit="tau", disable=not progress,
                   bar_format="{l_bar}{bar}| tau {n:.1f}/{total:.0f} [{elapsed}<{remaining}]") as bar:
             for target, actions in _schedule(md, sim.N):
@@ -122,6 +144,7 @@ def run_scene(scene: dict, outdir: Path, *, restart: bool = False, progress: boo
                 if "snapshot" in actions:
                     writer.snapshot(sim)
                 if "checkpoint" in actions:
-                    write_checkpoint(checkpoint, sim, samples=writer.n_samples, snapshots=writer.n_snapshots)
+                    write_checkpoint(checkpoint, sim, scene=md, samples=writer.n_samples,
+                                     snapshots=writer.n_snapshots)
     plots.draw(path, md, outdir)
     return path

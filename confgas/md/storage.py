@@ -14,9 +14,11 @@ Run file (one per run, samples appended and flushed one by one)::
 ``step`` is the number of collisions, ``time`` the absolute time.
 
 Checkpoint file: every state array of :meth:`EDMD.get_state` as a dataset, the scalars as
-attributes, plus the number of samples already written; written whole and renamed atomically.
+attributes, plus the number of samples already written and the scene's md section (attribute
+``scene``, JSON); written whole and renamed atomically.
 """
 
+import json
 
 import h5py
 import numpy as np
@@ -25,6 +27,8 @@ from .. import __version__
 from ..io import Series, atomic_h5, write_parameters
 from . import observables
 from .engine import EDMD
+
+SCENE_ATTR = "scene"
 
 
 class H5MDWriter:
@@ -90,9 +94,12 @@ def _write_header(h5, sim, parameters):
     box.create_dataset("edges", data=[sim.box, sim.box])
 
 
-def write_checkpoint(path, sim, **counters):
-    """Save the complete simulation state and integer ``counters`` (atomic rename)."""
+def write_checkpoint(path, sim, *, scene=None, **counters):
+    """Save the complete simulation state, integer ``counters`` and, if given, the ``scene``
+    dict (as JSON, read back by :func:`checkpoint_scene`); atomic rename."""
     with atomic_h5(path) as h5:
+        if scene is not None:
+            h5.attrs[SCENE_ATTR] = json.dumps(scene, sort_keys=True)
         for name, value in sim.get_state().items():
             if isinstance(value, np.ndarray):
                 h5.create_dataset(name, data=value)
@@ -106,6 +113,13 @@ def read_checkpoint(path):
     """Return ``(sim, counters)`` saved by :func:`write_checkpoint`."""
     with h5py.File(path, "r") as h5:
         state = {name: h5[name][()] for name in h5}
-        state.update((k, v) for k, v in h5.attrs.items() if not k.startswith("counter_"))
+        state.update((k, v) for k, v in h5.attrs.items() if not k.startswith("counter_") and k != SCENE_ATTR)
         counters = {k[len("counter_"):]: int(v) for k, v in h5.attrs.items() if k.startswith("counter_")}
     return EDMD.from_state(state), counters
+
+
+def checkpoint_scene(path):
+    """The scene dict stored by :func:`write_checkpoint`, or None if the checkpoint has none."""
+    with h5py.File(path, "r") as h5:
+        text = h5.attrs.get(SCENE_ATTR)
+    return None if text is None else json.loads(text)

@@ -135,3 +135,54 @@ def test_cli_scene_without_md_table(tmp_path):
     with h5py.File(tmp_path / "out" / "md.h5") as h5:
         assert h5["parameters"].attrs["N"] == 50 and h5["parameters"].attrs["alpha"] == 0.9
         assert h5["observables/collisions_per_particle/value"][-1] == 2.0
+
+
+SMALL = {"md": {"N": 100, "density": 0.05, "alpha": 0.8, "delta_star0": 1e-3, "seed": 5, "tau_max": 10,
+                "sample_every": 1, "checkpoint_every": 4}}
+
+
+def _interrupted(outdir, monkeypatch, scene=SMALL, runs=6):
+    """Run ``scene`` into ``outdir`` and crash it after ``runs`` calls of EDMD.run (past tau 4)."""
+    original, calls = EDMD.run, {"n": 0}
+
+    def crash(self, *args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] > runs:
+            raise KeyboardInterrupt
+        return original(self, *args, **kwargs)
+
+    with monkeypatch.context() as m:
+        m.setattr(EDMD, "run", crash)
+        with pytest.raises(KeyboardInterrupt):
+            run_scene(scene, outdir, progress=False)
+    assert (outdir / "md_checkpoint.h5").exists() and (outdir / "md.h5.part").exists()
+
+
+@pytest.mark.parametrize("change, match", [
+    ({"alpha": 0.9}, r"differs .* in \['alpha'\]"),
+    ({"seed": 6, "sample_every": 2}, r"in \['sample_every', 'seed'\]"),
+    ({"tau_max": 3}, r"tau_max = 3 is below the checkpoint's tau = 4"),
+])
+def test_restart_refuses_another_scene(tmp_path, monkeypatch, change, match):
+    _interrupted(tmp_path, monkeypatch)
+    with pytest.raises(ValueError, match=match):
+        run_scene({"md": {**SMALL["md"], **change}}, tmp_path, restart=True, progress=False)
+
+
+def test_restart_may_extend_tau_max(tmp_path, monkeypatch):
+    longer = {"md": {**SMALL["md"], "tau_max": 13}}
+    reference = run_scene(longer, tmp_path / "ref", progress=False)
+    _interrupted(tmp_path / "cut", monkeypatch)
+    path = run_scene(longer, tmp_path / "cut", restart=True, progress=False)
+    with h5py.File(reference) as ref, h5py.File(path) as new:
+        assert new["parameters"].attrs["tau_max"] == 13
+        for name in ("temperature", "a2", "collisions_per_particle"):
+            np.testing.assert_array_equal(new[f"observables/{name}/value"][()], ref[f"observables/{name}/value"][()])
+
+
+def test_restart_refuses_a_checkpoint_without_scene(tmp_path, monkeypatch):
+    _interrupted(tmp_path, monkeypatch)
+    sim, counters = read_checkpoint(tmp_path / "md_checkpoint.h5")
+    write_checkpoint(tmp_path / "md_checkpoint.h5", sim, **counters)   # as written before scenes were stored
+    with pytest.raises(ValueError, match="records no scene"):
+        run_scene(SMALL, tmp_path, restart=True, progress=False)
