@@ -25,6 +25,7 @@ from ..params import check_alpha, check_positive
 from ..theory import TransportTable, lookup
 from . import equations as eq
 from . import fd, fv
+from .modes import check_wavevector
 from .reference import Reference, delta_h
 from .spectral import SpectralRHS
 from .spectral import symbols as spectral_symbols
@@ -103,6 +104,22 @@ class ConfinedGasPDE(PDEBase):
         if self.scheme in ("fd", "fv"):
             return np.ones((grid.shape[0], grid.shape[1] // 2 + 1))
         return self._spectral_rhs(grid).mask
+
+    def check_resolved(self, grid, k, what="wavevector"):
+        """Return ``k`` (:func:`~confgas.pde.modes.check_wavevector`); ValueError if the scheme
+        does not evolve it (spectral: outside the 2/3-dealiased band, so its amplitude is zeroed)."""
+        k = check_wavevector(grid, k)
+        mask = self.dealias_mask(grid)
+        m = [int(round(k[a] * (b[1] - b[0]) / (2 * math.pi))) for a, b in enumerate(grid.axes_bounds)]
+        if not mask[m[0] % grid.shape[0], abs(m[1])]:
+            (nx, ny), (dx, dy) = grid.shape, grid.discretization
+            kx, ky = 2 * np.pi * np.fft.fftfreq(nx, d=dx), 2 * np.pi * np.fft.rfftfreq(ny, d=dy)
+            kx_max, ky_max = np.abs(kx[mask[:, 0] > 0]).max(), np.abs(ky[mask[0, :] > 0]).max()
+            raise ValueError(
+                f"{what} k = ({k[0]:.6g}, {k[1]:.6g}) is outside the band the {self.scheme} scheme resolves "
+                f"on this grid (2/3 dealiasing keeps |k_x| <= {kx_max:.6g}, |k_y| <= {ky_max:.6g}): its "
+                "amplitude would be zeroed; use a finer grid, a smaller |k| or another scheme")
+        return k
 
     def _spectral_rhs(self, grid) -> SpectralRHS:
         key = (tuple(grid.shape), tuple(grid.discretization))

@@ -17,7 +17,8 @@ level or in the project scene's ``[model]`` and ``[initial]`` tables).  Amplitud
 ``tolerance``       absolute error per step of adaptive stepping (default 1e-8; the fields are
                     O(1), so use ~1e-6 x the perturbation amplitude for 1e-6 relative error)
 ``adaptive``        adaptive steps (default true); ``dt``: initial or fixed step
-``modes``           list of ``{k = [kx, ky] | kx, rho, w_par, w_perp, theta}``
+``modes``           list of ``{k = [kx, ky] | kx, rho, w_par, w_perp, theta}``; with ``spectral``
+                    these and ``track`` must lie in the dealiased band |k_a| < (2/3) k_Nyquist
 ``random``          ``{amplitude, k_max, seed}``: smooth random fields added to the modes
 ``fields``          ``.npz`` file with arrays ``rho, w_x, w_y, theta`` (instead of modes/random)
 ``track``           wavevectors to record (default: those of ``modes``, else ``[2 pi/Lx, 0]``)
@@ -62,6 +63,7 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver="runge-kutta", tolera
     snapshot_every = check_int("snapshot_every", snapshot_every, 0)
     grid = state.grid
     track = track if track is not None else [(2 * math.pi / (grid.axes_bounds[0][1] - grid.axes_bounds[0][0]), 0.0)]
+    track = [pde.check_resolved(grid, k, "tracked wavevector") for k in track]
     kwargs = dict(adaptive=adaptive, tolerance=float(check_positive("tolerance", tolerance)))
     if solver == "imex":
         kwargs["tableau"] = imex_scheme
@@ -140,6 +142,8 @@ def run_scene(scene: dict, outdir) -> Path:
              for m in cfg.get("modes", [])]
     grid = make_grid(_scene_box(cfg, modes), cfg.get("grid", [32, 32]))
     pde = ConfinedGasPDE(cfg["alpha"], cfg["delta_star0"], scheme=cfg.get("scheme", "spectral"))
+    for mode in modes:
+        pde.check_resolved(grid, mode["k"], "mode")
     if "fields" in cfg:
         data = np.load(cfg["fields"])
         state = initial.from_primitives(grid, data["rho"], data["w_x"], data["w_y"], data["theta"])

@@ -53,3 +53,27 @@ def test_run_stops_midway_and_keeps_samples(tmp_path):
         assert "transport table" in h5["pde"].attrs["error"]
         times = h5["pde/modes/time"][()]
     assert len(times) >= 5 and times[-1] <= err.value.time
+
+
+def test_spectral_run_rejects_modes_outside_the_dealiased_band(tmp_path):
+    """8x8 cells, box 2 pi/0.2: 2/3 dealiasing keeps |k_a| <= 0.4, so a mode or tracked
+    wavevector at k = 0.6 (below Nyquist 0.8) would be zeroed; the run says so instead."""
+    from confgas.pde.run import run_scene
+    pde_cfg = dict(t_end=1.0, k0=0.2, grid=[8, 8], progress=False, modes=[dict(k=[0.6, 0.0], rho=1e-3)])
+    scene = dict(alpha=0.9, delta_star0=1e-3, pde=pde_cfg)
+    with pytest.raises(ValueError, match=r"mode k = \(0\.6, 0\).*\|k_x\| <= 0\.4, \|k_y\| <= 0\.4"):
+        run_scene(scene, tmp_path)
+    with pytest.raises(ValueError, match=r"mode k = \(0, -0\.6\)"):
+        run_scene(dict(scene, pde=dict(pde_cfg, modes=[dict(k=[0.0, -0.6], rho=1e-3)])), tmp_path)
+    with pytest.raises(ValueError, match=r"tracked wavevector k = \(0\.6, 0\.2\)"):
+        run_scene(dict(scene, pde=dict(pde_cfg, modes=[dict(k=0.2, rho=1e-3)], track=[[0.6, 0.2]])), tmp_path)
+    assert not (tmp_path / "pde.h5.part").exists()
+    grid = make_grid([2 * np.pi / 0.2] * 2, (8, 8))
+    state = initial.with_modes(grid, [dict(k=0.6, rho=1e-3)])
+    with pytest.raises(ValueError, match="tracked wavevector"):
+        run(ConfinedGasPDE(0.9, 1e-3), state, 1.0, tmp_path / "s.h5", track=[[0.6, 0]], progress=False)
+    # the finite-volume schemes evolve every mode below Nyquist
+    path, _, _ = run(ConfinedGasPDE(0.9, 1e-3, scheme="fd"), state, 1.0, tmp_path / "f.h5", track=[[0.6, 0]],
+                     progress=False)
+    with h5py.File(path) as h5:
+        assert abs(h5["pde/modes/value"][0, 0, 0] - 1e-3) < 1e-12
