@@ -28,7 +28,8 @@ def main(argv=None):
     parser.add_argument("scene", help="scene TOML file or packaged scene name")
     parser.add_argument("overrides", nargs="*", help="key=value overrides of md keys ([md] table, else top level)")
     parser.add_argument("--out", type=Path, default=None, help="output directory (default out/md/<scene>)")
-    parser.add_argument("--restart", action="store_true", help="continue an interrupted run from its checkpoint (same scene; tau_max may change)")
+    parser.add_argument("--restart", action="store_true",
+                        help="continue an interrupted run from its checkpoint (same scene; tau_max may change)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     scene = load_scene(args.scene)

@@ -32,11 +32,11 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from ..io import open_run_file
 from ..params import check_positive, check_range
 from . import plots
 from .engine import EDMD
 from .initial import ImposedMode
-from ..io import open_run_file
 from .storage import H5MDWriter, checkpoint_scene, read_checkpoint, write_checkpoint
 
 KNOWN_KEYS = {"N", "density", "T0", "alpha", "delta", "delta_star0", "seed", "tau_max", "sample_every",
