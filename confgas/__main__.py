@@ -22,7 +22,7 @@ def main(argv=None) -> int:
     for scene in args.scenes:
         try:
             outdir = run_scene(scene, args.out)
-        except ValueError as err:
+        except (ValueError, RuntimeError) as err:   # bad input, or a run that went unphysical / failed
             print(f"error: {err}", file=sys.stderr)
             return 2
         print(f"{scene}: wrote {outdir}")

@@ -58,6 +58,15 @@ def write_parameters(h5: h5py.File, parameters: dict) -> None:
     write_attrs(grp.require_group("versions"), package_versions())
 
 
+def write_text_atomic(path, text: str) -> None:
+    """Write a small text file (JSON, Markdown) under a temporary name and rename it."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
 @contextlib.contextmanager
 def atomic_h5(path, mode: str = "w"):
     """Write a whole HDF5 file under a temporary name, then rename it over ``path``.

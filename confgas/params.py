@@ -49,7 +49,7 @@ def check_nonnegative(name, value):
 
 def check_int(name, value, lo, hi=None):
     """An integer in ``[lo, hi]`` (``hi=None``: no upper bound)."""
-    if isinstance(value, bool) or int(value) != value:
+    if isinstance(value, bool) or not np.isfinite(value) or int(value) != value:
         raise ValueError(f"{name} = {value!r} must be an integer >= {lo}")
     value = int(value)
     if value < lo or (hi is not None and value > hi):

@@ -2,7 +2,9 @@
 
 A task is a picklable top-level function called as ``fn(outdir=..., **kwargs)`` that writes its
 own file(s) below ``outdir`` and returns the path of its main output.  :func:`run_tasks` skips
-tasks whose output already exists (so rerunning a sweep redoes only what crashed or is missing),
+tasks whose output already exists and was made by the same function with the same arguments
+(a fingerprint in ``outdir/task.json``), so rerunning a sweep redoes only what crashed, is
+missing, or was asked differently;
 records every failure instead of stopping the others, and writes ``tasks.json`` with one entry
 per task (key, status, path, error, wall time).
 
@@ -11,6 +13,7 @@ debugging) and ``"dask"`` (``dask.distributed``: ``scheduler`` is a scheduler ad
 ``None`` for a :class:`~distributed.LocalCluster` started here).
 """
 
+import hashlib
 import json
 import os
 import time
@@ -19,6 +22,8 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from multiprocessing import get_context
 from pathlib import Path
+
+from ..io import write_text_atomic
 
 EXECUTORS = ("local", "serial", "dask")
 
@@ -33,8 +38,15 @@ class Task:
     kwargs: dict = field(default_factory=dict)
     expect: str | None = None      # file name below outdir that marks the task as done
 
+    def fingerprint(self) -> str:
+        """Hash of the function and its arguments (what makes an existing output reusable)."""
+        text = json.dumps([self.fn.__module__, self.fn.__qualname__, self.kwargs], sort_keys=True, default=repr)
+        return hashlib.sha1(text.encode()).hexdigest()
+
     def done(self) -> bool:
-        return self.expect is not None and (Path(self.outdir) / self.expect).exists()
+        stamp = Path(self.outdir) / "task.json"
+        return (self.expect is not None and (Path(self.outdir) / self.expect).exists() and stamp.exists()
+                and json.loads(stamp.read_text()).get("fingerprint") == self.fingerprint())
 
 
 @dataclass
@@ -51,6 +63,8 @@ def _call(task: Task) -> Outcome:
     try:
         Path(task.outdir).mkdir(parents=True, exist_ok=True)
         path = task.fn(outdir=Path(task.outdir), **task.kwargs)
+        write_text_atomic(Path(task.outdir) / "task.json",
+                          json.dumps({"key": task.key, "fingerprint": task.fingerprint()}))
         return Outcome(task.key, "ok", str(path), None, time.perf_counter() - start)
     except Exception as err:   # noqa: BLE001 - a crashed task is reported, the others go on
         text = "".join(traceback.format_exception_only(type(err), err)).strip()
@@ -83,10 +97,7 @@ def run_tasks(tasks, *, executor="local", scheduler=None, workers=None, report=N
         results.update(_run_dask(todo, scheduler, workers))
     outcomes = [results[k] for k in keys]
     if report is not None:
-        Path(report).parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(str(report) + ".tmp")
-        tmp.write_text(json.dumps([asdict(o) for o in outcomes], indent=1))
-        os.replace(tmp, report)
+        write_text_atomic(report, json.dumps([asdict(o) for o in outcomes], indent=1))
     return outcomes
 
 

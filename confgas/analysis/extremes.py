@@ -49,13 +49,13 @@ def _md(n, alpha, delta_star0, tau, **mode):
         from ..md.scene import run_scene
 
         md = dict(N=n, density=0.05, alpha=alpha, delta_star0=delta_star0, tau_max=tau, sample_every=tau / 10,
-                  checkpoint_every=tau)
+                  checkpoint_every=2 * tau)   # beyond tau_max: no checkpoint file
         if mode:
             md["mode"] = mode
         path = run_scene({"md": md}, outdir, progress=False)
         with h5py.File(path, "r") as h5:
             temp = h5["observables/temperature/value"][-1]
-        return int(round(tau * n / 2)), f"T(tau_max)/T(0) = {temp:.3g}"
+        return int(round(tau * n / 2)), f"T(tau_max)/T(0) = {temp:.3g}"   # T0 = 1
     return case
 
 

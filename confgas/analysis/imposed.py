@@ -6,7 +6,8 @@ Scene table ``[imposed]`` (with ``[model] alpha`` and ``[initial] delta_star0``)
     N = 4000            disks per MD run          density = 0.05
     field = "w_perp"    rho, w_par, w_perp or theta: the imposed mode, amplitude * cos(k.r)
     amplitude = 0.1     (velocity in units v0(0); rho, theta relative)
-    direction = "x"     k along x or y;  harmonic = 1: k = harmonic * 2 pi l/L (units 1/l)
+    direction = "x"     k along x or y; k = 2 pi l/L = k_min (units 1/l), where the MD records
+                        its modes
     seeds = 8           MD ensemble size (seeds 0 .. seeds-1)
     time_axis = "collisions"   or "temperature": map MD samples to s by collision count or by
                         the measured T(tau)/T(0) (see :mod:`confgas.analysis.md_data`)
@@ -17,13 +18,15 @@ Scene table ``[imposed]`` (with ``[model] alpha`` and ``[initial] delta_star0``)
     executor = "local"  or "serial", "dask" (+ scheduler = "tcp://..." for a running cluster)
     pde = {grid = [32, 32], scheme = "spectral", solver = "runge-kutta", tolerance = 1e-9}
 
-The MD time axis is mapped to s by the collision count (:func:`md_data.s_of_tau`).
+The MD time axis is mapped to s by the collision count or by the temperature (``time_axis``,
+:mod:`confgas.analysis.md_data`).
 """
 
 import math
 
 import numpy as np
 
+from ..params import check_int, check_positive, check_range
 from ..theory import linear_modes
 from . import compare_plots
 from .executor import Task, run_tasks
@@ -32,26 +35,43 @@ from .modes import FIELDS
 from .pde_data import pde_options, read_modes, resample
 from .tasks import md_task
 
-DEFAULTS = dict(N=4000, density=0.05, field="w_perp", amplitude=0.1, direction="x", harmonic=1, seeds=8, antithetic=True, time_axis="collisions",
+DEFAULTS = dict(N=4000, density=0.05, field="w_perp", amplitude=0.1, direction="x", seeds=8, antithetic=True,
+                time_axis="collisions",
                 tau_max=60.0, sample_every=0.5, executor="local", scheduler=None, workers=None,
                 pde=dict(grid=[32, 32], scheme="spectral", solver="runge-kutta", tolerance=1e-9))
 
 
+def check(sec):
+    """Refuse bad [imposed] values before anything runs."""
+    sec = {**DEFAULTS, **sec}
+    if sec["field"] not in FIELDS:
+        raise ValueError(f"imposed.field = {sec['field']!r}; allowed {FIELDS}")
+    if sec["direction"] not in ("x", "y"):
+        raise ValueError(f"imposed.direction = {sec['direction']!r}; allowed 'x' or 'y'")
+    if sec["time_axis"] not in ("collisions", "temperature"):
+        raise ValueError(f"imposed.time_axis = {sec['time_axis']!r}; allowed 'collisions' or 'temperature'")
+    check_int("imposed.seeds", sec["seeds"], 1)
+    check_int("imposed.N", sec["N"], 2)
+    check_range("imposed.amplitude", abs(sec["amplitude"]), 0.0, 1.0, lo_open=True, hi_open=True)
+    for key in ("density", "tau_max", "sample_every"):
+        check_positive(f"imposed.{key}", sec[key])
+
+
 def geometry(sec):
-    """Box side L (sigma), length unit l = 1/n, box in l, and the wavevector (units 1/l)."""
+    """Box side L (sigma), length unit l = 1/n, box in l, and the wavevector k_min (units 1/l)."""
     box = math.sqrt(sec["N"] / sec["density"])
     length = 1 / sec["density"]
-    k = 2 * math.pi * sec["harmonic"] * length / box
+    k = 2 * math.pi * length / box
     kvec = [k, 0.0] if sec["direction"] == "x" else [0.0, k]
     return box, length, box / length, k, kvec
 
 
 def md_scene(sec, alpha, delta_star0, seed, sign=1):
-    """The MD scene of one ensemble member (``sign`` flips the imposed amplitude)."""
+    """The MD scene of one ensemble member (``sign`` flips the imposed amplitude; no checkpoint:
+    ``checkpoint_every`` lies beyond the run, a short member is simply rerun)."""
     return {"md": dict(N=sec["N"], density=sec["density"], T0=1.0, alpha=alpha, delta_star0=delta_star0, seed=seed,
-                       tau_max=sec["tau_max"], sample_every=sec["sample_every"], checkpoint_every=sec["tau_max"],
-                       mode=dict(field=sec["field"], amplitude=sign * sec["amplitude"], direction=sec["direction"],
-                                 harmonic=sec["harmonic"]))}
+                       tau_max=sec["tau_max"], sample_every=sec["sample_every"], checkpoint_every=2 * sec["tau_max"],
+                       mode=dict(field=sec["field"], amplitude=sign * sec["amplitude"], direction=sec["direction"]))}
 
 
 def run_md_ensemble(sec, alpha, delta_star0, outdir):
@@ -125,6 +145,7 @@ def discrepancy_table(curves: dict, md_se, amplitude):
 def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
     """Run the three descriptions, write ``compare/imposed/`` into ``h5``, a figure and a table."""
     sec = {**DEFAULTS, **sec, "pde": {**DEFAULTS["pde"], **sec.get("pde", {})}}
+    check(sec)
     box, length, box_l, k, kvec = geometry(sec)
     members, tau, t_ratio, outcomes = run_md_ensemble(sec, alpha, delta_star0, outdir)
     if members is None:
@@ -132,10 +153,8 @@ def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
     md_mean, md_se = ensemble_stats(members)
     if sec["time_axis"] == "temperature":
         s = s_of_temperature(alpha, delta_star0, t_ratio)
-    elif sec["time_axis"] == "collisions":
-        s = s_of_tau(alpha, delta_star0, tau)
     else:
-        raise ValueError(f"imposed.time_axis = {sec['time_axis']!r}; allowed 'collisions' or 'temperature'")
+        s = s_of_tau(alpha, delta_star0, tau)
     lin = linear_modes(alpha, delta_star0, k, s, **{sec["field"]: sec["amplitude"]})
     linear = np.stack([getattr(lin, f) for f in FIELDS], axis=-1)
     s_pde, pde_modes = run_pde(sec, alpha, delta_star0, s[-1], outdir)

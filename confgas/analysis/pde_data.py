@@ -8,11 +8,24 @@ from .modes import from_pde
 OPTIONS = {"grid", "scheme", "solver", "imex_scheme", "tolerance"}
 
 
+SOLVERS = ("runge-kutta", "imex")
+
+
 def pde_options(options: dict, where: str) -> dict:
-    """The ``pde = {...}`` options of a comparison table, refusing unknown keys."""
+    """The ``pde = {...}`` options of a comparison table, checked before anything runs: unknown
+    keys, an unknown scheme or solver, and the pair (fv, imex) are refused."""
+    from ..pde.model import SCHEMES   # comparisons run the PDE anyway
+
     unknown = set(options) - OPTIONS
     if unknown:
         raise ValueError(f"{where}.pde: unknown keys {sorted(unknown)}; allowed {sorted(OPTIONS)}")
+    scheme, solver = options.get("scheme", "spectral"), options.get("solver", "runge-kutta")
+    if scheme not in SCHEMES:
+        raise ValueError(f"{where}.pde.scheme = {scheme!r}; allowed {SCHEMES}")
+    if solver not in SOLVERS:
+        raise ValueError(f"{where}.pde.solver = {solver!r}; allowed {SOLVERS}")
+    if (scheme, solver) == ("fv", "imex"):
+        raise ValueError(f"{where}.pde: scheme 'fv' runs with solver 'runge-kutta' only (no linearised operator)")
     return dict(options)
 
 

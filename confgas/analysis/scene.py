@@ -54,7 +54,7 @@ from pathlib import Path
 
 import h5py
 
-from ..io import atomic_h5, write_parameters
+from ..io import atomic_h5, write_parameters, write_text_atomic
 from ..params import check_alpha, check_int, check_nonnegative, check_positive, check_range
 from . import imposed, spontaneous, sweep, theory_runs
 from .pde_data import pde_options
@@ -133,6 +133,12 @@ def _validate(data: dict) -> dict:
     for comp in COMPARISONS:
         if comp in data:
             pde_options(data[comp].get("pde", {}), comp)
+            # the PDE's reference needs Delta*(0) < d_far = 2 strictly
+            check_range("initial.delta_star0", data["initial"]["delta_star0"], 0.0, 2.0, lo_open=True, hi_open=True)
+    if "imposed" in data:
+        imposed.check(data["imposed"])
+    if "spontaneous" in data:
+        spontaneous.check(data["spontaneous"])
     if "sweep" in data:
         sweep.check(data["sweep"], data)
     return data
@@ -197,4 +203,4 @@ def _summarise(h5, outdir, done, left_out):
     text = "\n".join(lines) + "\n"
     h5["parameters"].attrs["summary"] = text
     h5["parameters"].attrs["skipped"] = json.dumps([r.split(":")[0] for r in left_out if "not named" in r])
-    (outdir / "summary.md").write_text(text)
+    write_text_atomic(outdir / "summary.md", text)

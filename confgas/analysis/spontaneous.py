@@ -17,16 +17,21 @@ twice that of the MD curve.
 """
 
 import math
+import os
+from pathlib import Path
 
 import h5py
 import numpy as np
 
+from ..params import check_int, check_positive, check_range
 from ..theory import linear_modes
 from . import compare_plots
 from .coarse import coarse_grain
+from .executor import Task, run_tasks
 from .md_data import read_md, s_of_tau
 from .modes import FIELDS
 from .pde_data import pde_options, read_modes, resample
+from .tasks import md_task
 
 DEFAULTS = dict(N=2000, density=0.05, seed=1, tau_max=150.0, sample_every=0.5, tau_start=10.0, harmonics=3,
                 snapshots=[],
@@ -34,21 +39,46 @@ DEFAULTS = dict(N=2000, density=0.05, seed=1, tau_max=150.0, sample_every=0.5, t
 SIGMA = np.array([1.0, 1 / math.sqrt(2), 1 / math.sqrt(2), 1.0])   # per-particle spread of each field
 
 
-def run_md(sec, alpha, delta_star0, outdir):
-    from .tasks import md_task
+def check(sec):
+    """Refuse bad [spontaneous] values before anything runs."""
+    sec = {**DEFAULTS, **sec}
+    check_int("spontaneous.N", sec["N"], 2)
+    check_int("spontaneous.harmonics", sec["harmonics"], 1)
+    for key in ("density", "tau_max", "sample_every"):
+        check_positive(f"spontaneous.{key}", sec[key])
+    check_range("spontaneous.tau_start", sec["tau_start"], 0.0, sec["tau_max"], hi_open=True)
+    ratio = sec["tau_start"] / sec["sample_every"]
+    if abs(ratio - round(ratio)) > 1e-9:
+        raise ValueError(f"spontaneous.tau_start = {sec['tau_start']} must be a multiple of sample_every = "
+                         f"{sec['sample_every']} (the MD sample there starts the linear theory)")
+    for tau in sec["snapshots"]:
+        check_range("spontaneous.snapshots", tau, sec["tau_start"], sec["tau_max"], lo_open=True)
 
+
+def run_md(sec, alpha, delta_star0, outdir):
+    """The MD trajectory, with snapshots at tau_start and the requested taus (a task, so a rerun
+    with the same settings reuses it)."""
     scene = {"md": dict(N=sec["N"], density=sec["density"], T0=1.0, alpha=alpha, delta_star0=delta_star0,
                         seed=sec["seed"], tau_max=sec["tau_max"], sample_every=sec["sample_every"],
-                        snapshots=[sec["tau_start"], *sec["snapshots"]], checkpoint_every=sec["tau_max"])}
-    path = outdir / "md" / "md.h5"
-    return path if path.exists() else md_task(outdir / "md", scene=scene)
+                        snapshots=[sec["tau_start"], *sec["snapshots"]], checkpoint_every=2 * sec["tau_max"])}
+    (out,) = run_tasks([Task("md", md_task, outdir / "md", dict(scene=scene), expect="md.h5")], executor="serial")
+    if out.status == "failed":
+        raise RuntimeError(f"the MD run failed: {out.error}")
+    return Path(out.path)
+
+
+def snapshot(h5, tau):
+    """(positions, velocities) of the snapshot taken at ``tau`` (by its collision count)."""
+    n = int(h5["parameters"].attrs["N"])
+    steps = h5["particles/all/position/step"][()]
+    i = int(np.flatnonzero(steps == int(round(tau * n / 2)))[0])
+    return h5["particles/all/position/value"][i], h5["particles/all/velocity/value"][i]
 
 
 def start_fields(md_path, sec, box_l):
     """Coarse-grained fields at tau_start, the MD temperature there and its Delta*."""
     with h5py.File(md_path, "r") as h5:
-        pos = h5["particles/all/position/value"][0]
-        vel = h5["particles/all/velocity/value"][0]
+        pos, vel = snapshot(h5, sec["tau_start"])
         box = float(h5["particles/all/box/edges"][0])
         delta = float(h5["parameters"].attrs["delta"])
     fields = coarse_grain(pos, vel, box, sec["pde"]["grid"], sec["harmonics"])
@@ -61,6 +91,7 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     from ..pde.run import run_scene as pde_run_scene   # imported only when a scene compares with the PDE
 
     sec = {**DEFAULTS, **sec, "pde": {**DEFAULTS["pde"], **sec.get("pde", {})}}
+    check(sec)
     md_path = run_md(sec, alpha, delta_star0, outdir)
     md = read_md(md_path)
     box_l = md.box * sec["density"]                 # box in units l = 1/n
@@ -71,7 +102,9 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     s = s_of_tau(alpha, d_start, tau - tau[0])
     (outdir / "pde").mkdir(parents=True, exist_ok=True)
     npz = outdir / "pde" / "start_fields.npz"
-    np.savez(npz, **dict(zip(("rho", "w_x", "w_y", "theta"), fields)))
+    with open(npz.with_suffix(".tmp"), "wb") as f:       # atomic: the PDE never reads a partial file
+        np.savez(f, **dict(zip(("rho", "w_x", "w_y", "theta"), fields)))
+    os.replace(npz.with_suffix(".tmp"), npz)
     interval = min(0.25, s[-1] / 200)
     cfg = dict(alpha=alpha, delta_star0=d_start, t_end=float(s[-1]), box=[box_l, box_l], fields=str(npz),
                track=[[k, 0.0], [0.0, k]], sample_interval=interval, progress=False,
@@ -110,7 +143,7 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         return [fig]
     maps = outdir / f"{name}_snapshots.png"
     with h5py.File(md_path, "r") as fm, h5py.File(pde_path, "r") as fp:
-        positions = fm["particles/all/position/value"][1:]
+        positions = [snapshot(fm, tau)[0] for tau in sec["snapshots"]]
         s_maps = np.interp(sec["snapshots"], tau, s)
         times = fp["pde/fields/time"][()]
         pick = [int(np.argmin(np.abs(times - x))) for x in s_maps]

@@ -23,6 +23,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from ..io import write_text_atomic  # noqa: E402
 from .executor import EXECUTORS, Task, run_tasks  # noqa: E402
 from .modes import FIELDS  # noqa: E402
 from .tasks import scene_task  # noqa: E402
@@ -76,7 +77,7 @@ def run_sweep(scene, outdir):
                     point.update({f"{name}_{d}": g[f"k_{d}/{name}"][()].tolist() for d in "xy"
                                   for name in ("first_departure_pde", "first_departure_linear")})
         points.append(point)
-    (outdir / "sweep.json").write_text(json.dumps({"parameter": sec["parameter"], "points": points}, indent=1))
+    write_text_atomic(outdir / "sweep.json", json.dumps({"parameter": sec["parameter"], "points": points}, indent=1))
     figure = outdir / f"{scene['name']}_sweep.png"
     _plot(sec["parameter"], points, figure)
     return [figure]

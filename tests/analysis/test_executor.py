@@ -22,11 +22,14 @@ def dying_task(outdir):
     os._exit(3)
 
 
+def point(k, s_max=20.0):
+    return dict(scene=dict(name="p", model=dict(alpha=0.9),
+                           initial=dict(delta_star0=1e-3, k=k, rho=1e-3, w_perp=[0, 1e-4]),
+                           linear=dict(s_max=s_max, samples=5)))
+
+
 def sweep(root):
-    return [Task(f"k{k}", tasks.linear_task, root / f"k{k}",
-                 dict(alpha=0.9, delta_star0=1e-3, k=k, s_max=20.0, samples=5, rho=1e-3, w_perp=[0, 1e-4]),
-                 expect="linear.h5")
-            for k in (0.1, 0.3)]
+    return [Task(f"k{k}", tasks.scene_task, root / f"k{k}", point(k), expect="run.h5") for k in (0.1, 0.3)]
 
 
 def read(path):
@@ -47,6 +50,9 @@ def test_local_and_serial_agree_and_failures_are_reported(tmp_path):
     # rerun: finished tasks are skipped, only the crashed one runs again
     again = run_tasks(tasks_, executor="serial")
     assert [o.status for o in again] == ["skipped", "skipped", "failed"]
+    # ... unless a task is asked with other arguments: then its old output is not reused
+    changed = [Task("k0.1", tasks.scene_task, tmp_path / "local" / "k0.1", point(0.1, s_max=30.0), expect="run.h5")]
+    assert run_tasks(changed, executor="serial")[0].status == "ok"
 
 
 def test_a_dead_worker_is_a_failed_task(tmp_path):

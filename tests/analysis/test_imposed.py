@@ -51,3 +51,21 @@ def test_unknown_pde_option_is_refused_before_anything_runs(tmp_path):
     with pytest.raises(ValueError, match=r"imposed.pde: unknown keys \['grdi'\]"):
         run_scene(scene(N=200, seeds=1, tau_max=1, executor="serial", pde={"grdi": [8, 8]}), tmp_path)
     assert not (tmp_path / "md").exists()
+
+
+@pytest.mark.parametrize("patch, match", [
+    (dict(harmonic=2), "unknown keys"),             # the MD records its modes at k_min only
+    (dict(field="velocity"), "imposed.field"),
+    (dict(time_axis="wall"), "time_axis"),
+    (dict(pde={"scheme": "spectrall"}), "scheme"),
+])
+def test_bad_imposed_scenes(patch, match):
+    with pytest.raises(ValueError, match=match):
+        load_scene(scene(**patch))
+
+
+def test_delta_star0_must_be_below_d_far_for_a_pde(tmp_path):
+    sc = scene()
+    sc["initial"]["delta_star0"] = 2.0
+    with pytest.raises(ValueError, match="delta_star0"):
+        load_scene(sc)

@@ -102,3 +102,28 @@ def test_time_axis_mappings_invert_the_homogeneous_theory():
     np.testing.assert_allclose(s_of_temperature(0.9, 1e-3, h.T_ratio), s, atol=2e-3)
     with pytest.raises(ValueError, match="not reached"):
         s_of_temperature(0.9, 1e-3, [1.0, 1e-9])     # below the steady plateau T_st/T(0) = 1.6e-4
+
+
+def test_from_pde_rescales_to_the_kinetic_temperature():
+    """A strong shear flow along y (raises the kinetic T by 1/8) plus a w_y and a theta mode along
+    x, rho = 0: no product of modes lands on k = (k, 0), so the canonical amplitudes computed
+    directly from the fields equal the converted PDE output exactly."""
+    from confgas.pde.initial import from_primitives
+    from confgas.pde.model import make_grid
+    from confgas.pde.modes import mode_amplitude, mode_amplitudes
+
+    box = 10.0
+    grid = make_grid([box, box], [16, 16])
+    x, y = np.moveaxis(grid.cell_coords, -1, 0)
+    k0 = 2 * np.pi / box
+    state = from_primitives(grid, 0.0, 0.5 * np.sin(k0 * y), 0.05 * np.sin(k0 * x), 0.1 * np.cos(k0 * x))
+    n, m, e = state[0].data, state[1].data, state[2].data
+    totals = np.array([[n.sum(), m[0].sum(), m[1].sum(), e.sum()]])
+    k = [k0, 0.0]
+    got = modes.from_pde(mode_amplitudes(np.concatenate([n[None], m, e[None]]), grid, [k])[None], totals)[0, 0]
+    t_ratio = 2 * e.mean()                                    # kinetic T / T_H, flow energy included
+    assert t_ratio == pytest.approx(1 + 0.5**2 / 2 + 0.05**2 / 2)
+    # the MD's definitions on fields: w = (n/n) u / v0, theta = n (T + u^2/2) / T_kin - 1 - rho
+    assert got[2] == pytest.approx(mode_amplitude(m[1] / np.sqrt(t_ratio), grid, k), abs=1e-14)
+    assert got[3] == pytest.approx(mode_amplitude(2 * e / t_ratio - 1, grid, k), abs=1e-14)
+    assert abs(got[2] - (-0.05j)) > 1e-3      # the rescaling matters: 1/sqrt(1.126)

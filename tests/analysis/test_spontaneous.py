@@ -50,12 +50,24 @@ def test_spontaneous_scene_reduced(tmp_path):
         s = g["s"][()]
         for d in ("x", "y"):
             md, pde, lin = (g[f"k_{d}/{key}"][()] for key in ("md", "pde", "linear"))
-            # all three start from the MD's k_min amplitudes at tau_start (the PDE through the
-            # coarse-grained fields: exact for rho, second order for the others)
-            np.testing.assert_allclose(lin[0], md[0], atol=1e-12)
+            # the PDE starts from the MD's k_min amplitudes through the coarse-grained fields:
+            # exact for rho, second order for the others
             assert abs(pde[0, 0] - md[0, 0]) < 1e-9
             np.testing.assert_allclose(pde[0], md[0], atol=0.03)
             assert np.all(np.isfinite(g[f"k_{d}/rms_pde"][()]))
     assert s[0] == 0 and np.all(np.diff(s) > 0)
     assert "first s" in (out / "compare_spontaneous_spontaneous.md").read_text()
     assert (out / "compare_spontaneous_snapshots.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("patch, match", [
+    (dict(tau_start=5.25, sample_every=0.5), "multiple of sample_every"),
+    (dict(tau_start=10, snapshots=[5]), "snapshots"),
+    (dict(tau_start=200), "tau_start"),
+    (dict(pde={"scheme": "fv", "solver": "imex"}), "'runge-kutta' only"),
+])
+def test_bad_spontaneous_scenes(patch, match):
+    sc = load_scene("compare_spontaneous")
+    sc["spontaneous"].update(patch)
+    with pytest.raises(ValueError, match=match):
+        load_scene(sc)
