@@ -20,7 +20,7 @@ level or in the project scene's ``[model]`` and ``[initial]`` tables).  Amplitud
 ``modes``           list of ``{k = [kx, ky] | kx, rho, w_par, w_perp, theta}``; with ``spectral``
                     these and ``track`` must lie in the dealiased band |k_a| < (2/3) k_Nyquist
 ``random``          ``{amplitude, k_max, seed}``: smooth random fields added to the modes
-``fields``          ``.npz`` file with arrays ``rho, w_x, w_y, theta`` (instead of modes/random)
+``fields``          ``.npz`` file with arrays ``rho, w_x, w_y, theta`` (not with modes/random)
 ``track``           wavevectors to record (default: those of ``modes``, else ``[2 pi/Lx, 0]``)
 ``sample_interval`` s between samples (default 1)
 ``snapshot_every``  store the fields every n-th sample (default 0: never)
@@ -138,6 +138,9 @@ def run_scene(scene: dict, outdir) -> Path:
     """Run the PDE part of a parsed scene (keys: module docstring); write ``outdir/pde.h5`` and
     ``outdir/pde_modes.png``; return the HDF5 path."""
     cfg = scene_config(scene)
+    if "fields" in cfg and ({"modes", "random"} & set(cfg)):
+        raise ValueError(f"the PDE scene gives 'fields' together with {sorted({'modes', 'random'} & set(cfg))}: "
+                         "the fields file is the whole initial state, so leave out modes and random")
     modes = [{**m, **{f: _amplitude(m[f]) for f in ("rho", "w_par", "w_perp", "theta") if f in m}}
              for m in cfg.get("modes", [])]
     grid = make_grid(_scene_box(cfg, modes), cfg.get("grid", [32, 32]))

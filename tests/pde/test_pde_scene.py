@@ -87,3 +87,12 @@ def test_cli_scene_without_pde_table(tmp_path):
     assert main([str(scene), "--out", str(tmp_path), "--set", "t_end=1.0", "--set", "progress=false"]) == 0
     with h5py.File(tmp_path / "pde.h5") as h5:
         assert h5["pde/modes/time"][-1] == 1.0
+
+
+@pytest.mark.parametrize("extra", [dict(modes=[dict(k=0.2, rho=1e-3)]), dict(random=dict(amplitude=1e-4, k_max=0.5))])
+def test_run_scene_refuses_fields_with_modes_or_random(tmp_path, extra):
+    np.savez(tmp_path / "f.npz", **{f: np.zeros((8, 8)) for f in ("rho", "w_x", "w_y", "theta")})
+    cfg = dict(t_end=0.5, k0=0.2, grid=[8, 8], fields=str(tmp_path / "f.npz"), progress=False, **extra)
+    with pytest.raises(ValueError, match=f"'fields' together with \\['{next(iter(extra))}'\\]"):
+        run_scene(dict(alpha=0.9, delta_star0=1e-3, pde=cfg), tmp_path)
+    assert not (tmp_path / "pde.h5").exists()
