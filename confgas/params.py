@@ -56,3 +56,15 @@ def check_int(name, value, lo, hi=None):
         upper = "" if hi is None else f" and <= {hi}"
         raise ValueError(f"{name} = {value} must be an integer >= {lo}{upper}")
     return value
+
+
+def complex_amplitude(name, value) -> complex:
+    """A complex amplitude given as a number or a pair ``[re, im]`` (TOML has no complex type)."""
+    if isinstance(value, (list, tuple)):
+        if len(value) != 2:
+            raise ValueError(f"{name} = {value!r}: give a number or [re, im]")
+        value = complex(float(value[0]), float(value[1]))
+    z = complex(value)
+    if not (np.isfinite(z.real) and np.isfinite(z.imag)):
+        raise ValueError(f"{name} = {value!r} is not finite")
+    return z

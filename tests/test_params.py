@@ -21,3 +21,14 @@ def test_messages_name_parameter_and_range():
     with pytest.raises(ValueError, match="not finite"):
         check_range("x", math.nan, 0, 1)
     assert check_int("n", 3.0, 1) == 3
+
+
+def test_complex_amplitude():
+    from confgas.params import complex_amplitude
+
+    assert complex_amplitude("a", [1.0, -2.0]) == 1 - 2j
+    assert complex_amplitude("a", 0.5) == 0.5
+    with pytest.raises(ValueError, match="give a number or"):
+        complex_amplitude("initial.rho", [1, 2, 3])
+    with pytest.raises(ValueError, match="initial.rho"):
+        complex_amplitude("initial.rho", [math.inf, 0])

@@ -26,7 +26,9 @@ modes that land on k are dropped (second order in the perturbation).
 
 import numpy as np
 
-FIELDS = ("rho", "w_par", "w_perp", "theta")
+from ..theory.linear import MODE_FIELDS
+
+FIELDS = MODE_FIELDS   # the linear theory's (2.18)-(2.20) order
 
 
 def directions(k):

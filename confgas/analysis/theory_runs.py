@@ -6,7 +6,10 @@ Each ``run_*`` takes its scene section (defaults filled in), writes its results 
 
 import numpy as np
 
+from ..params import complex_amplitude
 from ..theory import TransportTable, homogeneous, linear_modes, steady_state
+from ..theory.homogeneous import delta_T_star
+from ..theory.linear import MODE_FIELDS
 from . import theory_plots
 
 COEFF_NAMES = ("a2", "da2", "zeta", "eta", "kappa", "mu", "psi", "zeta1", "nu_eta", "nu_kappa", "k_perp")
@@ -44,7 +47,7 @@ def run_coefficients(sec, alpha, h5, outdir, name):
 def mode_amplitudes(sec) -> dict:
     """Initial complex amplitudes; ``w_par_reading = "W"`` takes the given w_par as W = i w_par
     (EQ §6: the seed's "omega_par = 1e-3" may mean W), the default "literal" as omega_par."""
-    amps = {f: _complex(sec.get(f, 0.0), f) for f in ("rho", "w_par", "w_perp", "theta")}
+    amps = {f: complex_amplitude(f"initial.{f}", sec.get(f, 0.0)) for f in MODE_FIELDS}
     reading = sec.get("w_par_reading", "literal")
     if reading not in ("literal", "W"):
         raise ValueError(f"initial.w_par_reading = {reading!r}; allowed 'literal' or 'W'")
@@ -53,22 +56,13 @@ def mode_amplitudes(sec) -> dict:
     return amps
 
 
-def _complex(v, name):
-    if isinstance(v, (list, tuple)):
-        if len(v) != 2:
-            raise ValueError(f"initial.{name} = {v!r}: give a number or [re, im]")
-        return complex(v[0], v[1])
-    return complex(v)
-
-
 def run_linear(sec, alpha, init, h5, outdir, name):
     """Linear modes (2.18)–(2.20) from the scene's initial mode (Figs. 3–4)."""
     s = np.linspace(0.0, sec["s_max"], sec["samples"])
     d0 = init["delta_star0"]
     tab = table_for(alpha, d0)
     m = linear_modes(alpha, d0, init["k"], s, rtol=sec["rtol"], table=tab, **mode_amplitudes(init))
-    d_st = tab.steady.delta_star
-    delta_T = ((d_st / m.delta_star) ** 2 - 1) / 100
+    delta_T = delta_T_star(alpha, m.delta_star)
     grp = h5.create_group("theory/linear")
     grp.attrs.update(alpha=alpha, k=init["k"], delta_star0=d0, w_par_reading=init.get("w_par_reading", "literal"),
                      table_delta_range=tab.delta_range)

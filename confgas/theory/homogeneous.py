@@ -67,8 +67,13 @@ class Homogeneous:
     @property
     def delta_T_star(self) -> np.ndarray:
         """(T(s) - T_st)/(100 T_st), the reference curve of the seed's Fig. 3."""
-        d_st = ns.steady_state(self.alpha).delta_star
-        return ((d_st / self.delta_star) ** 2 - 1) / 100
+        return delta_T_star(self.alpha, self.delta_star)
+
+
+def delta_T_star(alpha, delta_star):
+    """Delta T* = (T - T_st)/(100 T_st) = ((Delta*_st/Delta*)^2 - 1)/100 (seed Sec. 3, Fig. 3)."""
+    d_st = ns.steady_state(alpha).delta_star
+    return ((d_st / np.asarray(delta_star)) ** 2 - 1) / 100
 
 
 def homogeneous(alpha, delta_star0, s, *, rtol=1e-10, table: TransportTable | None = None) -> Homogeneous:
