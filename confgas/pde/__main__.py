@@ -38,8 +38,8 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     try:
         path = run_scene(build_scene(args), args.out)
-    except (ValueError, UnphysicalStateError) as err:
-        print(f"error: {err}", file=sys.stderr)
+    except (ValueError, UnphysicalStateError, RuntimeError) as err:   # RuntimeError: py-pde's solver gave up
+        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
         return 1
     print(path)
     return 0

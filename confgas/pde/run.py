@@ -86,6 +86,8 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver="runge-kutta", tolera
             error = err if isinstance(err, UnphysicalStateError) else _as_unphysical(pde, err)
             group.attrs.update(status="failed", error=str(error))
             h5.flush()
+            if error is err:
+                raise
             raise error from err
         group.attrs.update(status="complete", steps=int(info["solver"]["steps"]),
                            compile_time=float(info["controller"]["profiler"]["compilation"]),

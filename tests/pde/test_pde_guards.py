@@ -77,3 +77,32 @@ def test_spectral_run_rejects_modes_outside_the_dealiased_band(tmp_path):
                      progress=False)
     with h5py.File(path) as h5:
         assert abs(h5["pde/modes/value"][0, 0, 0] - 1e-3) < 1e-12
+
+
+@pytest.mark.parametrize("exc", [RuntimeError("the step size control gave up"),
+                                 UnphysicalStateError("density <= 0", time=1.0)])
+def test_run_reraises_solver_errors_unchained(tmp_path, monkeypatch, exc):
+    """An error ``run`` re-raises unchanged is not chained to itself (``raise err from err``)."""
+    pde = ConfinedGasPDE(0.9, 1e-3, scheme="fd")
+
+    def fail(*args, **kwargs):
+        raise exc
+
+    monkeypatch.setattr(pde, "solve", fail)
+    grid = make_grid([10.0, 10.0], (8, 8))
+    with pytest.raises(type(exc)) as err:
+        run(pde, initial.from_primitives(grid, 0, 0, 0, 0), 1.0, tmp_path / "r.h5", progress=False)
+    assert err.value is exc and err.value.__cause__ is None
+    with h5py.File(tmp_path / "r.h5.part") as h5:
+        assert h5["pde"].attrs["status"] == "failed"
+
+
+def test_cli_reports_a_runtime_error_in_one_line(tmp_path, monkeypatch, capsys):
+    import confgas.pde.__main__ as cli
+
+    def fail(scene, outdir):
+        raise RuntimeError("the step size control\ngave up")
+
+    monkeypatch.setattr(cli, "run_scene", fail)
+    assert cli.main(["--out", str(tmp_path), "--set", "t_end=1"]) == 1
+    assert capsys.readouterr().err == "error: the step size control gave up\n"
