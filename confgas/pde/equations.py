@@ -14,8 +14,8 @@ with ``P = (N T~/2) I - sqrt(T~) eta*(D) [grad omega + grad omega^T - (div omega
 ``d v0_H/ds = -(zeta*_H/2) v0_H``; the homogeneous state ``(1, 0, 1/2)`` is an exact fixed point.
 Linearised, these equations are exactly (2.18)–(2.20) (EQ §6).
 
-The kernels here are shared by the finite-difference (:mod:`.fd`) and spectral
-(:mod:`.spectral`) discretisations; they take the table's ``kernel_data`` tuple as an argument
+The kernels here are shared by the finite-volume (:mod:`.fd`, :mod:`.fv`) and
+spectral (:mod:`.spectral`) discretisations; they take the table's ``kernel_data`` tuple as an argument
 so the on-disk Numba cache is used.
 """
 

@@ -1,4 +1,5 @@
-"""Conservative second-order finite-volume discretisation on a periodic Cartesian grid.
+"""Conservative second-order finite-volume discretisation (scheme ``"fd"``) on a periodic grid:
+compact stencils for the normal face derivatives and Rhie–Chow pressure–velocity coupling.
 
 Fluxes (:func:`confgas.pde.equations.flux`) are evaluated at cell faces from the arithmetic
 means of the two neighbouring cells (fields and transport prefactors); derivatives normal to a

@@ -4,7 +4,8 @@ The state is a :class:`pde.FieldCollection` ``[n, m, e]`` (scalar N = n/n_H, vec
 M = N omega, scalar E) of the conservative scaled variables of :mod:`confgas.pde.equations`, on a
 periodic :class:`pde.CartesianGrid` in units of l = 1/(n_H sigma); time is the collision time s.
 The right-hand side is a compiled (``@njit(cache=True)``) kernel of the chosen discretisation,
-``"fd"`` (:mod:`.fd`), ``"fv"`` (:mod:`.fv`, shock capturing) or ``"spectral"``
+``"fd"`` (:mod:`.fd`, conservative second-order finite volume, compact stencils, Rhie–Chow),
+``"fv"`` (:mod:`.fv`, shock-capturing finite volume, MUSCL/Rusanov) or ``"spectral"``
 (:mod:`.spectral`); it runs on py-pde's ``numpy`` backend, so py-pde compiles nothing per
 ``solve()`` and a new process loads the kernels from the Numba cache.
 
@@ -52,8 +53,10 @@ class ConfinedGasPDE(PDEBase):
     Args:
         alpha: coefficient of normal restitution, 0 < alpha <= 1.
         delta_star0: Delta*_H(0) of the homogeneous reference.
-        scheme: ``"spectral"`` (pseudo-spectral, 2/3 dealiased), ``"fd"`` (finite volume) or
-            ``"fv"`` (finite volume with MUSCL/Rusanov shock capturing; not with ``solver="imex"``).
+        scheme: ``"spectral"`` (pseudo-spectral, 2/3 dealiased), ``"fd"`` (conservative
+            second-order finite-volume scheme with compact stencils and Rhie–Chow pressure
+            coupling) or ``"fv"`` (shock-capturing finite-volume scheme, MUSCL/Rusanov; not with
+            ``solver="imex"``).
         table: a :class:`~confgas.theory.TransportTable` for ``alpha`` (built if omitted).
     """
 
@@ -110,7 +113,7 @@ class ConfinedGasPDE(PDEBase):
         does not evolve it (spectral: outside the 2/3-dealiased band, so its amplitude is zeroed)."""
         k = check_wavevector(grid, k)
         mask = self.dealias_mask(grid)
-        m = [int(round(k[a] * (b[1] - b[0]) / (2 * math.pi))) for a, b in enumerate(grid.axes_bounds)]
+        m = [round(float(k[a]) * (b[1] - b[0]) / (2 * math.pi)) for a, b in enumerate(grid.axes_bounds)]
         if not mask[m[0] % grid.shape[0], abs(m[1])]:
             (nx, ny), (dx, dy) = grid.shape, grid.discretization
             kx, ky = 2 * np.pi * np.fft.fftfreq(nx, d=dx), 2 * np.pi * np.fft.rfftfreq(ny, d=dy)

@@ -10,8 +10,8 @@ level or in the project scene's ``[model]`` and ``[initial]`` tables).  Amplitud
 ``box``             ``[Lx, Ly]``; or ``k0`` (L = 2 pi/k0 on both axes); default: L = 2 pi/|k|
                     of the first mode on both axes
 ``grid``            ``[nx, ny]`` cells (default ``[32, 32]``)
-``scheme``          ``"spectral"`` (default), ``"fd"`` or ``"fv"`` (shock capturing; explicit
-                    solvers only)
+``scheme``          ``"spectral"`` (default), ``"fd"`` (2nd-order finite volume, Rhie–Chow) or
+                    ``"fv"`` (shock-capturing finite volume, MUSCL/Rusanov; explicit solvers only)
 ``solver``          ``"runge-kutta"`` (py-pde RK45, default) or ``"imex"``;
                     ``imex_scheme`` ``"ars443"`` (default) / ``"ars222"``
 ``tolerance``       absolute error per step of adaptive stepping (default 1e-8; the fields are
