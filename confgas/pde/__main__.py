@@ -26,7 +26,7 @@ def parse_args(argv=None):
 
 def build_scene(args) -> dict:
     scene = tomllib.loads(args.scene.read_text()) if args.scene else {}
-    pde = scene["pde"] if "pde" in scene else scene   # overrides go where run.scene_config reads
+    pde = scene.get("pde", scene)   # overrides go where run.scene_config reads
     for item in args.set:
         key, _, value = item.partition("=")
         pde.update(tomllib.loads(f"{key.strip()} = {value}"))
