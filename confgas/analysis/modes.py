@@ -26,16 +26,9 @@ modes that land on k are dropped (second order in the perturbation).
 
 import numpy as np
 
-from ..theory.linear import MODE_FIELDS
+from ..theory.linear import MODE_FIELDS, directions
 
 FIELDS = MODE_FIELDS   # the linear theory's (2.18)-(2.20) order
-
-
-def directions(k):
-    """Unit vectors (k^, z^ x k^) of a nonzero wavevector."""
-    k = np.asarray(k, dtype=float)
-    par = k / np.hypot(*k)
-    return par, np.array([-par[1], par[0]])
 
 
 def particle_modes(positions, velocities, box, wavevectors, length_unit):

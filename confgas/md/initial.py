@@ -14,10 +14,11 @@ import numpy as np
 from numba import njit
 
 from ..params import check_int, check_positive, check_range
+from ..theory.linear import MODE_FIELDS
 
 # Random sequential placement jams near packing fraction 0.547; stay well below it.
 MAX_DENSITY = 0.5
-FIELDS = ("rho", "w_par", "w_perp", "theta")
+FIELDS = MODE_FIELDS
 
 
 @dataclass(frozen=True)

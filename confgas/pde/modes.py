@@ -13,7 +13,8 @@ Fields: ``rho = N - 1``, ``theta = T~ - 1`` and the velocity ``omega`` split alo
 
 import numpy as np
 
-MODE_FIELDS = ("rho", "w_par", "w_perp", "theta")
+from ..theory.linear import MODE_FIELDS, directions  # noqa: F401 (re-exported: the PDE's mode API)
+
 
 
 def check_wavevector(grid, k):
@@ -31,13 +32,6 @@ def check_wavevector(grid, k):
         if abs(round(m)) >= n / 2:
             raise ValueError(f"k_{name} = {k[a]!r} must be below the Nyquist wavenumber {np.pi * n / length:.6g}")
     return k
-
-
-def directions(k):
-    """Unit vectors (k^, z^ x k^)."""
-    norm = np.hypot(*k)
-    par = np.array([1.0, 0.0]) if norm == 0 else np.asarray(k) / norm
-    return par, np.array([-par[1], par[0]])
 
 
 def plane_wave(grid, k, amplitude):

@@ -37,7 +37,8 @@ from pde import trackers
 
 from ..errors import UnphysicalStateError
 from ..io import open_run_file, write_parameters
-from ..params import check_int, check_positive
+from ..params import check_int, check_positive, complex_amplitude
+from ..theory.linear import MODE_FIELDS
 from . import initial
 from .model import ConfinedGasPDE, make_grid
 from .storage import UNITS, H5Tracker
@@ -102,13 +103,6 @@ def _as_unphysical(pde, err):
     return pde.stage_failure(f"the step size control gave up: {err}")
 
 
-def _amplitude(value):
-    if isinstance(value, (list, tuple)):
-        re, im = value
-        return complex(float(re), float(im))
-    return complex(value)
-
-
 def _scene_box(cfg, modes):
     if "box" in cfg:
         return [float(v) for v in cfg["box"]]
@@ -143,7 +137,7 @@ def run_scene(scene: dict, outdir) -> Path:
     if "fields" in cfg and ({"modes", "random"} & set(cfg)):
         raise ValueError(f"the PDE scene gives 'fields' together with {sorted({'modes', 'random'} & set(cfg))}: "
                          "the fields file is the whole initial state, so leave out modes and random")
-    modes = [{**m, **{f: _amplitude(m[f]) for f in ("rho", "w_par", "w_perp", "theta") if f in m}}
+    modes = [{**m, **{f: complex_amplitude(f"modes.{f}", m[f]) for f in MODE_FIELDS if f in m}}
              for m in cfg.get("modes", [])]
     grid = make_grid(_scene_box(cfg, modes), cfg.get("grid", [32, 32]))
     pde = ConfinedGasPDE(cfg["alpha"], cfg["delta_star0"], scheme=cfg.get("scheme", "spectral"))

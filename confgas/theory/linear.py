@@ -27,6 +27,15 @@ from .table import TransportTable
 MODE_FIELDS = ("rho", "w_par", "w_perp", "theta")
 
 
+def directions(k):
+    """Unit vectors (k^, z^ x k^) that split a velocity into w_par and w_perp, (2.26)–(2.27);
+    k^ = x^ for k = 0."""
+    k = np.asarray(k, dtype=float)
+    norm = np.hypot(*k)
+    par = np.array([1.0, 0.0]) if norm == 0 else k / norm
+    return par, np.array([-par[1], par[0]])
+
+
 def mode_rhs(alpha, d, y_normal, k, modes):
     """d/ds of the complex amplitudes (rho, w_par, w_perp, theta) at one instant (Python
     numbers in and out)."""
