@@ -102,7 +102,9 @@ def cases(quick=False):
     if not quick:
         out += [("pde", "Fig. 4 on 128^2, IMEX, s<=20", _pde(0.9, 1e-3, 0.2, 20.0, grid=[128, 128], solver="imex",
                                                               tolerance=1e-9)),
-                ("md", "N=1e5, alpha=0.7, tau<=2", _md(100_000, 0.7, 7.07e-5, 2.0))]
+                ("md", "N=1e5, alpha=0.7, tau<=2", _md(100_000, 0.7, 7.07e-5, 2.0)),
+                ("pde", "large amplitude 0.5, shock-capturing scheme fv (~100 s)",
+                 _pde(0.9, 1e-3, 0.2, 50.0, amplitude=0.5, scheme="fv"))]
     return out
 
 
