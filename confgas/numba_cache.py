@@ -19,7 +19,10 @@ def refresh(dispatchers, dependencies=()) -> list[Path]:
     digest = hashlib.sha1(b"".join(p.read_bytes() for p in [*own, *sorted(map(Path, dependencies))])).hexdigest()
     stamp_name = "confgas-" + "-".join(p.stem for p in own) + ".sha1"
     removed = []
-    for cache_dir in {Path(d._cache._cache_path) for d in dispatchers}:
+    # ``_cache._cache_path`` is Numba's (private) cache locator, stable since 0.49; without it
+    # (another Numba) the guard does nothing rather than fail the import
+    paths = {getattr(getattr(d, "_cache", None), "_cache_path", None) for d in dispatchers}
+    for cache_dir in {Path(p) for p in paths if p}:
         stamp = cache_dir / stamp_name
         if stamp.exists() and stamp.read_text() == digest:
             continue
