@@ -49,7 +49,7 @@ def _md(n, alpha, delta_star0, tau, **mode):
         from ..md.scene import run_scene
 
         md = dict(N=n, density=0.05, alpha=alpha, delta_star0=delta_star0, tau_max=tau, sample_every=tau / 10,
-                  checkpoint_every=2 * tau)   # beyond tau_max: no checkpoint file
+                  checkpoint_every=0)
         if mode:
             md["mode"] = mode
         path = run_scene({"md": md}, outdir, progress=False)

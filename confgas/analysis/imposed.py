@@ -68,9 +68,9 @@ def geometry(sec):
 
 def md_scene(sec, alpha, delta_star0, seed, sign=1):
     """The MD scene of one ensemble member (``sign`` flips the imposed amplitude; no checkpoint:
-    ``checkpoint_every`` lies beyond the run, a short member is simply rerun)."""
+    a short member is simply rerun)."""
     return {"md": dict(N=sec["N"], density=sec["density"], T0=1.0, alpha=alpha, delta_star0=delta_star0, seed=seed,
-                       tau_max=sec["tau_max"], sample_every=sec["sample_every"], checkpoint_every=2 * sec["tau_max"],
+                       tau_max=sec["tau_max"], sample_every=sec["sample_every"], checkpoint_every=0,
                        mode=dict(field=sec["field"], amplitude=sign * sec["amplitude"], direction=sec["direction"]))}
 
 

@@ -60,7 +60,7 @@ def run_md(sec, alpha, delta_star0, outdir):
     with the same settings reuses it)."""
     scene = {"md": dict(N=sec["N"], density=sec["density"], T0=1.0, alpha=alpha, delta_star0=delta_star0,
                         seed=sec["seed"], tau_max=sec["tau_max"], sample_every=sec["sample_every"],
-                        snapshots=[sec["tau_start"], *sec["snapshots"]], checkpoint_every=2 * sec["tau_max"])}
+                        snapshots=[sec["tau_start"], *sec["snapshots"]], checkpoint_every=0)}
     (out,) = run_tasks([Task("md", md_task, outdir / "md", dict(scene=scene), expect="md.h5")], executor="serial")
     if out.status == "failed":
         raise RuntimeError(f"the MD run failed: {out.error}")

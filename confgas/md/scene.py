@@ -13,7 +13,7 @@ Scene keys (in a ``[md]`` table, or at the top level of the dict):
 ``tau_max``        run length in collisions per particle
 ``sample_every``   tau between samples of the observables (default 0.5)
 ``snapshots``      list of tau at which positions and velocities are stored (default none)
-``checkpoint_every`` tau between checkpoints ``outdir/md_checkpoint.h5`` (default 50)
+``checkpoint_every`` tau between checkpoints ``outdir/md_checkpoint.h5`` (default 50; 0: none)
 ``cell_size``      minimal cell side, in [1, L/4] (default 1/sqrt(n) clamped to that range)
 ``plots``          figures to draw: ``fig5`` (u_x modes), ``fig6`` (density modes), ``fig7``
                    (first snapshot), ``fig8`` (u_y modes), ``temperature`` (T/T0 with T_st)
@@ -33,7 +33,7 @@ import numpy as np
 from tqdm import tqdm
 
 from ..io import open_run_file
-from ..params import check_positive, check_range
+from ..params import check_nonnegative, check_positive, check_range
 from . import plots
 from .engine import EDMD
 from .initial import ImposedMode
@@ -60,8 +60,9 @@ def md_section(scene):
     if "delta_star0" in md:
         md["delta"] = md["delta_star0"] * math.sqrt(2 * check_positive("T0", md["T0"]))
     md.setdefault("delta", 0.0)
-    for key in ("tau_max", "sample_every", "checkpoint_every"):
+    for key in ("tau_max", "sample_every"):
         check_positive(key, md[key])
+    check_nonnegative("checkpoint_every", md["checkpoint_every"])
     for tau in md["snapshots"]:
         check_range("snapshots", tau, 0.0, md["tau_max"])
     bad = set(md["plots"]) - set(plots.FIGURES)
@@ -80,7 +81,8 @@ def _schedule(md, n):
         todo.setdefault(to_coll(tau), set()).add("sample")
     for tau in md["snapshots"]:
         todo.setdefault(to_coll(tau), set()).add("snapshot")
-    for tau in np.arange(md["checkpoint_every"], md["tau_max"] + 1e-9, md["checkpoint_every"]):
+    every = md["checkpoint_every"]
+    for tau in np.arange(every, md["tau_max"] + 1e-9, every) if every > 0 else []:
         todo.setdefault(to_coll(tau), set()).add("checkpoint")
     return sorted(todo.items())
 

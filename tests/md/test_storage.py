@@ -186,3 +186,11 @@ def test_restart_refuses_a_checkpoint_without_scene(tmp_path, monkeypatch):
     write_checkpoint(tmp_path / "md_checkpoint.h5", sim, **counters)   # as written before scenes were stored
     with pytest.raises(ValueError, match="records no scene"):
         run_scene(SMALL, tmp_path, restart=True, progress=False)
+
+
+def test_checkpoint_every_zero_writes_no_checkpoint(tmp_path):
+    from confgas.md.scene import run_scene
+
+    run_scene({"md": dict(N=50, density=0.05, alpha=0.9, delta_star0=0.1, tau_max=4, sample_every=1,
+                          checkpoint_every=0)}, tmp_path, progress=False)
+    assert (tmp_path / "md.h5").exists() and not (tmp_path / "md_checkpoint.h5").exists()
