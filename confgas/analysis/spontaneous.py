@@ -88,7 +88,10 @@ def start_fields(md_path, sec, box_l):
 
 def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     """Run MD, PDE and linear theory; write ``compare/spontaneous/``, a figure and a table."""
+    from pde import FileStorage
+
     from ..pde.run import run_scene as pde_run_scene   # imported only when a scene compares with the PDE
+    from ..pde.storage import snapshots_path
 
     sec = {**DEFAULTS, **sec, "pde": {**DEFAULTS["pde"], **sec.get("pde", {})}}
     check(sec)
@@ -142,12 +145,12 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     if not sec["snapshots"]:
         return [fig]
     maps = outdir / f"{name}_snapshots.png"
-    with h5py.File(md_path, "r") as fm, h5py.File(pde_path, "r") as fp:
+    with h5py.File(md_path, "r") as fm, FileStorage(snapshots_path(pde_path), write_mode="readonly") as fp:
         positions = [snapshot(fm, tau)[0] for tau in sec["snapshots"]]
         s_maps = np.interp(sec["snapshots"], tau, s)
-        times = fp["pde/fields/time"][()]
+        times = fp.times[()]
         pick = [int(np.argmin(np.abs(times - x))) for x in s_maps]
-        density = [1 + fp["pde/fields/value"][i, 0] for i in pick]
+        density = [1 + fp.data[i, 0] for i in pick]
         compare_plots.plot_snapshots(positions, md.box, density, sec["snapshots"],
                                      [float(np.interp(times[i], s, tau)) for i in pick], maps)
     return [fig, maps]

@@ -23,7 +23,7 @@ level or in the project scene's ``[model]`` and ``[initial]`` tables).  Amplitud
 ``fields``          ``.npz`` file with arrays ``rho, w_x, w_y, theta`` (not with modes/random)
 ``track``           wavevectors to record (default: those of ``modes``, else ``[2 pi/Lx, 0]``)
 ``sample_interval`` s between samples (default 1)
-``snapshot_every``  store the fields every n-th sample (default 0: never)
+``snapshot_every``  store the fields every n-th sample in ``pde_fields.h5`` (default 0: never)
 ``progress``        show a progress bar (default true)
 =================  =========================================================================
 """
@@ -41,7 +41,7 @@ from ..params import check_int, check_positive, complex_amplitude
 from ..theory.linear import MODE_FIELDS
 from . import initial
 from .model import ConfinedGasPDE, make_grid
-from .storage import UNITS, H5Tracker
+from .storage import UNITS, H5Tracker, snapshots_path
 
 SCENE_KEYS = {"alpha", "delta_star0", "t_end", "box", "k0", "grid", "scheme", "solver", "imex_scheme",
               "tolerance", "adaptive", "dt", "modes", "random", "fields", "track", "sample_interval",
@@ -76,7 +76,8 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver="runge-kutta", tolera
                            delta_star0=pde.delta_star0, box=[b[1] - b[0] for b in grid.axes_bounds],
                            shape=list(grid.shape), tolerance=kwargs["tolerance"], adaptive=adaptive,
                            status="running")
-        writer = H5Tracker(group, pde, grid, track, interrupts=sample_interval, snapshots=snapshot_every)
+        writer = H5Tracker(group, pde, grid, track, interrupts=sample_interval, snapshots=snapshot_every,
+                           snapshot_path=snapshots_path(path))
         tracker_list = [writer, *trackers_extra]
         if progress:
             tracker_list.append(trackers.ProgressTracker(interrupts=sample_interval))
@@ -93,6 +94,7 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver="runge-kutta", tolera
         group.attrs.update(status="complete", steps=int(info["solver"]["steps"]),
                            compile_time=float(info["controller"]["profiler"]["compilation"]),
                            solver_time=float(info["controller"]["profiler"]["solver"]))
+        writer.finish()
     return path, final, info
 
 

@@ -1,17 +1,30 @@
 """HDF5 output of a PDE run: a py-pde tracker that appends samples and flushes each one.
 
-Layout (group ``pde/`` of the run file; every series is ``{step, time, value}``, time = s):
+Run file ``pde.h5``, group ``pde/`` (every series is ``{step, time, value}``, time = s):
 
-* attributes: units, scheme, solver, box, shape, alpha, delta_star0, status;
+* attributes: units, scheme, solver, box, shape, alpha, delta_star0, status, ``snapshots`` (the
+  name of the snapshot file, or ``""``);
 * ``wavevectors`` (K, 2), in units 1/l; ``x``, ``y``: cell centres (units l);
 * ``modes``: value (K, 4) complex, amplitudes of ``MODE_FIELDS`` = (rho, w_par, w_perp, theta)
   (convention of :mod:`confgas.pde.modes`), at every sample;
 * ``reference``: value (2,) = (Delta*_H(s), T_H(s)/T_H(0));
-* ``totals``: value (4,) = integrals over the box of (N, M_x, M_y, E) (units n_H l^2 ...);
-* ``fields`` (only if snapshots are requested): value (4, nx, ny) = (rho, w_x, w_y, theta).
+* ``totals``: value (4,) = integrals over the box of (N, M_x, M_y, E) (units n_H l^2 ...).
+
+Snapshot file ``pde_fields.h5`` (only if snapshots are requested; :func:`snapshots_path`): a py-pde
+:class:`pde.FileStorage` of the FieldCollection ``[rho, w, theta]`` (scalar, vector, scalar) at
+every ``snapshots``-th sample, so ``pde.FileStorage(path)``, ``pde.movie`` and
+``pde.plot_kymograph`` read it as it is; its attributes (JSON, py-pde's ``info``) hold ``units``,
+``fields``, the ``pde/`` attributes of the run file and the run's ``parameters``.  It is written as
+``pde_fields.h5.part``, closed after every snapshot, and renamed by :meth:`H5Tracker.finish`
+together with the run file.
 """
 
+import json
+import os
+from pathlib import Path
+
 import numpy as np
+from pde import FieldCollection, FileStorage, ScalarField, VectorField
 from pde.trackers.base import TrackerBase
 
 from ..io import Series
@@ -20,21 +33,44 @@ from .modes import MODE_FIELDS, check_wavevector, mode_amplitudes, primitive_fie
 UNITS = ("lengths in l = 1/(n_H sigma), wavevectors in 1/l, time s = collisions (seed (2.15)); "
          "fields scaled by the homogeneous reference: rho = n/n_H - 1, omega = u/v0_H(s), "
          "theta = T/T_H(s) - 1 (seed (2.12)-(2.14))")
+SNAPSHOT_FIELDS = {"rho": "n/n_H - 1", "w": "u/v0_H(s), components (w_x, w_y)", "theta": "T/T_H(s) - 1"}
+
+
+def snapshots_path(run_path) -> Path:
+    """The snapshot file beside a run file: ``pde.h5`` -> ``pde_fields.h5`` (``.part`` kept)."""
+    run_path = Path(run_path)
+    name, part = run_path.name.removesuffix(".part"), run_path.name.endswith(".part")
+    return run_path.with_name(f"{Path(name).stem}_fields.h5" + (".part" if part else ""))
+
+
+def snapshot_fields(grid, u) -> FieldCollection:
+    """The FieldCollection ``[rho, w, theta]`` of the conservative state array ``u`` (4, nx, ny)."""
+    rho, wx, wy, theta = primitive_fields(u)
+    return FieldCollection([ScalarField(grid, rho, label="rho"), VectorField(grid, np.array([wx, wy]), label="w"),
+                            ScalarField(grid, theta, label="theta")])
+
+
+def _jsonable(value):
+    """An HDF5 attribute as a plain Python value for JSON (nested dicts were stored as JSON text)."""
+    if isinstance(value, str) and value[:1] in "{[":
+        return json.loads(value)
+    return value.tolist() if isinstance(value, (np.ndarray, np.generic)) else value
 
 
 class H5Tracker(TrackerBase):
     """Append mode amplitudes (and optionally field snapshots) to ``group`` at each interrupt.
 
     Args:
-        group: an open h5py group (``pde/``).
+        group: an open h5py group (``pde/``) whose attributes are already set.
         pde: the :class:`~confgas.pde.model.ConfinedGasPDE` (for the reference state).
         grid: the simulation grid.
         wavevectors: list of wavevectors to project on.
         interrupts: py-pde interrupt specification for the samples.
         snapshots: also store the fields at every ``snapshots``-th sample (0: never).
+        snapshot_path: the final name of the snapshot file (required if ``snapshots``).
     """
 
-    def __init__(self, group, pde, grid, wavevectors, interrupts=1.0, snapshots=0):
+    def __init__(self, group, pde, grid, wavevectors, interrupts=1.0, snapshots=0, snapshot_path=None):
         super().__init__(interrupts=interrupts)
         self.pde, self.grid = pde, grid
         self.wavevectors = [check_wavevector(grid, k) for k in wavevectors]
@@ -48,9 +84,19 @@ class H5Tracker(TrackerBase):
         self.reference.value.attrs["fields"] = "delta_star_H,T_H/T_H(0)"
         self.totals = Series(group, "totals", (4,))
         self.totals.value.attrs["fields"] = "N,M_x,M_y,E"
-        self.fields = Series(group, "fields", (4, *grid.shape)) if self.snapshots else None
-        if self.fields is not None:
-            self.fields.value.attrs["fields"] = "rho,w_x,w_y,theta"
+        self.snapshot_path = Path(snapshot_path) if snapshot_path is not None else None
+        if self.snapshots and self.snapshot_path is None:
+            raise ValueError("H5Tracker: snapshots > 0 needs snapshot_path")
+        group.attrs["snapshots"] = self.snapshot_path.name if self.snapshots else ""
+        self.storage = None
+        if self.snapshots:
+            parameters = group.file["parameters"].attrs if "parameters" in group.file else {}
+            info = {"units": UNITS, "fields": SNAPSHOT_FIELDS, "run_file": Path(group.file.filename).name,
+                    "pde": {k: _jsonable(v) for k, v in group.attrs.items() if k not in ("status", "snapshots")},
+                    "parameters": {k: _jsonable(v) for k, v in parameters.items()}}
+            # closed after every append, so an interrupted run keeps every snapshot taken
+            self.storage = FileStorage(self.snapshot_path.with_name(self.snapshot_path.name + ".part"), info=info,
+                                       keep_opened=False)
         self.count = 0
 
     def handle(self, field, t):
@@ -59,6 +105,22 @@ class H5Tracker(TrackerBase):
         self.modes.append(self.count, t, mode_amplitudes(u, self.grid, self.wavevectors))
         self.reference.append(self.count, t, [d_h, (self.pde.delta_star0 / d_h) ** 2])
         self.totals.append(self.count, t, u.sum(axis=(1, 2)) * float(np.prod(self.grid.discretization)))
-        if self.fields is not None and self.count % self.snapshots == 0:
-            self.fields.append(self.count, t, np.array(primitive_fields(u)))
+        if self.storage is not None and self.count % self.snapshots == 0:
+            fields = snapshot_fields(self.grid, u)
+            if self.count == 0:
+                self.storage.start_writing(fields)
+            self.storage.append(fields, t)
         self.count += 1
+
+    def finish(self):
+        """Rename the snapshot file to its final name (a run without snapshots removes a stale one).
+
+        ``FileStorage.end_writing`` is not called: with ``keep_opened=False`` every append has
+        already closed the file with all on disk (and py-pde 0.60's ``end_writing`` then fails).
+        """
+        if self.storage is None:
+            if self.snapshot_path is not None:
+                self.snapshot_path.unlink(missing_ok=True)
+            return
+        self.storage.close()
+        os.replace(self.storage.filename, self.snapshot_path)

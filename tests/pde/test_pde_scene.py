@@ -23,7 +23,7 @@ def test_run_scene_writes_file_and_plot(tmp_path):
         g = h5["pde"]
         assert g.attrs["status"] == "complete" and "collisions" in g.attrs["units"]
         assert g["modes/value"].shape == (7, 1, 4)
-        assert g["fields/value"].shape == (4, 4, 16, 16)
+        assert g.attrs["snapshots"] == "pde_fields.h5"
         assert np.allclose(g["wavevectors"][()], [[0.2, 0.0]])
         assert "numpy" in h5["parameters/versions"].attrs
     with pytest.raises(ValueError, match="unknown PDE scene keys"):
