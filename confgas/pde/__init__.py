@@ -4,7 +4,7 @@ Layout: :mod:`.equations` (pointwise physics), :mod:`.fd`, :mod:`.fv` and :mod:`
 discretisations), :mod:`.reference` (homogeneous reference Delta*_H(s)), :mod:`.model`
 (``ConfinedGasPDE``), :mod:`.imex` (IMEX Runge–Kutta solver ``"imex"``), :mod:`.initial` and
 :mod:`.modes` (initial states, mode amplitudes), :mod:`.storage` (HDF5 tracker), :mod:`.run`
-(``run``, ``run_scene``), ``__main__`` (CLI).
+(``run``, ``run_scene``), :mod:`.reader` (``open_run``: a run as xarray objects), ``__main__`` (CLI).
 """
 
 from pathlib import Path
@@ -13,6 +13,7 @@ from ..numba_cache import refresh
 from . import equations, fd, fv, imex, reference, spectral
 from .model import ConfinedGasPDE, make_grid, make_state
 from .modes import MODE_FIELDS, mode_amplitude, mode_amplitudes
+from .reader import open_run
 from .run import run_scene
 
 _THEORY = Path(__file__).parent.parent / "theory"
@@ -21,4 +22,4 @@ refresh([equations.local_coefficients, fd.rhs, fv.rhs, spectral._nodal_fluxes, i
         [_THEORY / f"{m}.py" for m in ("lookup", "closed_forms", "normal_solutions")])
 
 __all__ = ["MODE_FIELDS", "ConfinedGasPDE", "make_grid", "make_state", "mode_amplitude", "mode_amplitudes",
-           "run_scene"]
+           "open_run", "run_scene"]

@@ -91,7 +91,7 @@ class H5Tracker(TrackerBase):
         self.storage = None
         if self.snapshots:
             parameters = group.file["parameters"].attrs if "parameters" in group.file else {}
-            info = {"units": UNITS, "fields": SNAPSHOT_FIELDS, "run_file": Path(group.file.filename).name,
+            info = {"units": UNITS, "fields": SNAPSHOT_FIELDS, "run_file": Path(group.file.filename).name.removesuffix(".part"),
                     "pde": {k: _jsonable(v) for k, v in group.attrs.items() if k not in ("status", "snapshots")},
                     "parameters": {k: _jsonable(v) for k, v in parameters.items()}}
             # closed after every append, so an interrupted run keeps every snapshot taken
