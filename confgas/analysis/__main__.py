@@ -1,4 +1,6 @@
-"""``python -m confgas.analysis report [--out DIR] [--quick] [--rerun-benchmarks]``: the solvers' report."""
+"""``python -m confgas.analysis report [--out DIR] [--quick] [--rerun-benchmarks]``: the solvers' report;
+``python -m confgas.analysis movie OUTDIR [--out FILE] [--fps N] [--every N]``: a spontaneous
+comparison's movie (MD particles beside the PDE's fields)."""
 
 import argparse
 import sys
@@ -13,7 +15,23 @@ def main(argv=None) -> int:
     rep.add_argument("--out", default="out/report")
     rep.add_argument("--quick", action="store_true", help="skip the slowest extreme cases")
     rep.add_argument("--rerun-benchmarks", action="store_true", help="re-run benchmarks/ (their --quick form)")
+    mov = sub.add_parser("movie", help="movie of a spontaneous comparison (MD particles, PDE n/n_H and w)")
+    mov.add_argument("outdir", help="the folder of a scene with [spontaneous] and snapshots, e.g. out/compare_spontaneous")
+    mov.add_argument("--out", default=None, help="movie file, .mp4 (needs ffmpeg) or .gif "
+                                                 "(default OUTDIR/spontaneous.mp4, .gif without ffmpeg)")
+    mov.add_argument("--fps", type=float, default=8.0, help="frames per second (default 8)")
+    mov.add_argument("--every", type=int, default=1, help="use every n-th PDE snapshot (default 1)")
     args = parser.parse_args(argv)
+    if args.command == "movie":
+        from .movie import spontaneous_movie
+
+        try:
+            path = spontaneous_movie(args.outdir, args.out, fps=args.fps, every=args.every)
+        except (ValueError, RuntimeError, OSError) as err:    # bad option, no ffmpeg, missing files
+            print(f"error: {err}", file=sys.stderr)
+            return 1
+        print(f"wrote {path}")
+        return 0
     path = write_report(args.out, quick=args.quick, rerun_benchmarks=args.rerun_benchmarks)
     print(f"wrote {path}")
     return 0
