@@ -16,7 +16,7 @@ def main(argv=None) -> int:
     rep.add_argument("--quick", action="store_true", help="skip the slowest extreme cases")
     rep.add_argument("--rerun-benchmarks", action="store_true", help="re-run benchmarks/ (their --quick form)")
     mov = sub.add_parser("movie", help="movie of a spontaneous comparison (MD particles, PDE n/n_H and w)")
-    mov.add_argument("outdir", help="the folder of a scene with [spontaneous] and snapshots, e.g. out/compare_spontaneous")
+    mov.add_argument("outdir", help="folder of a scene run with [spontaneous] and snapshots (out/compare_spontaneous)")
     mov.add_argument("--out", default=None, help="movie file, .mp4 (needs ffmpeg) or .gif "
                                                  "(default OUTDIR/spontaneous.mp4, .gif without ffmpeg)")
     mov.add_argument("--fps", type=float, default=8.0, help="frames per second (default 8)")

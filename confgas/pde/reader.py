@@ -10,9 +10,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import h5py
-import numpy as np
 
-from .storage import snapshots_path
+from .storage import attr_value, snapshots_path
 
 TIME_UNITS = "s: collisions per particle of the homogeneous reference (seed (2.15))"
 LENGTH_UNITS = "l = 1/(n_H sigma)"
@@ -37,10 +36,6 @@ def _xarray():
     return xarray
 
 
-def _plain(value):
-    return value.tolist() if isinstance(value, (np.ndarray, np.generic)) else value
-
-
 def open_run(path) -> PDERun:
     """Load the run file ``path`` (``pde.h5``, a failed run's ``pde.h5.part``, or the folder
     holding ``pde.h5``) and its snapshot file; see :class:`PDERun`."""
@@ -53,9 +48,8 @@ def open_run(path) -> PDERun:
             raise ValueError(f"path = {str(path)!r} is not a PDE run file (it has no 'pde' group)")
         g = h5["pde"]
         params = dict(h5["parameters"].attrs) if "parameters" in h5 else {}
-        attrs = {k: _plain(v) for k, v in g.attrs.items()}
-        attrs["scene"] = json.dumps({k: json.loads(v) if isinstance(v, str) and v[:1] in "{[" else _plain(v)
-                                     for k, v in params.items()})
+        attrs = {k: attr_value(v) for k, v in g.attrs.items()}
+        attrs["scene"] = json.dumps({k: attr_value(v) for k, v in params.items()})
         ks = g["wavevectors"][()]
         series = {name: (g[name]["time"][()], g[name]["step"][()], g[name]["value"][()],
                          g[name]["value"].attrs["fields"].split(",")) for name in ("modes", "reference", "totals")}

@@ -50,10 +50,14 @@ def snapshot_fields(grid, u) -> FieldCollection:
                             ScalarField(grid, theta, label="theta")])
 
 
-def _jsonable(value):
-    """An HDF5 attribute as a plain Python value for JSON (nested dicts were stored as JSON text)."""
+def attr_value(value):
+    """An HDF5 attribute as a plain Python value (numpy scalars and arrays converted; the JSON text
+    that :func:`confgas.io.write_attrs` stores for nested dicts and lists decoded)."""
     if isinstance(value, str) and value[:1] in "{[":
-        return json.loads(value)
+        try:
+            return json.loads(value)
+        except ValueError:
+            return value
     return value.tolist() if isinstance(value, (np.ndarray, np.generic)) else value
 
 
@@ -91,9 +95,10 @@ class H5Tracker(TrackerBase):
         self.storage = None
         if self.snapshots:
             parameters = group.file["parameters"].attrs if "parameters" in group.file else {}
-            info = {"units": UNITS, "fields": SNAPSHOT_FIELDS, "run_file": Path(group.file.filename).name.removesuffix(".part"),
-                    "pde": {k: _jsonable(v) for k, v in group.attrs.items() if k not in ("status", "snapshots")},
-                    "parameters": {k: _jsonable(v) for k, v in parameters.items()}}
+            info = {"units": UNITS, "fields": SNAPSHOT_FIELDS,
+                    "run_file": Path(group.file.filename).name.removesuffix(".part"),
+                    "pde": {k: attr_value(v) for k, v in group.attrs.items() if k not in ("status", "snapshots")},
+                    "parameters": {k: attr_value(v) for k, v in parameters.items()}}
             # closed after every append, so an interrupted run keeps every snapshot taken
             self.storage = FileStorage(self.snapshot_path.with_name(self.snapshot_path.name + ".part"), info=info,
                                        keep_opened=False)
