@@ -19,6 +19,7 @@ and non-zero at both ends of the branch (see :class:`Branch`), so the solver see
 autonomous ODE and samples it on a uniform ``x`` grid.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -111,21 +112,22 @@ def hcs_point(alpha: float) -> np.ndarray:
     return fixed_point(alpha, 0.0, a2, p)
 
 
-def hcs_slope(alpha: float, y0: np.ndarray) -> np.ndarray:
+def hcs_slope(alpha: float, y0: np.ndarray, rhs=rhs_s) -> np.ndarray:
     """Y1 = dY/dDelta* at Delta* = 0: Y1 = (zeta*_0/2 - J)^-1 dG/dDelta* (EQ §5).
 
     J and dG/dDelta* by central differences (step 1e-6: error ~1e-12, and Y1 only matters for
-    Delta* < D_START where it contributes < 1e-12 anyway).
+    Delta* < D_START where it contributes < 1e-12 anyway).  ``rhs`` is G (default :func:`rhs_s`;
+    any state that starts with ``a2``).
     """
-    h = 1e-6
-    jac = np.empty((N_FIELDS, N_FIELDS))
-    for j in range(N_FIELDS):
-        e = np.zeros(N_FIELDS)
+    h, n = 1e-6, len(y0)
+    jac = np.empty((n, n))
+    for j in range(n):
+        e = np.zeros(n)
         e[j] = h
-        jac[:, j] = (rhs_s(alpha, 0.0, y0 + e) - rhs_s(alpha, 0.0, y0 - e)) / (2 * h)
-    g_d = (rhs_s(alpha, h, y0) - rhs_s(alpha, -h, y0)) / (2 * h)
+        jac[:, j] = (rhs(alpha, 0.0, y0 + e) - rhs(alpha, 0.0, y0 - e)) / (2 * h)
+    g_d = (rhs(alpha, h, y0) - rhs(alpha, -h, y0)) / (2 * h)
     z0 = cf.zeta(alpha, 0.0, y0[0])
-    return np.linalg.solve(z0 / 2 * np.eye(N_FIELDS) - jac, g_d)
+    return np.linalg.solve(z0 / 2 * np.eye(n) - jac, g_d)
 
 
 @dataclass(frozen=True)
@@ -140,6 +142,7 @@ class Branch:
 
     sign: int
     d_st: float
+    rhs: Callable = rhs_s   # G(alpha, Delta*, Y) of a state that starts with a2 (default: EQ §5's six fields)
 
     def delta(self, x):
         """Delta*(x)."""
@@ -159,7 +162,7 @@ class Branch:
 
     def rhs_x(self, alpha, x, y):
         """dY/dx = G / (dx/ds) (``y`` an array, fields along axis 0)."""
-        return rhs_s(alpha, self.delta(x), y) / self.rate(alpha, x, y[0])
+        return self.rhs(alpha, self.delta(x), y) / self.rate(alpha, x, y[0])
 
 
 def solve_branch(alpha, branch: Branch, y_start, x_start, x_values, rtol=1e-12, atol=1e-14):

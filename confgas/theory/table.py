@@ -28,8 +28,10 @@ from ..params import check_alpha, check_int, check_positive, check_range
 from . import closed_forms as cf
 from . import lookup
 from . import normal_solutions as ns
+from . import sonine_transport
 
 FORMAT = 1  # bump when the file layout changes
+SONINE_MAX = sonine_transport.K_MAX
 
 
 @dataclass(frozen=True)
@@ -58,7 +60,8 @@ def cache_dir() -> Path:
 def _theory_source_hash() -> str:
     here = Path(__file__).parent
     h = hashlib.sha1()
-    for name in ("closed_forms.py", "normal_solutions.py", "table.py"):
+    for name in ("closed_forms.py", "normal_solutions.py", "table.py", "collision_integrals.py",
+                 "sonine_transport.py"):
         h.update((here / name).read_bytes())
     return h.hexdigest()[:16]
 
@@ -78,14 +81,19 @@ class TransportTable:
         rtol: relative tolerance of the ODE solver.
         cache: reuse a table built earlier in this process or found in the on-disk cache
             (:func:`cache_dir`), and save a new one there; ``False`` always rebuilds.
+        sonine: Sonine terms in the Chapman–Enskog solution for eta*, kappa*, mu* (1, 2 or 3;
+            :mod:`confgas.theory.sonine_transport`).  1 is the seed's first-Sonine result; the
+            homogeneous state (a2, zeta*, psi, Delta*_st) and zeta_1 are the seed's in every case.
 
     Calling the table, ``tab(delta_star)``, returns :class:`Coefficients`.  Below the smallest
     tabulated Delta* (1e-12) the HCS expansion Y_HCS + Delta* Y1 is used (exact to 1e-24);
     above ``hi`` or on a branch that was not built, a ``ValueError`` names the allowed range.
     """
 
-    def __init__(self, alpha, *, delta_range=(0.0, 2.0), d_far=2.0, points=4000, rtol=1e-12, cache=True):
+    def __init__(self, alpha, *, delta_range=(0.0, 2.0), d_far=2.0, points=4000, rtol=1e-12, cache=True,
+                 sonine=1):
         self.alpha = check_alpha(alpha)
+        self.sonine = check_int("sonine", sonine, 1, SONINE_MAX)
         self.d_far = float(check_range("d_far", d_far, 0.0, 10.0, lo_open=True))
         lo, hi = (float(v) for v in delta_range)
         check_range("delta_range[0]", lo, 0.0, self.d_far, hi_open=True)
@@ -94,6 +102,11 @@ class TransportTable:
         self.points = check_int("points", points, 16)
         self.rtol = float(check_range("rtol", rtol, 1e-14, 1e-3))
         self.steady = ns.steady_state(self.alpha)
+        self._extended = None if self.sonine == 1 else sonine_transport.ExtendedNormalSolution(self.alpha, self.sonine)
+        if self._extended:
+            ext = self._extended
+            self.steady = ns.SteadyState(self.alpha, self.steady.delta_star,
+                                         ext.project(ext.extend(self.steady.delta_star, self.steady.y)))
         self.cooling = lo < self.steady.delta_star
         self.heating = hi > self.steady.delta_star
         self.key = self._key()
@@ -162,14 +175,15 @@ class TransportTable:
         spec = dict(alpha=repr(self.alpha), d_far=repr(self.d_far), points=self.points, rtol=repr(self.rtol),
                     cooling=self.cooling, heating=self.heating,
                     hi=repr(self.delta_range[1]) if self.heating else None,
-                    format=FORMAT, source=_theory_source_hash())
+                    format=FORMAT, source=_theory_source_hash(), sonine=self.sonine)
         return hashlib.sha1(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:20]
 
     def _build(self) -> dict:
         t0 = time.perf_counter()
         alpha, d_st, n = self.alpha, self.steady.delta_star, self.points
-        y_hcs = ns.hcs_point(alpha)
-        y1 = ns.hcs_slope(alpha, y_hcs)
+        ext = self._extended
+        y_hcs = ns.hcs_point(alpha) if ext is None else ext.extend(0.0, ns.hcs_point(alpha))
+        y1 = ns.hcs_slope(alpha, y_hcs) if ext is None else ns.hcs_slope(alpha, y_hcs, ext.rhs)
         empty = np.zeros((0, ns.N_FIELDS))
         meta = np.zeros(lookup.N_META)
         meta[lookup.ALPHA], meta[lookup.D_ST] = alpha, d_st
@@ -177,7 +191,7 @@ class TransportTable:
         data = dict(y_cool=empty, m_cool=empty, y_heat=empty, m_heat=empty)
         errors = np.zeros(ns.N_FIELDS)
         if self.cooling:
-            br = ns.Branch(-1, d_st)
+            br = ns.Branch(-1, d_st) if ext is None else ns.Branch(-1, d_st, ext.rhs)
             x0 = float(br.x_of(ns.D_START))
             xs = np.linspace(x0, np.log((1 - ns.GAP) / ns.GAP), 2 * n - 1)
             y, dy = self._solve(br, y_hcs + ns.D_START * y1, x0, xs)
@@ -185,14 +199,18 @@ class TransportTable:
             meta[lookup.X0_COOL], meta[lookup.H_COOL], meta[lookup.N_COOL] = xs[0], xs[2] - xs[0], n
             errors = np.maximum(errors, err)
         if self.heating:
-            br = ns.Branch(+1, d_st)
+            br = ns.Branch(+1, d_st) if ext is None else ns.Branch(+1, d_st, ext.rhs)
             x_low = np.log(ns.GAP * d_st) if d_st > 0 else np.log(ns.D_START)
             xs = np.linspace(np.log(self.delta_range[1] - d_st), x_low, 2 * n - 1)   # time direction
-            y, dy = self._solve(br, ns.far_start(alpha, self.d_far), float(np.log(self.d_far - d_st)), xs)
+            start = ns.far_start(alpha, self.d_far)
+            start = start if ext is None else ext.extend(self.d_far, start)
+            y, dy = self._solve(br, start, float(np.log(self.d_far - d_st)), xs)
             xs = xs[::-1]
             data["y_heat"], data["m_heat"], err = _tabulate(xs, y[::-1], dy[::-1])
             meta[lookup.X0_HEAT], meta[lookup.H_HEAT], meta[lookup.N_HEAT] = xs[0], xs[2] - xs[0], n
             errors = np.maximum(errors, err)
+        if ext is not None:
+            y_hcs, y1 = ext.project(y_hcs), ext.project(y1)
         data.update(meta=meta, special=np.array([y_hcs, y1, self.steady.y]), midpoint_error=errors,
                     build_time=time.perf_counter() - t0)
         return {k: np.ascontiguousarray(v) if isinstance(v, np.ndarray) else v for k, v in data.items()}
@@ -200,6 +218,8 @@ class TransportTable:
     def _solve(self, branch, y_start, x_start, xs):
         y, dy, _ = ns.solve_branch(self.alpha, branch, y_start, x_start, xs, rtol=self.rtol,
                                    atol=self.rtol * 1e-2)
+        if self._extended is not None:   # tabulate the six fields; the projection is linear
+            y, dy = self._extended.project(y), self._extended.project(dy)
         return y.T, dy.T
 
     # ------------------------------------------------------------------ disk cache
