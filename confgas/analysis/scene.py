@@ -60,7 +60,8 @@ from . import imposed, spontaneous, sweep, theory_runs
 from .pde_data import pde_options
 
 THEORY = ("coefficients", "homogeneous", "linear")
-EXTERNAL = {"md": "confgas.md.scene", "pde": "confgas.pde.run"}   # component -> module with run_scene
+EXTERNAL = {"md": "confgas.md.scene", "pde": "confgas.pde.run",   # component -> module with run_scene
+            "transport_md": "confgas.analysis.transport_md"}
 COMPARISONS = ("imposed", "spontaneous")   # MD + PDE + linear theory from one initial state
 TOP_KEYS = {"name", "description", "model", "initial", "sweep", *THEORY, *EXTERNAL, *COMPARISONS}
 DEFAULTS = {

@@ -27,6 +27,7 @@ from functools import lru_cache
 import numpy as np
 from numpy.polynomial import laguerre
 from numpy.polynomial import polynomial as P
+from scipy.special import genlaguerre
 
 from ..params import check_alpha, check_int
 from . import closed_forms as cf
@@ -46,7 +47,6 @@ def _nodes(K, n_a):
 
 def _genlag(k, a):
     """Coefficients (lowest first) of the generalised Laguerre polynomial L_k^(a)(x)."""
-    from scipy.special import genlaguerre
     return np.array(genlaguerre(k, a).coeffs[::-1], dtype=float)
 
 
