@@ -79,6 +79,8 @@ def linear_modes(alpha, delta_star0, k, s, *, rho=0.0, w_par=0.0, w_perp=0.0, th
     relative to the size of the initial perturbation.
     """
     table = table or TransportTable(alpha)
+    if table.sonine != 1:   # the mode ODE below carries the first-Sonine eta*, kappa*, mu* itself
+        raise ValueError(f"table.sonine = {table.sonine} must be 1 for linear_modes (use shear_mode or the PDE)")
     d0 = check_delta_star0(table, delta_star0)
     k = float(check_nonnegative("k", k))
     s = check_s_grid(s)

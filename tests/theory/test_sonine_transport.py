@@ -111,3 +111,16 @@ def test_sonine_option_is_validated():
     with pytest.raises(ValueError, match="sonine"):
         st.SonineCE(0.8, 0)
     assert math.isfinite(st.SonineCE(0.8, 3).collision("shear", 0.2, [0.0])[0, 0])
+
+
+def test_linear_modes_refuse_a_higher_sonine_table(tables):
+    # linear_modes integrates the first-Sonine transport ODEs along Delta*(s) itself: a sonine = 2
+    # table would only set their initial values, so it is refused rather than silently mixed
+    from confgas.theory import linear_modes, shear_mode
+
+    with pytest.raises(ValueError, match="table.sonine"):
+        linear_modes(0.8, 0.05, 0.2, [0.0, 1.0], w_perp=1e-3, table=tables[1])
+    # shear_mode reads eta* from the table: in the steady state it decays as exp(-eta*_2 k^2 s)
+    d_st, k, s = tables[1].steady.delta_star, 0.3, np.array([0.0, 5.0])
+    w = shear_mode(0.8, d_st, k, s, table=tables[1])
+    assert abs(w[-1]) == pytest.approx(math.exp(-tables[1].steady.y[2] * k * k * 5.0), rel=1e-6)
