@@ -134,7 +134,7 @@ class EDMD:
             chunk = min(collisions - done, self.sync_every - self._collisions % self.sync_every)
             views = [a[done:] if record_events else a for a in (log.time, log.i, log.j, log.g_n)]
             status, clock, ran, i, j, g_n = kernels.run_events(
-                self._st, self._geo, self.alpha, self.delta, self._clock, chunk, tol, *views
+                *self._st, *self._geo, self.alpha, self.delta, self._clock, chunk, tol, *views
             )
             if record_events:
                 log.time[done:done + ran] += self._offset
@@ -168,14 +168,14 @@ class EDMD:
         self._sort_and_rebuild()
 
     def _sort_and_rebuild(self):
-        """Renumber the slots along strips of 8 cell rows (neighbours then sit close in memory,
-        which keeps the cost per collision nearly flat in N), then predict all events."""
+        """Renumber the slots along a Z-order (Morton) curve through the cells, so that
+        neighbours sit close in memory at any N, then predict all events."""
         f, k = self._st[0], self._st[1]
         ncell, w = self._geo[1], self._geo[2]
         cx, cy = (np.minimum((f[:, a] / w).astype(np.int64), ncell - 1) for a in (kernels.X, kernels.Y))
-        order = np.lexsort((cy % 8, cx, cy // 8))
+        order = np.argsort(_morton(cx, cy), kind="stable")
         f[:], k[:], self._ids = f[order], k[order], self._ids[order]
-        kernels.rebuild(self._st, self._geo)
+        kernels.rebuild(*self._st, *self._geo)
 
     # ---- checkpoints ---------------------------------------------------------------------------
     def get_state(self):
@@ -199,6 +199,14 @@ class EDMD:
         self._clock, self._offset = float(state["clock"]), float(state["offset"])
         self._collisions = int(state["collisions"])
         return self
+
+
+def _morton(cx, cy):
+    """Z-order key of cell coordinates (< 2**31): their bits interleaved."""
+    key = np.zeros_like(cx)
+    for bit in range(31):
+        key |= ((cx >> bit) & 1) << (2 * bit) | ((cy >> bit) & 1) << (2 * bit + 1)
+    return key
 
 
 def _checked_state(positions, velocities, box):

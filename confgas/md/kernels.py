@@ -9,21 +9,28 @@ Scheme (one pending event per particle, O(N) memory):
   image. Each cell holds a doubly linked list of its particles; the cell index is authoritative
   (it changes only at cell-crossing events), positions may sit a round-off outside it.
 * Each particle stores its earliest predicted collision (time ``TC``, ``PARTNER`` and the
-  partner's collision counter ``PCOUNT`` at prediction time) and its next cell crossing (``TX``,
-  ``XDIR``). The calendar is a complete binary tree (tournament tree) over ``tev = min(TC, TX)``:
-  ``tree[k]`` is the particle with the earliest event below node ``k``, leaf ``M + p`` is ``p``.
-  Measured against a lazy binary heap of (time, particle, version) entries on the same scheme,
-  the tree is ~20 % faster for N = 2e3 ... 1e6 and holds no stale entries.
+  partner's collision counter ``PCOUNT`` at prediction time), its next cell crossing (``TX``,
+  ``XDIR``) and its event time ``TEV = min(TC, TX)``.
 * Lazy invalidation: a collision whose partner has collided since it was predicted
   (``COUNT[partner] != PCOUNT[p]``) is stale; when it comes up, the particle is re-predicted.
 * After a collision both particles scan the 3 x 3 cells around them; after a crossing the particle
   keeps its pending collision and scans only the 3 newly adjacent cells. Every possible pair event
   is thereby held by at least one of its two particles at a time no later than the event itself.
+* Calendar: O(1) per operation on average (G. Paul, J. Comput. Phys. 221, 615 (2007)). Time is
+  cut into buckets of width ``dt``; bucket ``b`` holds the particles with ``b <= TEV/dt < b + 1``
+  in a doubly linked list sorted by ``TEV`` (ties in filing order), for ``b`` in the window
+  ``[cur, cur + nb)`` (slot ``b mod nb``); later events wait in an overflow list (slot ``nb``),
+  filed again each time ``cur`` passes a multiple of ``nb``. The next event is the head of the
+  current bucket. ``dt`` is set at every :func:`rebuild` from the median time to the next event
+  (~2 events per bucket); it sets only the cost, never the order of events. Measured at
+  N = 1e3 ... 1e6, a tournament tree and a lazy binary heap (the C peer's) cost 2-3x more per
+  event at 1e6 than at 1e3 (cache misses on log N levels); the calendar stays flat.
 
-Memory layout: per-particle data are rows of two arrays of 8 columns (one 64-byte cache line
-each): ``f`` (float) with columns X, Y, VX, VY, TLOC, TC, TX and ``k`` (int) with columns CELL,
-NXT, PRV, COUNT, PARTNER, PCOUNT, XDIR. State tuple ``st = (f, k, head, tev, tree)``; geometry
-tuple ``geo = (L, ncell, w)``.
+Memory layout: per-particle data are rows of a float array ``f`` (8 columns, one 64-byte cache
+line) X, Y, VX, VY, TLOC, TC, TX, TEV and of an int32 array ``k`` (16 columns, one line) CELL,
+NXT, PRV, COUNT, PARTNER, PCOUNT, XDIR, QSLOT, QNEXT, QPREV (calendar slot and list links).
+State tuple ``st = (f, k, head, bucket, cal, dt)`` with ``cal = [cur, particles in slots < nb]``
+and ``dt = [bucket width]``; geometry tuple ``geo = (L, ncell, w)``; kernels take them unpacked.
 """
 
 import math
@@ -34,25 +41,89 @@ from numba import njit
 from .collision import collide
 
 INF = math.inf
-X, Y, VX, VY, TLOC, TC, TX = range(7)  # columns of f
-CELL, NXT, PRV, COUNT, PARTNER, PCOUNT, XDIR = range(7)  # columns of k
-STATE_FIELDS = ("f", "k", "head", "tev", "tree")
-# crossing directions: +x, -x, +y, -y
-_DX = np.array([1, -1, 0, 0])
-_DY = np.array([0, 0, 1, -1])
+X, Y, VX, VY, TLOC, TC, TX, TEV = range(8)  # columns of f
+CELL, NXT, PRV, COUNT, PARTNER, PCOUNT, XDIR, QSLOT, QNEXT, QPREV = range(10)  # columns of k
+CUR, NLIST = range(2)  # entries of cal
+NOWHERE = -1  # QSLOT of a particle not in the calendar
+BUCKET_EVENTS = 2.0  # mean events per calendar bucket
+STATE_FIELDS = ("f", "k", "head", "bucket", "cal", "dt")
 
 
 def allocate_state(n, ncell):
     """Empty state arrays for ``n`` particles in ``ncell x ncell`` cells (see module docstring)."""
-    m = 1 << max(1, (n - 1).bit_length())  # number of tree leaves, a power of two >= n
+    nb = 1 << max(2, (2 * n - 1).bit_length())  # calendar slots, a power of two >= 2n
     f = np.zeros((n, 8))
-    f[:, TC] = f[:, TX] = INF
-    k = np.full((n, 8), -1, np.int64)
+    f[:, TC] = f[:, TX] = f[:, TEV] = INF
+    k = np.full((n, 16), -1, np.int32)
     k[:, COUNT] = k[:, PCOUNT] = 0
-    return f, k, np.full(ncell * ncell, -1, np.int64), np.full(m, INF), np.zeros(2 * m, np.int64)
+    k[:, QSLOT] = NOWHERE
+    return f, k, np.full(ncell * ncell, -1, np.int64), np.full(nb + 1, -1, np.int64), np.zeros(2, np.int64), np.ones(1)
 
 
-@njit(cache=True)
+# Every kernel called inside the event loop is a leaf (it calls no other kernel and allocates
+# nothing) compiled without Numba's reference counting: the atomic increments and decrements of
+# its array arguments on each call otherwise took ~70 % of the run time (measured with perf).
+leaf = njit(cache=True, error_model="numpy", _nrt=False)
+
+
+# ---- calendar ------------------------------------------------------------------------------------
+@leaf
+def schedule(p, f, k, bucket, cal, dt):
+    """Set p's event time ``TEV = min(TC, TX)`` and move it to its calendar slot (buckets in time
+    order; ties in filing order)."""
+    nb = bucket.shape[0] - 1
+    s = k[p, QSLOT]
+    if s != NOWHERE:  # unlink
+        if k[p, QPREV] >= 0:
+            k[k[p, QPREV], QNEXT] = k[p, QNEXT]
+        else:
+            bucket[s] = k[p, QNEXT]
+        if k[p, QNEXT] >= 0:
+            k[k[p, QNEXT], QPREV] = k[p, QPREV]
+        if s < nb:
+            cal[NLIST] -= 1
+    t = min(f[p, TC], f[p, TX])
+    f[p, TEV] = t
+    x = t / dt[0]
+    prev, nxt = -1, -1
+    if x < cal[CUR] + nb:  # in the window: sorted into bucket int(x) >= cur
+        s = int(x) & (nb - 1)
+        cal[NLIST] += 1
+        nxt = bucket[s]
+        while nxt >= 0 and f[nxt, TEV] <= t:
+            prev, nxt = nxt, k[nxt, QNEXT]
+    else:
+        s, nxt = nb, bucket[nb]
+    k[p, QSLOT], k[p, QPREV], k[p, QNEXT] = s, prev, nxt
+    if prev >= 0:
+        k[prev, QNEXT] = p
+    else:
+        bucket[s] = p
+    if nxt >= 0:
+        k[nxt, QPREV] = p
+
+
+@leaf
+def next_bucket(f, k, bucket, cal, dt):
+    """Move the calendar on from an empty current bucket. Returns 0, 1 if the overflow must be
+    refiled now (``cur`` reached a multiple of ``nb``, or jumped to the earliest overflow event
+    when no bucket holds any), or 2 if no event is left."""
+    nb = bucket.shape[0] - 1
+    if cal[NLIST] == 0:
+        t, p = INF, bucket[nb]
+        while p >= 0:
+            t = min(t, f[p, TEV])
+            p = k[p, QNEXT]
+        if t == INF:
+            return 2
+        cal[CUR] = int(t / dt[0])
+        return 1
+    cal[CUR] += 1
+    return 1 if cal[CUR] & (nb - 1) == 0 else 0
+
+
+# ---- prediction ----------------------------------------------------------------------------------
+@njit(cache=True, error_model="numpy", inline="always")
 def _min_image(d, L):
     if d > 0.5 * L:
         return d - L
@@ -61,120 +132,114 @@ def _min_image(d, L):
     return d
 
 
-@njit(cache=True)
-def predict_pair(p, q, now, f, L):
-    """Time (>= now) at which disks p and q touch while approaching, or inf."""
-    dx = _min_image(f[p, X] + f[p, VX] * (now - f[p, TLOC]) - f[q, X] - f[q, VX] * (now - f[q, TLOC]), L)
-    dy = _min_image(f[p, Y] + f[p, VY] * (now - f[p, TLOC]) - f[q, Y] - f[q, VY] * (now - f[q, TLOC]), L)
-    dvx = f[p, VX] - f[q, VX]
-    dvy = f[p, VY] - f[q, VY]
+@njit(cache=True, error_model="numpy", inline="always")
+def contact_delay(dx, dy, dvx, dvy, horizon):
+    """Time until disks at separation (dx, dy) with relative velocity (dvx, dvy) touch while
+    approaching, if it is below ``horizon``; else inf."""
     b = dx * dvx + dy * dvy
     if b >= 0.0:
         return INF
-    dv2 = dvx * dvx + dvy * dvy
     c = dx * dx + dy * dy - 1.0
-    disc = b * b - dv2 * c
+    if c >= -2.0 * b * horizon:  # the delay is >= c / (-2b): not below the horizon
+        return INF
+    disc = b * b - (dvx * dvx + dvy * dvy) * c
     if disc <= 0.0:
         return INF
     if c <= 0.0:  # touching (round-off) and approaching: collide now
-        return now
-    return now + c / (-b + math.sqrt(disc))  # smaller root, cancellation-free form
+        return 0.0
+    return c / (-b + math.sqrt(disc))  # smaller root, cancellation-free form
 
 
-@njit(cache=True)
-def scan(p, now, st, geo, x0, x1, y0, y1):
+@njit(cache=True, error_model="numpy", inline="always")
+def _wrap(i, n):
+    return i + n if i < 0 else (i - n if i >= n else i)
+
+
+@leaf
+def scan(p, now, f, k, head, L, ncell, x0, x1, y0, y1):
     """Lower p's pending collision with the particles in cells (cx + x0..x1, cy + y0..y1)."""
-    f, k, head = st[0], st[1], st[2]
-    L, ncell = geo[0], geo[1]
     cx, cy = k[p, CELL] % ncell, k[p, CELL] // ncell
+    px, py = f[p, X] + f[p, VX] * (now - f[p, TLOC]), f[p, Y] + f[p, VY] * (now - f[p, TLOC])
     for ix in range(cx + x0, cx + x1 + 1):
         for iy in range(cy + y0, cy + y1 + 1):
-            q = head[(ix % ncell) + ncell * (iy % ncell)]
+            q = head[_wrap(ix, ncell) + ncell * _wrap(iy, ncell)]
             while q >= 0:
                 if q != p:
-                    t = predict_pair(p, q, now, f, L)
-                    if t < f[p, TC]:
-                        f[p, TC], k[p, PARTNER], k[p, PCOUNT] = t, q, k[q, COUNT]
+                    delay = contact_delay(_min_image(px - f[q, X] - f[q, VX] * (now - f[q, TLOC]), L),
+                                          _min_image(py - f[q, Y] - f[q, VY] * (now - f[q, TLOC]), L),
+                                          f[p, VX] - f[q, VX], f[p, VY] - f[q, VY], f[p, TC] - now)
+                    if now + delay < f[p, TC]:
+                        f[p, TC], k[p, PARTNER], k[p, PCOUNT] = now + delay, q, k[q, COUNT]
                 q = k[q, NXT]
 
 
-@njit(cache=True)
-def predict_crossing(p, now, st, geo):
-    """Set p's next cell-crossing time and direction."""
-    f, k = st[0], st[1]
-    ncell, w = geo[1], geo[2]
+@leaf
+def predict_crossing(p, now, f, k, ncell, w):
+    """Set p's next cell-crossing time and direction (0: +x, 1: -x, 2: +y, 3: -y)."""
     cx, cy = k[p, CELL] % ncell, k[p, CELL] // ncell
     best, direction = INF, 0
-    for axis, c in ((0, cx), (1, cy)):
-        v = f[p, VX + axis]
-        if v > 0.0:
-            t = ((c + 1) * w - f[p, X + axis]) / v
-            if t < best:
-                best, direction = t, 2 * axis
-        elif v < 0.0:
-            t = (c * w - f[p, X + axis]) / v
-            if t < best:
-                best, direction = t, 2 * axis + 1
+    if f[p, VX] > 0.0:
+        best, direction = ((cx + 1) * w - f[p, X]) / f[p, VX], 0
+    elif f[p, VX] < 0.0:
+        best, direction = (cx * w - f[p, X]) / f[p, VX], 1
+    if f[p, VY] > 0.0:
+        t = ((cy + 1) * w - f[p, Y]) / f[p, VY]
+        if t < best:
+            best, direction = t, 2
+    elif f[p, VY] < 0.0:
+        t = (cy * w - f[p, Y]) / f[p, VY]
+        if t < best:
+            best, direction = t, 3
     f[p, TX] = max(f[p, TLOC] + best, now)
     k[p, XDIR] = direction
 
 
-@njit(cache=True)
-def update_tree(p, st):
-    """Refresh p's calendar key and the tournament tree above its leaf."""
-    f, tev, tree = st[0], st[3], st[4]
-    tev[p] = min(f[p, TC], f[p, TX])
-    i = (tev.shape[0] + p) >> 1
-    while i >= 1:
-        a, b = tree[2 * i], tree[2 * i + 1]
-        tree[i] = a if tev[a] <= tev[b] else b
-        i >>= 1
-
-
-@njit(cache=True)
-def _cell_insert(p, c, head, k):
-    k[p, NXT], k[p, PRV] = head[c], -1
+# ---- cells ---------------------------------------------------------------------------------------
+@leaf
+def cell_insert(p, c, head, k):
+    k[p, CELL], k[p, NXT], k[p, PRV] = c, head[c], -1
     if head[c] >= 0:
         k[head[c], PRV] = p
     head[c] = p
 
 
-@njit(cache=True)
-def _cell_remove(p, c, head, k):
+@leaf
+def cell_remove(p, head, k):
     if k[p, PRV] >= 0:
         k[k[p, PRV], NXT] = k[p, NXT]
     else:
-        head[c] = k[p, NXT]
+        head[k[p, CELL]] = k[p, NXT]
     if k[p, NXT] >= 0:
         k[k[p, NXT], PRV] = k[p, PRV]
 
 
-@njit(cache=True)
-def rebuild(st, geo):
-    """Put every particle (positions at TLOC = 0, inside the box) in its cell and predict all events."""
-    f, k, head, tev, tree = st
-    ncell, w = geo[1], geo[2]
+@njit(cache=True, error_model="numpy")
+def rebuild(f, k, head, bucket, cal, dt, L, ncell, w):
+    """Put every particle (positions at TLOC = 0, inside the box) in its cell, predict all events
+    and file them in a new calendar (clock at 0, bucket width from the median event time)."""
     n = f.shape[0]
     head[:] = -1
     for p in range(n - 1, -1, -1):  # insert in reverse so that lists run in index order
         cx = min(int(f[p, X] / w), ncell - 1)
         cy = min(int(f[p, Y] / w), ncell - 1)
-        k[p, CELL] = cx + ncell * cy
-        _cell_insert(p, k[p, CELL], head, k)
+        cell_insert(p, cx + ncell * cy, head, k)
     for p in range(n):
         f[p, TC] = INF
-        scan(p, 0.0, st, geo, -1, 1, -1, 1)
-        predict_crossing(p, 0.0, st, geo)
-        tev[p] = min(f[p, TC], f[p, TX])
-    m = tev.shape[0]
-    for i in range(m):
-        tree[m + i] = i
-    for i in range(m - 1, 0, -1):
-        a, b = tree[2 * i], tree[2 * i + 1]
-        tree[i] = a if tev[a] <= tev[b] else b
+        scan(p, 0.0, f, k, head, L, ncell, -1, 1, -1, 1)
+        predict_crossing(p, 0.0, f, k, ncell, w)
+        f[p, TEV] = min(f[p, TC], f[p, TX])
+    finite = f[:, TEV][f[:, TEV] < INF]
+    # events of one particle come ~ median / ln 2 apart, of all n ~ n times more often
+    median = np.median(finite) if finite.size else 0.0
+    dt[0] = BUCKET_EVENTS * median / (math.log(2.0) * n) if median > 0.0 else 1.0
+    bucket[:] = -1
+    cal[:] = 0
+    for p in range(n):
+        k[p, QSLOT] = NOWHERE
+        schedule(p, f, k, bucket, cal, dt)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance_all(f, L, now):
     """Advance every particle to ``now``, wrap into the box and set the local times to 0."""
     for p in range(f.shape[0]):
@@ -184,42 +249,42 @@ def advance_all(f, L, now):
         f[p, TLOC] = 0.0
 
 
-@njit(cache=True)
-def _advance(p, now, f):
+# ---- events --------------------------------------------------------------------------------------
+@leaf
+def advance(p, now, f):
+    """Move p along its straight line to time ``now``."""
     f[p, X] += f[p, VX] * (now - f[p, TLOC])
     f[p, Y] += f[p, VY] * (now - f[p, TLOC])
     f[p, TLOC] = now
 
 
-@njit(cache=True)
-def _cross(p, now, st, geo):
-    """Move p into the neighbouring cell in direction XDIR (wrapping at the box edge)."""
-    f, k, head = st[0], st[1], st[2]
-    L, ncell = geo[0], geo[1]
-    _advance(p, now, f)
+@leaf
+def crossed_cell(p, f, k, L, ncell):
+    """The cell p enters in direction XDIR; shifts p's position by L when it wraps."""
     d = k[p, XDIR]
-    cx, cy = k[p, CELL] % ncell + _DX[d], k[p, CELL] // ncell + _DY[d]
-    if cx == ncell or cy == ncell:
-        f[p, X + d // 2] -= L
-    elif cx < 0 or cy < 0:
-        f[p, X + d // 2] += L
-    _cell_remove(p, k[p, CELL], head, k)
-    k[p, CELL] = (cx % ncell) + ncell * (cy % ncell)
-    _cell_insert(p, k[p, CELL], head, k)
-    # newly adjacent row or column of cells: one further in the direction of motion
+    cx, cy = k[p, CELL] % ncell, k[p, CELL] // ncell
     if d == 0:
-        scan(p, now, st, geo, 1, 1, -1, 1)
+        cx += 1
+        if cx == ncell:
+            cx, f[p, X] = 0, f[p, X] - L
     elif d == 1:
-        scan(p, now, st, geo, -1, -1, -1, 1)
+        cx -= 1
+        if cx < 0:
+            cx, f[p, X] = ncell - 1, f[p, X] + L
     elif d == 2:
-        scan(p, now, st, geo, -1, 1, 1, 1)
+        cy += 1
+        if cy == ncell:
+            cy, f[p, Y] = 0, f[p, Y] - L
     else:
-        scan(p, now, st, geo, -1, 1, -1, -1)
-    predict_crossing(p, now, st, geo)
+        cy -= 1
+        if cy < 0:
+            cy, f[p, Y] = ncell - 1, f[p, Y] + L
+    return cx + ncell * cy
 
 
-@njit(cache=True)
-def run_events(st, geo, alpha, delta, now, n_coll, collapse_tol, log_t, log_i, log_j, log_gn):
+@njit(cache=True, error_model="numpy")
+def run_events(f, k, head, bucket, cal, dt, L, ncell, w, alpha, delta, now, n_coll, collapse_tol,
+               log_t, log_i, log_j, log_gn):
     """Process events until ``n_coll`` collisions have happened (a collision ends the call).
 
     Returns ``(status, now, done, i, j, g_n)``: status 0 on success, 1 if inelastic collapse was
@@ -228,29 +293,47 @@ def run_events(st, geo, alpha, delta, now, n_coll, collapse_tol, log_t, log_i, l
     disks at rest); ``done`` is the number of collisions processed. Collision ``c`` is logged in
     ``log_*[c]`` when the log arrays are long enough (pass length-0 arrays for no log).
     """
-    f, k, _, tev, tree = st
-    L = geo[0]
     n = f.shape[0]
+    nb = bucket.shape[0] - 1
     vel = f[:, VX:VY + 1]
     energy = 0.5 * np.sum(vel * vel) if collapse_tol > 0.0 else 0.0
     done = 0
     while done < n_coll:
-        p = tree[1]
-        now = tev[p]
-        if now == INF:
-            return 2, now, done, -1, -1, 0.0
-        if f[p, TX] <= f[p, TC]:
-            _cross(p, now, st, geo)
-            update_tree(p, st)
+        p = bucket[cal[CUR] & (nb - 1)]
+        if p < 0:  # current bucket empty
+            status = next_bucket(f, k, bucket, cal, dt)
+            if status == 2:
+                return 2, INF, done, -1, -1, 0.0
+            if status == 1:  # refile the overflow list
+                q = bucket[nb]
+                bucket[nb] = -1
+                while q >= 0:
+                    nxt = k[q, QNEXT]
+                    k[q, QSLOT] = NOWHERE
+                    schedule(q, f, k, bucket, cal, dt)
+                    q = nxt
             continue
-        q = k[p, PARTNER]
+        now = f[p, TEV]
+        if f[p, TX] <= f[p, TC]:
+            advance(p, now, f)
+            c = crossed_cell(p, f, k, L, ncell)
+            cell_remove(p, head, k)
+            cell_insert(p, c, head, k)
+            # the newly adjacent row or column of cells, one further in the direction of motion
+            d = k[p, XDIR]
+            scan(p, now, f, k, head, L, ncell, 1 if d == 0 else -1, -1 if d == 1 else 1,
+                 1 if d == 2 else -1, -1 if d == 3 else 1)
+            predict_crossing(p, now, f, k, ncell, w)
+            schedule(p, f, k, bucket, cal, dt)
+            continue
+        q = np.int64(k[p, PARTNER])
         if k[q, COUNT] != k[p, PCOUNT]:  # stale: the partner has collided since the prediction
             f[p, TC] = INF
-            scan(p, now, st, geo, -1, 1, -1, 1)
-            update_tree(p, st)
+            scan(p, now, f, k, head, L, ncell, -1, 1, -1, 1)
+            schedule(p, f, k, bucket, cal, dt)
             continue
-        _advance(p, now, f)
-        _advance(q, now, f)
+        advance(p, now, f)
+        advance(q, now, f)
         dx = _min_image(f[p, X] - f[q, X], L)
         dy = _min_image(f[p, Y] - f[q, Y], L)
         r = math.sqrt(dx * dx + dy * dy)
@@ -266,7 +349,7 @@ def run_events(st, geo, alpha, delta, now, n_coll, collapse_tol, log_t, log_i, l
             return 1, now, done, min(p, q), max(p, q), g_n
         for s in (p, q):
             f[s, TC] = INF
-            scan(s, now, st, geo, -1, 1, -1, 1)
-            predict_crossing(s, now, st, geo)
-            update_tree(s, st)
+            scan(s, now, f, k, head, L, ncell, -1, 1, -1, 1)
+            predict_crossing(s, now, f, k, ncell, w)
+            schedule(s, f, k, bucket, cal, dt)
     return 0, now, done, -1, -1, 0.0
