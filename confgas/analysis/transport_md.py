@@ -302,21 +302,34 @@ def write_summary(outdir, sec, run_time) -> Path:
 
 
 def plot_summary(res, path):
-    """eta*_st against alpha: first-Sonine and higher-order theory curves, MD points with errors."""
-    from ..theory import steady_state
+    """Against alpha: eta*_st (left) and the steady a2, a3 (right), first-Sonine and higher-order
+    theory curves with the MD points and their standard errors."""
+    from ..theory import sonine, steady_state
     from ..theory.sonine_transport import steady_eta
 
-    fig = Figure(figsize=(5.2, 3.8))
-    ax = fig.add_subplot()
-    grid = np.linspace(0.45, 0.99, 28)
-    ax.plot(grid, [steady_state(a).y[2] for a in grid], color="C0", label="first Sonine (seed)")
-    ax.plot(grid, [steady_eta(a, 3, 3) for a in grid], color="C1", label=r"$a_2, a_3$; 3-term Sonine CE")
+    fig = Figure(figsize=(10, 3.8))
+    ax, bx = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    grid = np.linspace(0.45, 0.99, 19)
     alphas = np.array(list(res))
+    ax.plot(grid, [steady_state(a).y[2] for a in grid], color="C0", label="first Sonine (seed)")
+    ax.plot(grid, [steady_eta(a, 2, 3) for a in grid], color="C2", ls="--", label=r"$a_2$; 3-term Sonine CE")
+    ax.plot(grid, [steady_eta(a, 3, 3) for a in grid], color="C1", label=r"$a_2, a_3$; 3-term Sonine CE")
     ax.errorbar(alphas, [res[a]["eta0"][0] for a in alphas], yerr=[res[a]["eta0"][1] for a in alphas],
                 fmt="o", color="k", capsize=3, label=r"MD, $k\to 0$ (Enskog-corrected)")
     ax.set_xlabel(r"$\alpha$")
     ax.set_ylabel(r"$\eta^*_{st}$")
     ax.legend(fontsize=8)
+    for K, style in ((2, "-"), (3, "--"), (5, ":")):
+        a = np.array([sonine.steady_state(x, K).a for x in grid])
+        bx.plot(grid, a[:, 0], color="C0", ls=style, label=rf"$a_2$, K = {K}")
+        if K > 2:
+            bx.plot(grid, a[:, 1], color="C3", ls=style, label=rf"$a_3$, K = {K}")
+    for key, color in (("a2", "C0"), ("a3", "C3")):
+        bx.errorbar(alphas, [res[a][key][0] for a in alphas], yerr=[res[a][key][1] for a in alphas], fmt="o",
+                    color=color, mec="k", capsize=3)
+    bx.set_xlabel(r"$\alpha$")
+    bx.set_ylabel("steady Sonine coefficients (points: MD)")
+    bx.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     return path
