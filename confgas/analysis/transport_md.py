@@ -49,7 +49,9 @@ from ..theory import closed_forms as cf
 from .md_data import enskog_chi
 
 DEFAULTS = dict(alphas=[0.5, 0.7, 0.9], N=8000, density=0.05, harmonics=[1, 2, 3], amplitude=0.15, seeds=8,
-                tau_equil=40.0, efolds=2.0, samples=90)
+                tau_equil=40.0, efolds=2.0, samples=90, steady_densities=[], steady_N=4000, steady_seeds=4)
+RUN_KEYS = ("N", "density", "harmonics", "amplitude", "tau_equil", "efolds", "samples")   # what a decay run depends on
+STEADY_KEYS = ("steady_N", "tau_equil")
 STRETCH = 1e-9
 
 
@@ -66,6 +68,10 @@ def check(sec) -> dict:
     check_int("transport_md.N", sec["N"], 16)
     check_int("transport_md.seeds", sec["seeds"], 2)
     check_int("transport_md.samples", sec["samples"], 4)
+    check_int("transport_md.steady_N", sec["steady_N"], 16)
+    check_int("transport_md.steady_seeds", sec["steady_seeds"], 2)
+    for n in sec["steady_densities"]:
+        check_range("transport_md.steady_densities", n, 0.0, 0.2, lo_open=True)
     check_range("transport_md.density", sec["density"], 0.0, 0.2, lo_open=True)
     check_range("transport_md.amplitude", sec["amplitude"], 0.0, 0.5, lo_open=True)
     for key in ("tau_equil", "efolds"):
@@ -87,6 +93,24 @@ def mode_projections(pos, vel, ks, v0):
     return np.array([[2 * float(np.cos(k * pos[:, 1 - a]) @ vel[:, a]) / (n * v0) for k in ks] for a in (0, 1)])
 
 
+def equilibrate(alpha, N, density, seed, tau_equil):
+    """Random disks at T = 1 with Delta = Delta*_st sqrt(2) run for ``tau_equil`` collisions per
+    particle; returns the simulation and (T, a2, a3) at 40 instants of the second half."""
+    from ..md import EDMD            # the MD kernels are compiled only when a scene needs them
+    from ..md.observables import sample
+
+    d_st = _first_sonine_steady(alpha).delta_star
+    sim = EDMD.random(N, density, T0=1.0, seed=seed, alpha=alpha, delta=d_st * math.sqrt(2))
+    per_tau = sim.N // 2
+    sim.run(int(tau_equil / 2 * per_tau))
+    stats = []
+    for _ in range(40):
+        sim.run(int(tau_equil / 80 * per_tau))
+        s = sample(sim.positions, sim.velocities, sim.box)
+        stats.append((s["temperature"], s["a2"], s["a3"]))
+    return sim, np.array(stats)
+
+
 def steady_run(alpha, sec, seed):
     """One seed: the steady state (T, a2, a3) and the antithetic decay members.
 
@@ -94,20 +118,11 @@ def steady_run(alpha, sec, seed):
     linear order.  ``s = int v0(t)/l dt`` uses the peculiar temperature (the modes' kinetic energy
     ``b^2 v0^2/4`` per disk removed), so viscous heating does not bias the rates.
     """
-    from ..md import EDMD            # the MD kernels are compiled only when a scene needs them
-    from ..md.observables import sample
+    from ..md import EDMD
 
-    d_st = _first_sonine_steady(alpha).delta_star
-    sim = EDMD.random(sec["N"], sec["density"], T0=1.0, seed=seed, alpha=alpha, delta=d_st * math.sqrt(2))
+    sim, stats = equilibrate(alpha, sec["N"], sec["density"], seed, sec["tau_equil"])
     n, box = sim.N, sim.box
     per_tau = n // 2
-    sim.run(int(sec["tau_equil"] / 2 * per_tau))
-    stats = []
-    for _ in range(40):
-        sim.run(int(sec["tau_equil"] / 80 * per_tau))
-        s = sample(sim.positions, sim.velocities, box)
-        stats.append((s["temperature"], s["a2"], s["a3"]))
-    stats = np.array(stats)
     T = float(stats[:, 0].mean())
     v0, ell = math.sqrt(2 * T), 1 / sec["density"]
     eta1 = _first_sonine_steady(alpha).y[2]
@@ -171,27 +186,30 @@ def decay_rate(s, b):
     return float(lam)
 
 
-def extrapolate(k2, eta, err):
-    """Weighted straight line eta = eta0 + c k^2: (eta0, its standard error, c)."""
+def extrapolate(x, y, err):
+    """Weighted straight line y = y0 + c x (x = k^2 or the density): (y0, its standard error, c)."""
+    x = np.asarray(x, dtype=float)
     w = 1 / np.asarray(err) ** 2
-    A = np.stack([np.ones_like(k2), k2], axis=1)
+    A = np.stack([np.ones_like(x), x], axis=1)
     cov = np.linalg.inv(A.T @ (A * w[:, None]))
-    coef = cov @ (A.T @ (w * np.asarray(eta)))
+    coef = cov @ (A.T @ (w * np.asarray(y)))
     return float(coef[0]), float(math.sqrt(cov[0, 0])), float(coef[1])
 
 
-def run_file(outdir, alpha, seed) -> Path:
-    return Path(outdir) / "transport_md" / f"alpha{alpha:g}_seed{seed}.h5"
+def run_file(outdir, alpha, seed, density=None) -> Path:
+    """A decay run's file, or (``density`` given) a steady-state-only run's file."""
+    name = f"alpha{alpha:g}_seed{seed}.h5" if density is None else f"steady_alpha{alpha:g}_n{density:g}_seed{seed}.h5"
+    return Path(outdir) / "transport_md" / name
 
 
-def write_run(path, alpha, seed, sec, res):
+def write_run(path, alpha, seed, sec, res, keys=RUN_KEYS):
     """One run file: attrs alpha, seed, scene (JSON); datasets T, a2, a3 (steady samples);
     groups h<harmonic>/ with attr k_star and datasets s, member (orientation, sample))."""
     with atomic_h5(path) as h5:
-        h5.attrs.update(alpha=alpha, seed=seed, scene=json.dumps(sec))
+        h5.attrs.update(alpha=alpha, seed=seed, scene=json.dumps({k: sec[k] for k in keys}))
         for key in ("T", "a2", "a3"):
             h5[key] = res[key]
-        for h, rec in res["harmonics"].items():
+        for h, rec in res.get("harmonics", {}).items():
             g = h5.create_group(f"h{h}")
             g.attrs["k_star"] = rec["k_star"]
             g["s"], g["member"] = rec["s"], rec["member"]
@@ -201,22 +219,29 @@ def run_scene(scene, outdir) -> Path:
     """Run (or resume) every missing (alpha, seed) and write the summary; return its path."""
     sec = check(scene.get("transport_md", {}))
     outdir = Path(outdir)
-    jobs = [(a, s) for a in sec["alphas"] for s in range(sec["seeds"])]
+    jobs = [(a, s, None) for a in sec["alphas"] for s in range(sec["seeds"])]
+    jobs += [(a, s, n) for a in sec["alphas"] for n in sec["steady_densities"] for s in range(sec["steady_seeds"])]
     start = time.perf_counter()
-    for alpha, seed in tqdm(jobs, desc="transport_md", unit="run"):
-        path = run_file(outdir, alpha, seed)
-        if _done(path, sec):
+    for alpha, seed, density in tqdm(jobs, desc="transport_md", unit="run"):
+        path = run_file(outdir, alpha, seed, density)
+        keys = RUN_KEYS if density is None else STEADY_KEYS
+        if _done(path, sec, keys):
             continue
-        write_run(path, alpha, seed, sec, steady_run(alpha, sec, seed))
+        if density is None:
+            write_run(path, alpha, seed, sec, steady_run(alpha, sec, seed))
+        else:
+            stats = equilibrate(alpha, sec["steady_N"], density, seed, sec["tau_equil"])[1]
+            write_run(path, alpha, seed, sec, dict(T=stats[:, 0], a2=stats[:, 1], a3=stats[:, 2]), STEADY_KEYS)
     return write_summary(outdir, sec, time.perf_counter() - start)
 
 
-def _done(path, sec) -> bool:
-    """A run file of the same settings exists (a file of other settings is recomputed)."""
+def _done(path, sec, keys) -> bool:
+    """A run file of the same settings (``keys`` of ``sec``) exists; other files are recomputed."""
     if not path.exists():
         return False
     with h5py.File(path, "r") as h5:
-        return json.loads(h5.attrs["scene"]) == sec
+        stored = json.loads(h5.attrs["scene"])
+    return all(stored.get(k) == sec[k] for k in keys)
 
 
 def collect(outdir, sec) -> dict:
@@ -241,10 +266,31 @@ def collect(outdir, sec) -> dict:
         eta_err = np.array([_se(rates[h]) for h in sec["harmonics"]]) / factor
         eta0, eta0_err, slope = extrapolate(k2, eta_k, eta_err) if len(k2) > 1 else (eta_k[0], eta_err[0], 0.0)
         d_st = _first_sonine_steady(alpha).delta_star
-        results[alpha] = dict(T_st=(np.mean(T), _se(T)), a2=(np.mean(a2), _se(a2)), a3=(np.mean(a3), _se(a3)),
-                              delta=d_st * math.sqrt(2), k2=k2, eta_k=eta_k, eta_k_err=eta_err,
-                              eta0=(eta0, eta0_err), slope=slope)
+        res = dict(T_st=(np.mean(T), _se(T)), a2=(np.mean(a2), _se(a2)), a3=(np.mean(a3), _se(a3)),
+                   delta=d_st * math.sqrt(2), k2=k2, eta_k=eta_k, eta_k_err=eta_err, eta0=(eta0, eta0_err), slope=slope)
+        if sec["steady_densities"]:
+            res["dilute"] = _dilute_limit(outdir, sec, alpha, {k: res[k] for k in ("T_st", "a2", "a3")})
+        results[alpha] = res
     return results
+
+
+def _dilute_limit(outdir, sec, alpha, main) -> dict:
+    """T_st, a2, a3 against density (the steady-only runs and the main runs): per quantity the
+    (density, mean, SE) table and the weighted straight line's value at n = 0 (value, SE)."""
+    table = {key: [(sec["density"], *main[key])] for key in main}
+    for n in sec["steady_densities"]:
+        per_seed = {key: [] for key in main}
+        for seed in range(sec["steady_seeds"]):
+            with h5py.File(run_file(outdir, alpha, seed, n), "r") as h5:
+                for key, name in (("T_st", "T"), ("a2", "a2"), ("a3", "a3")):
+                    per_seed[key].append(h5[name][()].mean())
+        for key, vals in per_seed.items():
+            table[key].append((n, float(np.mean(vals)), _se(vals)))
+    out = {}
+    for key, rows in table.items():
+        n, y, e = (np.array(c) for c in zip(*sorted(rows)))
+        out[key] = dict(table=np.stack([n, y, e], axis=1), zero=extrapolate(n, y, e)[:2])
+    return out
 
 
 def _se(x):
@@ -273,7 +319,8 @@ def theory_rows(alpha, delta):
 def write_summary(outdir, sec, run_time) -> Path:
     """``transport_md.h5``: attrs run_time, scene; per alpha a group ``alpha<a>`` with datasets
     k2, eta_k, eta_k_err (Enskog-corrected MD), attrs T_st, a2, a3, eta0 (each [mean, SE]) and
-    ``theory`` (JSON rows: label, a2, a3, T_st, eta*)."""
+    ``theory`` (JSON rows: label, a2, a3, T_st, eta*); with ``steady_densities`` also datasets
+    ``dilute_<T_st|a2|a3>`` (rows: density, mean, SE) and attrs of the same name (value at n = 0, SE)."""
     res = collect(outdir, sec)
     lines = [f"MD: N = {sec['N']}, n = {sec['density']}, {sec['seeds']} seeds, harmonics {sec['harmonics']}; "
              f"eta* divided by the Enskog factor {enskog_viscosity_factor(sec['density']):.4f}; run time "
@@ -294,8 +341,17 @@ def write_summary(outdir, sec, run_time) -> Path:
             for label, a2, a3, T, eta in rows:
                 lines.append(f"| {alpha} | {label} | {a2:.5f} | {a3:.5f} | {T:.5f} | {eta:.5f} |")
             (a2, ea2), (a3, ea3), (T, eT), (eta, eeta) = (r[k] for k in ("a2", "a3", "T_st", "eta0"))
-            lines.append(f"| {alpha} | MD | {a2:.5f}({ea2:.5f}) | {a3:.5f}({ea3:.5f}) | {T:.5f}({eT:.5f}) | "
-                         f"{eta:.5f}({eeta:.5f}) |")
+            lines.append(f"| {alpha} | MD n = {sec['density']:g} | {a2:.5f}({ea2:.5f}) | {a3:.5f}({ea3:.5f}) | "
+                         f"{T:.5f}({eT:.5f}) | {eta:.5f}({eeta:.5f}) |")
+            if "dilute" in r:
+                dil = r["dilute"]
+                for key in ("T_st", "a2", "a3"):
+                    g[f"dilute_{key}"] = dil[key]["table"]
+                    g.attrs[f"dilute_{key}"] = np.array(dil[key]["zero"])
+                (a2, ea2), (a3, ea3), (T, eT) = (dil[k]["zero"] for k in ("a2", "a3", "T_st"))
+                lines.append(f"| {alpha} | MD n -> 0 (line through n = "
+                             f"{', '.join(f'{x:g}' for x in dil['T_st']['table'][:, 0])}) | {a2:.5f}({ea2:.5f}) | "
+                             f"{a3:.5f}({ea3:.5f}) | {T:.5f}({eT:.5f}) | |")
     write_text_atomic(Path(outdir) / "transport_md.md", "\n".join(lines) + "\n")
     plot_summary(res, Path(outdir) / "transport_md.png")
     return path

@@ -36,6 +36,8 @@ def test_check_refuses_bad_input():
         tm.check({"N_disks": 100})
     with pytest.raises(ValueError, match="transport_md.seeds"):
         tm.check({"seeds": 1})            # errors need two independent runs
+    with pytest.raises(ValueError, match="transport_md.steady_densities"):
+        tm.check({"steady_densities": [0.0]})
 
 
 def test_small_md_measurement():
