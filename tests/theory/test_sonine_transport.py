@@ -50,14 +50,16 @@ def test_elastic_hard_disks_three_terms():
     assert ratios[0] < ratios[1] < ratios[2]
 
 
-@pytest.mark.parametrize("sector", st.SECTORS)
-def test_collision_matrices_against_monte_carlo(mc_collision_integral, sector):
-    # Lambda[k', k] for K = 2 on f0 = phi (1 + a2 L2): the h = 1 and h = L2 parts against a Monte
-    # Carlo integration with the MD's collision routine (4.5 standard errors: 16 comparisons)
-    alpha, d, K = 0.7, 0.4, 2
-    C = st.collision_matrices(sector, K, 1)
+@pytest.mark.parametrize("sector, K, n_a", [
+    ("shear", 2, 1), ("heat", 2, 1),
+    pytest.param("shear", 3, 2, marks=pytest.mark.slow), pytest.param("heat", 3, 2, marks=pytest.mark.slow)])
+def test_collision_matrices_against_monte_carlo(mc_collision_integral, sector, K, n_a):
+    # Lambda[k', k] on f0 = phi (1 + a2 L2 [+ a3 L3]): every part (h = 1, L2 [, L3]) against a Monte
+    # Carlo integration with the MD's collision routine (4.5 standard errors: <= 27 comparisons each)
+    alpha, d = 0.7, 0.4
+    C = st.collision_matrices(sector, K, n_a)
     polys = st.radial_parts(sector, K)
-    for j, h in enumerate(st._h_polys(1)):
+    for j, h in enumerate(st._h_polys(n_a)):
         for kp, p in enumerate(polys):
             for k, q in enumerate(polys):
                 exact = -ci.evaluate(C[j, kp, k], alpha, d)
