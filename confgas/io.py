@@ -141,3 +141,11 @@ class Series:
             ds.resize(n + 1, axis=0)
         self.step[n], self.time[n], self.value[n] = step, time, value
         self.group.file.flush()
+
+    def extend(self, steps, times, values) -> None:
+        """Append several samples at once (``values`` of shape ``(len(steps), *shape)``) without
+        flushing the file: the caller flushes once per block."""
+        n, m = len(self), len(steps)
+        for ds in (self.step, self.time, self.value):
+            ds.resize(n + m, axis=0)
+        self.step[n:], self.time[n:], self.value[n:] = steps, times, values

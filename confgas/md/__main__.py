@@ -1,6 +1,8 @@
-"""Command line: ``python -m confgas.md SCENE.toml|fig5 [--out DIR] [--restart] [key=value ...]``.
+"""Command line: ``python -m confgas.md SCENE.toml|seed|fig5 [--out DIR] [--restart] [key=value ...]``.
 
-``SCENE`` is a TOML file or the name of a packaged scene (fig5, fig6, fig7, fig8); ``key=value``
+``SCENE`` is a TOML file or the name of a packaged scene (seed: Figs. 5-8 from one run; fig5 ...
+fig8: the same trajectory, one figure each, drawn from an earlier run file of it when one sits in
+the output directory or a sibling); ``key=value``
 pairs override scene keys (values parsed as TOML, e.g. ``N=500 tau_max=50``).
 """
 
@@ -31,6 +33,9 @@ def main(argv=None):
     parser.add_argument("--restart", action="store_true",
                         help="continue an interrupted run from its checkpoint (same scene; tau_max may change)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--rerun", action="store_true",
+                        help="run even if a finished run file of the same trajectory sits in the output "
+                             "directory or a sibling (by default its figures are drawn from that file)")
     args = parser.parse_args(argv)
     scene = load_scene(args.scene)
     md = scene.get("md", scene)   # the [md] table, or the top level of a scene without one
@@ -38,7 +43,8 @@ def main(argv=None):
         key, _, value = item.partition("=")
         md[key] = tomllib.loads(f"v = {value}")["v"]
     out = args.out or Path("out") / "md" / Path(args.scene).stem
-    path = run_scene(scene, out, restart=args.restart, progress=not args.quiet)
+    reuse = [] if args.rerun else [out, *sorted(p for p in out.parent.glob("*") if p.is_dir() and p != out)]
+    path = run_scene(scene, out, restart=args.restart, progress=not args.quiet, reuse=reuse)
     print(path)
 
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import UnphysicalStateError
 from ..params import check_alpha, check_int, check_nonnegative, check_range
-from . import initial, kernels
+from . import initial, kernels, observables
 
 COLLAPSE_TOL = 1e-7
 
@@ -115,6 +115,15 @@ class EDMD:
     @property
     def velocities(self):
         return self._in_caller_order(self._st[0][:, kernels.VX:kernels.VY + 1])
+
+    def observables(self):
+        """All observables of the current state in one pass, as the flat vector of
+        :func:`~confgas.md.observables.sample_flat` (:func:`~confgas.md.observables.unpack` gives
+        the dict)."""
+        f, out = self._st[0], np.empty(observables.SIZE)
+        observables.sample_flat(f[:, kernels.X], f[:, kernels.Y], f[:, kernels.VX], f[:, kernels.VY],
+                                f[:, kernels.TLOC], self._clock, self.box, out)
+        return out
 
     def _in_caller_order(self, rows):
         out = np.empty_like(rows)

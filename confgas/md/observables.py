@@ -9,35 +9,94 @@ Mode names are ``<field>_k<direction of k>``, each value is the pair (cos, sin) 
 * ``uy_kx`` transverse u_y, ``uy_ky`` longitudinal u_y (Fig. 8);
 * ``n_kx`` (4.5)-(4.6) and ``n_ky`` density (Fig. 6);
 * ``theta_kx``, ``theta_ky`` temperature, ``f_i = |v_i|^2 / (2T) - 1``.
+
+All of them come from one Numba pass over the particles (:func:`sample_flat`), with
+``cos``/``sin`` from a 1024-entry table and the angle-addition formula (exact to round-off, ~10x
+cheaper than the library calls).
 """
 
+import math
+
 import numpy as np
+from numba import njit
 
 MODES = ("ux_ky", "ux_kx", "uy_kx", "uy_ky", "n_kx", "n_ky", "theta_kx", "theta_ky")
+SCALARS = ("temperature", "a2", "a3")
+# layout of the flat vector of sample_flat: SCALARS, momentum (2), then (cos, sin) of each mode
+MOMENTUM = len(SCALARS)
+FIRST_MODE = MOMENTUM + 2
+SIZE = FIRST_MODE + 2 * len(MODES)
+TABLE = 1024
+COS = np.cos(2 * np.pi * np.arange(TABLE) / TABLE)
+SIN = np.sin(2 * np.pi * np.arange(TABLE) / TABLE)
+
+
+@njit(cache=True, error_model="numpy")
+def cos_sin_2pi(u):
+    """``(cos 2 pi u, sin 2 pi u)``: table entry at the nearest multiple of 1/TABLE, rotated by
+    the remainder ``|d| <= pi/TABLE`` (Taylor series to d^6, truncation < 1e-20)."""
+    s = u * TABLE
+    j = math.floor(s + 0.5)
+    d = (s - j) * (2.0 * math.pi / TABLE)
+    i = int(j) & (TABLE - 1)
+    d2 = d * d
+    cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
+    sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
+    return COS[i] * cd - SIN[i] * sd, SIN[i] * cd + COS[i] * sd  # tables frozen into the kernel
+
+
+@njit(cache=True, error_model="numpy")
+def sample_flat(x, y, vx, vy, tloc, clock, box, out):
+    """All observables at time ``clock`` of disks at ``(x, y)`` at their local times ``tloc``
+    (positions ``x + vx (clock - tloc)``), written to ``out`` in the layout above."""
+    n = x.shape[0]
+    e = 0.0
+    for i in range(n):
+        e += vx[i] * vx[i] + vy[i] * vy[i]
+    t = 0.5 * e / n  # sum |v|^2 / (2N), m = 1, d = 2
+    v0 = math.sqrt(2.0 * t)
+    out[:] = 0.0
+    s2 = s4 = s6 = 0.0
+    inv_2t, inv_v0, inv_box = 1.0 / (2.0 * t), 1.0 / v0, 1.0 / box
+    for i in range(n):
+        c2 = (vx[i] * vx[i] + vy[i] * vy[i]) * inv_2t
+        s2 += c2
+        s4 += c2 * c2
+        s6 += c2 * c2 * c2
+        out[MOMENTUM] += vx[i]
+        out[MOMENTUM + 1] += vy[i]
+        cxk, sxk = cos_sin_2pi((x[i] + vx[i] * (clock - tloc[i])) * inv_box)
+        cyk, syk = cos_sin_2pi((y[i] + vy[i] * (clock - tloc[i])) * inv_box)
+        ux, uy, th = vx[i] * inv_v0, vy[i] * inv_v0, c2 - 1.0
+        m = FIRST_MODE  # (field, wave) pairs in the order of MODES
+        out[m], out[m + 1] = out[m] + ux * cyk, out[m + 1] + ux * syk
+        out[m + 2], out[m + 3] = out[m + 2] + ux * cxk, out[m + 3] + ux * sxk
+        out[m + 4], out[m + 5] = out[m + 4] + uy * cxk, out[m + 5] + uy * sxk
+        out[m + 6], out[m + 7] = out[m + 6] + uy * cyk, out[m + 7] + uy * syk
+        out[m + 8], out[m + 9] = out[m + 8] + cxk, out[m + 9] + sxk
+        out[m + 10], out[m + 11] = out[m + 10] + cyk, out[m + 11] + syk
+        out[m + 12], out[m + 13] = out[m + 12] + th * cxk, out[m + 13] + th * sxk
+        out[m + 14], out[m + 15] = out[m + 14] + th * cyk, out[m + 15] + th * syk
+    out[0] = t
+    out[1] = s4 / (2.0 * n) - 1.0  # <S2(c^2)> = <c^4>/2 - 1, c = v / v0 (EQ §3)
+    out[2] = (n - 3.0 * s2 + 1.5 * s4 - s6 / 6.0) / n  # <S3(c^2)>, next Sonine (Laguerre) coefficient
+
+
+def unpack(flat):
+    """The dict view of a flat sample: scalars as floats, ``momentum`` and ``modes[name]`` as
+    (2,) arrays."""
+    out = {name: float(flat[i]) for i, name in enumerate(SCALARS)}
+    out["momentum"] = flat[MOMENTUM:MOMENTUM + 2].copy()
+    out["modes"] = {name: flat[FIRST_MODE + 2 * m:FIRST_MODE + 2 * m + 2].copy() for m, name in enumerate(MODES)}
+    return out
 
 
 def sample(positions, velocities, box):
-    """All observables of one configuration, as a dict of floats and arrays.
+    """All observables of one configuration, as a dict of floats and arrays (:func:`unpack`).
 
     ``temperature = sum_i |v_i|^2 / (2N)`` (m = 1, d = 2; the total momentum stays 0).
     """
-    v2 = np.sum(velocities**2, axis=1)
-    t = 0.5 * np.mean(v2)
-    v0 = np.sqrt(2 * t)
-    c2 = v2 / (2 * t)
-    k_r = 2 * np.pi * positions / box
-    waves = {"x": np.stack([np.cos(k_r[:, 0]), np.sin(k_r[:, 0])]),
-             "y": np.stack([np.cos(k_r[:, 1]), np.sin(k_r[:, 1])])}
-    fields = {"ux": velocities[:, 0] / v0, "uy": velocities[:, 1] / v0,
-              "n": np.ones(len(v2)), "theta": c2 - 1}
-    modes = {}
-    for name in MODES:
-        field, direction = name.split("_k")
-        modes[name] = waves[direction] @ fields[field]
-    return {
-        "temperature": t,
-        "a2": np.mean(c2 * c2) / 2 - 1,  # <S2(c^2)> = <c^4>/2 - 1, c = v / v0 (EQ §3)
-        "a3": np.mean(1 - 3 * c2 + 1.5 * c2**2 - c2**3 / 6),  # <S3(c^2)>, next Sonine (Laguerre) coefficient
-        "momentum": velocities.sum(axis=0),
-        "modes": modes,
-    }
+    pos, vel = np.asarray(positions, dtype=float), np.asarray(velocities, dtype=float)
+    flat = np.empty(SIZE)
+    sample_flat(pos[:, 0], pos[:, 1], vel[:, 0], vel[:, 1], np.zeros(len(pos)), 0.0, float(box), flat)
+    return unpack(flat)

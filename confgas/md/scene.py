@@ -14,6 +14,9 @@ Scene keys (in a ``[md]`` table, or at the top level of the dict):
 ``sample_every``   tau between samples of the observables (default 0.5)
 ``snapshots``      list of tau at which positions and velocities are stored (default none)
 ``checkpoint_every`` tau between checkpoints ``outdir/md_checkpoint.h5`` (default 50; 0: none)
+``flush_every``    samples buffered between writes to disk (default 64): a run killed hard loses
+                   at most this many samples (none on a Python exception); resumable from the
+                   last checkpoint either way
 ``cell_size``      minimal cell side, in [1, L/4] (default 1/sqrt(n) clamped to that range)
 ``plots``          figures to draw: ``fig5`` (u_x modes), ``fig6`` (density modes), ``fig7``
                    (first snapshot), ``fig8`` (u_y modes), ``temperature`` (T/T0 with T_st)
@@ -23,13 +26,21 @@ Scene keys (in a ``[md]`` table, or at the top level of the dict):
 =================  ==========================================================================
 
 The samples are taken on the tau schedule (collision counts ``round(tau N / 2)``), never on time.
+
+One trajectory, many figures: the run file stores a fingerprint of every key that determines its
+data (all but ``plots``, ``name``, ``description``, ``flush_every``, ``checkpoint_every``). Given
+directories to ``reuse`` (the CLI passes the output directory and its siblings, e.g.
+``out/md/fig5`` for ``out/md/fig6``), a scene whose fingerprint matches a finished ``md.h5``
+there only draws its figures from that file.
 """
 
+import hashlib
 import json
 import math
 from pathlib import Path
 
 import numpy as np
+import h5py
 from tqdm import tqdm
 
 from ..io import open_run_file
@@ -40,7 +51,7 @@ from .initial import ImposedMode
 from .storage import H5MDWriter, checkpoint_scene, read_checkpoint, write_checkpoint
 
 KNOWN_KEYS = {"N", "density", "T0", "alpha", "delta", "delta_star0", "seed", "tau_max", "sample_every",
-              "snapshots", "checkpoint_every", "cell_size", "plots", "mode", "name", "description"}
+              "snapshots", "checkpoint_every", "cell_size", "plots", "mode", "name", "description", "flush_every"}
 
 
 def md_section(scene):
@@ -55,6 +66,7 @@ def md_section(scene):
     md.setdefault("seed", 0)
     md.setdefault("sample_every", 0.5)
     md.setdefault("checkpoint_every", 50.0)
+    md.setdefault("flush_every", 64)
     md.setdefault("snapshots", [])
     md.setdefault("plots", [])
     if "delta_star0" in md:
@@ -71,6 +83,28 @@ def md_section(scene):
     if "fig7" in md["plots"] and not md["snapshots"]:
         raise ValueError("scene: plot fig7 needs snapshots = [tau, ...]")
     return md
+
+
+PRESENTATION_KEYS = ("plots", "name", "description", "flush_every", "checkpoint_every")
+
+
+def fingerprint(md):
+    """Hash of the keys of an md section that determine the run file's data."""
+    data = {k: v for k, v in md.items() if k not in PRESENTATION_KEYS}
+    return hashlib.sha1(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def find_run(md, dirs):
+    """A finished run file ``<dir>/md.h5`` with the fingerprint of ``md``, or None."""
+    want = fingerprint(md)
+    for path in (Path(d) / "md.h5" for d in dirs):
+        try:
+            with h5py.File(path, "r") as h5:
+                if h5["parameters"].attrs.get("fingerprint") == want:
+                    return path
+        except (OSError, KeyError):
+            continue
+    return None
 
 
 def _schedule(md, n):
@@ -101,7 +135,8 @@ def _check_restart(md, saved, tau, checkpoint):
         raise ValueError(f"restart: {checkpoint} records no scene, cannot check it against this one; "
                          "run without restart")
     now = json.loads(json.dumps(md, sort_keys=True))
-    changed = sorted(k for k in set(now) | set(saved) if k != "tau_max" and now.get(k) != saved.get(k))
+    free = ("tau_max", "flush_every")  # neither changes the trajectory
+    changed = sorted(k for k in set(now) | set(saved) if k not in free and now.get(k) != saved.get(k))
     if changed:
         raise ValueError(f"restart: the scene differs from the one of {checkpoint} in {changed} "
                          f"(checkpoint: {[saved.get(k) for k in changed]}, scene: {[now.get(k) for k in changed]}); "
@@ -110,9 +145,11 @@ def _check_restart(md, saved, tau, checkpoint):
         raise ValueError(f"restart: tau_max = {md['tau_max']} is below the checkpoint's tau = {tau}")
 
 
-def run_scene(scene: dict, outdir: Path, *, restart: bool = False, progress: bool = True) -> Path:
+def run_scene(scene: dict, outdir: Path, *, restart: bool = False, progress: bool = True, reuse=()) -> Path:
     """Run the MD of ``scene`` (see module docstring), write ``outdir/md.h5`` and the requested
-    PNG figures; return the path of the HDF5 file.
+    PNG figures; return the path of the HDF5 file.  If a finished run file in one of the ``reuse``
+    directories has this scene's :func:`fingerprint`, only the figures are drawn, from that file,
+    whose path is returned.
 
     With ``restart=True`` and an interrupted run in ``outdir`` (``md.h5.part`` and
     ``md_checkpoint.h5``), the run continues from the checkpoint, bit for bit.  The scene must
@@ -124,29 +161,38 @@ def run_scene(scene: dict, outdir: Path, *, restart: bool = False, progress: boo
     outdir = Path(outdir)
     path, checkpoint = outdir / "md.h5", outdir / "md_checkpoint.h5"
     resume = restart and checkpoint.exists() and path.with_name(path.name + ".part").exists()
+    existing = None if resume else find_run(md, reuse)
+    if existing is not None:
+        outdir.mkdir(parents=True, exist_ok=True)
+        plots.draw(existing, md, outdir)
+        return existing
     if resume:
         sim, counters = read_checkpoint(checkpoint)
         _check_restart(md, checkpoint_scene(checkpoint), sim.tau, checkpoint)
     else:
         sim, counters = build(md), {"samples": None, "snapshots": 0}
     with open_run_file(path, resume=resume) as h5:
-        writer = H5MDWriter(h5, sim, {**md, "mode": md.get("mode")},
-                            resume_samples=counters["samples"], resume_snapshots=counters["snapshots"])
+        writer = H5MDWriter(h5, sim, {**md, "mode": md.get("mode"), "fingerprint": fingerprint(md)}, resume_samples=counters["samples"],
+                            resume_snapshots=counters["snapshots"], flush_every=md["flush_every"])
         if resume:
             h5["parameters"].attrs["tau_max"] = md["tau_max"]
         with tqdm(total=md["tau_max"], initial=sim.tau, unit="tau", disable=not progress,
                   bar_format="{l_bar}{bar}| tau {n:.1f}/{total:.0f} [{elapsed}<{remaining}]") as bar:
-            for target, actions in _schedule(md, sim.N):
-                if target <= sim.collisions and resume:
-                    continue  # done before the checkpoint
-                sim.run(target - sim.collisions)
-                bar.update(sim.tau - bar.n)
-                if "sample" in actions:
-                    writer.sample(sim)
-                if "snapshot" in actions:
-                    writer.snapshot(sim)
-                if "checkpoint" in actions:
-                    write_checkpoint(checkpoint, sim, scene=md, samples=writer.n_samples,
-                                     snapshots=writer.n_snapshots)
+            try:
+                for target, actions in _schedule(md, sim.N):
+                    if target <= sim.collisions and resume:
+                        continue  # done before the checkpoint
+                    sim.run(target - sim.collisions)
+                    bar.update(sim.tau - bar.n)
+                    if "sample" in actions:
+                        writer.sample(sim)
+                    if "snapshot" in actions:
+                        writer.snapshot(sim)
+                    if "checkpoint" in actions:
+                        writer.flush()
+                        write_checkpoint(checkpoint, sim, scene=md, samples=writer.n_samples,
+                                         snapshots=writer.n_snapshots)
+            finally:
+                writer.flush()
     plots.draw(path, md, outdir)
     return path

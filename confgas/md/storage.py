@@ -1,6 +1,6 @@
 """HDF5 output of MD runs in H5MD layout, and checkpoints.
 
-Run file (one per run, samples appended and flushed one by one)::
+Run file (one per run; samples appended in blocks, see :class:`H5MDWriter`)::
 
     h5md/                      attrs version = [1, 1]; author/ and creator/ with name (and version)
     parameters/                the scene (attributes) and package versions
@@ -25,6 +25,7 @@ import numpy as np
 
 from .. import __version__
 from ..io import Series, atomic_h5, write_parameters
+from ..params import check_int
 from . import observables
 from .engine import EDMD
 
@@ -34,11 +35,14 @@ SCENE_ATTR = "scene"
 class H5MDWriter:
     """Appends samples of an :class:`EDMD` run to an open HDF5 file in H5MD layout.
 
+    Samples are buffered and written (and the file flushed) ``flush_every`` at a time, and by
+    :meth:`flush`: a run killed hard (no Python cleanup) loses at most its last ``flush_every``
+    samples; the scene runner flushes before every checkpoint and on any exception.
     With ``resume_samples`` / ``resume_snapshots`` the series already in the file are reopened
     and truncated to that many entries (restart from a checkpoint).
     """
 
-    def __init__(self, h5, sim, parameters, *, resume_samples=None, resume_snapshots=0):
+    def __init__(self, h5, sim, parameters, *, resume_samples=None, resume_snapshots=0, flush_every=64):
         self.h5 = h5
         if resume_samples is None:
             _write_header(h5, sim, parameters)
@@ -46,31 +50,48 @@ class H5MDWriter:
         else:
             make = lambda group, name, shape=(): Series.reopen(  # noqa: E731
                 h5[group], name, resume_snapshots if group == "particles/all" else resume_samples)
-        self.scalars = {name: make("observables", name) for name in ("temperature", "a2", "a3", "collisions_per_particle")}
-        self.momentum = make("observables", "momentum", (2,))
-        self.modes = {name: make("observables/modes", name, (2,)) for name in observables.MODES}
+        # (series, columns of the flat sample): tau first, then observables.sample_flat's layout
+        names = ("collisions_per_particle", *observables.SCALARS)
+        self._series = [(make("observables", name), 1 + observables.SCALARS.index(name) if i else 0)
+                        for i, name in enumerate(names)]
+        self._series.append((make("observables", "momentum", (2,)), slice(1 + observables.MOMENTUM, 3 + observables.MOMENTUM)))
+        for m, name in enumerate(observables.MODES):
+            start = 1 + observables.FIRST_MODE + 2 * m
+            self._series.append((make("observables/modes", name, (2,)), slice(start, start + 2)))
+        self._buffer = np.empty((check_int("flush_every", flush_every, 1), 1 + observables.SIZE))
+        self._steps, self._times = np.empty(len(self._buffer), np.int64), np.empty(len(self._buffer))
+        self._pending = 0
         self._snapshots = None
         if resume_snapshots or "particles/all/position" in h5:
             self._snapshots = [make("particles/all", name, (sim.N, 2)) for name in ("position", "velocity")]
 
     @property
     def n_samples(self):
-        return len(self.momentum)
+        """Samples taken so far (on disk and buffered)."""
+        return len(self._series[0][0]) + self._pending
 
     @property
     def n_snapshots(self):
         return 0 if self._snapshots is None else len(self._snapshots[0])
 
     def sample(self, sim):
-        """Append T, a2, a3, tau, momentum and every mode at the current state."""
-        obs = observables.sample(sim.positions, sim.velocities, sim.box)
-        step, time = sim.collisions, sim.time
-        obs["collisions_per_particle"] = sim.tau
-        for name, series in self.scalars.items():
-            series.append(step, time, obs[name])
-        self.momentum.append(step, time, obs["momentum"])
-        for name, series in self.modes.items():
-            series.append(step, time, obs["modes"][name])
+        """Buffer tau, T, a2, a3, momentum and every mode at the current state."""
+        row = self._pending
+        self._buffer[row, 0] = sim.tau
+        self._buffer[row, 1:] = sim.observables()
+        self._steps[row], self._times[row] = sim.collisions, sim.time
+        self._pending += 1
+        if self._pending == len(self._buffer):
+            self.flush()
+
+    def flush(self):
+        """Write the buffered samples and flush the file."""
+        m = self._pending
+        if m:
+            for series, columns in self._series:
+                series.extend(self._steps[:m], self._times[:m], self._buffer[:m, columns])
+            self._pending = 0
+        self.h5.flush()
 
     def snapshot(self, sim):
         """Append positions and velocities (particles/all)."""
