@@ -11,7 +11,13 @@ Prints Markdown tables and writes ``benchmarks/results/bench_pde.{md,png}``:
 * large amplitude (10 x the seed's, nonlinear) to s = 50: error of the k and 2k mode amplitudes
   against a converged spectral reference (64^2, tolerance 1e-13);
 * stiffness: k = 2 (32^2) and Fig. 4 at 128^2, steps and mean step of RK against IMEX;
-* the largest amplitude at which the Fig. 4 modes follow the linear theory within 1 %.
+* the largest amplitude at which the Fig. 4 modes follow the linear theory within 1 %;
+* research grids (``--scale``, or ``--only-scale``): the nonlinear case of issue 8 (alpha = 0.8,
+  Delta*(0) = 0.02, box 20 l, a density mode along x and a shear mode along y of amplitude 0.2,
+  s = 0 ... 20) on 64^2 ... 512^2 for every solver and tableau at several tolerances: steps,
+  stepping time and the error of the mode amplitudes at s = 20 against a tight reference,
+  the cost per step against N (with the N^2 log N line), and the peer ``peer_spectral.py``
+  (scipy DOP853 + numpy FFT) in the same run; written to ``results/bench_pde_scale.{md,png}``.
 """
 
 import argparse
@@ -24,6 +30,7 @@ from pathlib import Path
 
 import matplotlib
 
+sys.path.insert(0, str(Path(__file__).parent))   # peer_spectral
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
@@ -89,11 +96,124 @@ def sweep(label, amps, s, wavevectors, reference, grids, tols):
     return rows
 
 
+SCALE = dict(alpha=0.8, d0=0.02, box=20.0, amplitude=0.2, t_end=20.0)
+
+
+def scale_case(n):
+    """(pde, initial state, tracked wavevectors) of the research-grid case on n^2."""
+    k = 2 * np.pi / SCALE["box"]
+    pde = ConfinedGasPDE(SCALE["alpha"], SCALE["d0"])
+    grid = make_grid([SCALE["box"]] * 2, (n, n))
+    a = SCALE["amplitude"]
+    state = pde.project(initial.with_modes(grid, [dict(k=(k, 0), rho=a), dict(k=(0, k), w_perp=a)]))
+    return pde, state, [(k, 0), (0, k), (2 * k, 0), (k, k), (3 * k, 0)]
+
+
+def scale_run(n, solver, tableau, tol):
+    """Final amplitudes, stepping seconds, steps and peak memory growth [MB] of one run."""
+    import tracemalloc
+    pde, state, probes = scale_case(n)
+    options = dict(tableau=tableau) if solver == "imex" else {}
+    pde.solve(state, 0.05, tracker=None, solver=solver, adaptive=True, tolerance=tol, **options)   # warm-up
+    tracemalloc.start()
+    final, info = pde.solve(state, SCALE["t_end"], tracker=None, solver=solver, adaptive=True, tolerance=tol,
+                            ret_info=True, **options)
+    peak = tracemalloc.get_traced_memory()[1] / 2 ** 20
+    tracemalloc.stop()
+    return (mode_amplitudes(final.data, state.grid, probes), info["controller"]["profiler"]["solver"],
+            info["solver"]["steps"], peak)
+
+
+def scale_section(quick):
+    """The research-grid benchmark (module docstring); returns the Markdown lines."""
+    import peer_spectral
+    grids = [64, 128] if quick else [64, 128, 256, 512]
+    runs = [("imex", "ark4", [2e-6, 2e-7]), ("imex", "ars443", [2e-5, 2e-6]), ("runge-kutta", None, [2e-7])]
+    ref = scale_run(128, "imex", "ark4", 1e-11)[0]
+    check = scale_run(96, "imex", "ark4", 1e-11)[0]
+    a = SCALE["amplitude"]
+    lines = ["## Research grids: the nonlinear case of issue 8", "",
+             "alpha = 0.8, Delta*(0) = 0.02, box 20 l, rho mode along x + w_perp mode along y, amplitude 0.2 "
+             "each, s = 0 ... 20, spectral scheme.  Error: max over the fields of the modes k, k_y, 2k, (k, k), 3k "
+             "at s = 20 against ARK4 at tolerance 1e-11 on 128^2, relative to the amplitude; the reference is "
+             f"spatially converged (96^2 against 128^2: {np.abs(check - ref).max() / a:.1e}).  Memory: peak "
+             "Python allocations during the solve (tracemalloc).", "",
+             "| grid | solver | tolerance | steps | stepping [s] | s per step | error / amplitude | memory [MB] |",
+             "|---|---|---|---|---|---|---|---|"]
+    rows = []
+    for n in grids:
+        for solver, tableau, tols in runs:
+            if solver == "runge-kutta" and n > 128:
+                continue
+            for tol in tols:
+                amps, seconds, steps, peak = scale_run(n, solver, tableau, tol)
+                err = np.abs(amps - ref).max() / a
+                label = f"imex {tableau}" if tableau else "rk45 (py-pde)"
+                rows.append((n, label, tol, steps, seconds, err))
+                lines.append(f"| {n}^2 | {label} | {tol:.0e} | {steps} | {seconds:.2f} | {seconds / steps:.4f} | "
+                             f"{err:.1e} | {peak:.0f} |")
+                print(lines[-1], flush=True)
+    peer_rows = []
+    for n in ([32] if quick else [32, 64]):
+        pde, state, probes = scale_case(n)
+        u_end, seconds, nfev = peer_spectral.solve(SCALE["alpha"], SCALE["d0"], state.data, [SCALE["box"]] * 2,
+                                                   SCALE["t_end"], 2e-7)
+        err = np.abs(mode_amplitudes(u_end, state.grid, probes) - ref).max() / a
+        ours = scale_run(n, "imex", "ark4", 2e-7)
+        peer_rows.append((n, seconds, nfev, err, ours[1], np.abs(ours[0] - ref).max() / a))
+    lines += ["", "Peer in the same run (`peer_spectral.py`: scipy DOP853 + numpy FFT, whole-array numpy "
+              "right-hand side, atol 2e-7) against confgas IMEX ARK4 at tolerance 2e-7:", "",
+              "| grid | peer [s] | peer RHS evaluations | peer error | confgas [s] | confgas error | speed-up |",
+              "|---|---|---|---|---|---|---|"]
+    lines += [f"| {n}^2 | {ps:.2f} | {nf} | {pe:.1e} | {cs:.2f} | {ce:.1e} | {ps / cs:.1f}x |"
+              for n, ps, nf, pe, cs, ce in peer_rows]
+    plot_scale(rows, peer_rows)
+    return lines
+
+
+def plot_scale(rows, peer_rows):
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
+    labels = sorted({r[1] for r in rows})
+    for i, label in enumerate(labels):
+        for n, marker in zip((64, 128, 256, 512), "osD^"):
+            pts = sorted((r[4], r[5]) for r in rows if r[1] == label and r[0] == n)
+            if pts:
+                ax1.loglog(*zip(*pts), marker=marker, color=f"C{i}", ls="-", lw=0.8, label=f"{label} {n}^2")
+        best = {}
+        for r in rows:
+            if r[1] == label and r[5] <= 1e-6:
+                best[r[0]] = min(best.get(r[0], np.inf), r[4])
+        if best:
+            ns = sorted(best)
+            ax2.loglog(ns, [best[n] for n in ns], "o-", color=f"C{i}", label=f"{label} (error <= 1e-6)")
+    if peer_rows:
+        ax1.loglog([p[1] for p in peer_rows], [p[3] for p in peer_rows], "kx", label="peer DOP853")
+        ax2.loglog([p[0] for p in peer_rows], [p[1] for p in peer_rows], "kx-", label="peer DOP853")
+    ns = np.array([64, 512])
+    ref_time = min((r[4] for r in rows if r[0] == 64), default=1.0)
+    ax2.loglog(ns, ref_time * (ns / 64) ** 2 * np.log(ns) / np.log(64), "k--", lw=0.8, label="N^2 log N")
+    ax1.axhline(1e-6, color="k", lw=0.6, ls=":")
+    ax1.set_xlabel("stepping time [s]")
+    ax1.set_ylabel("error / amplitude at s = 20")
+    ax1.legend(fontsize=6, ncol=2)
+    ax2.set_xlabel("N (grid N^2)")
+    ax2.set_ylabel("stepping time to error <= 1e-6 [s]")
+    ax2.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(RESULTS / "bench_pde_scale.png", dpi=110)
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="fewer grids and tolerances")
+    parser.add_argument("--only-scale", action="store_true", help="only the research-grid section")
     args = parser.parse_args()
     RESULTS.mkdir(exist_ok=True)
+    if args.only_scale:
+        lines = ["# PDE benchmark: research grids (confgas.pde)", "", *scale_section(args.quick)]
+        (RESULTS / "bench_pde_scale.md").write_text("\n".join(lines) + "\n")
+        print("\n".join(lines))
+        return
     lines = ["# PDE benchmark (confgas.pde)", "",
              f"Machine: {os.cpu_count()} cores (shared); times are wall seconds of stepping (py-pde's solver "
              "profiler), compile apart.  Fig. 4 case: alpha = 0.9, Delta*(0) = 1e-3, k = 0.2, box 2 pi/k.", ""]
@@ -167,6 +287,7 @@ def main():
     lines += ["", f"Largest amplitude with <= 1 % deviation from the linear theory: {limit:.2f} x the seed's "
               f"(rho(0) = {limit * 1e-3:.1e}), interpolated in log-log.", ""]
 
+    lines += ["", *scale_section(args.quick)]
     (RESULTS / "bench_pde.md").write_text("\n".join(lines) + "\n")
     plot(rows, factors, errs)
     print("\n".join(lines[-3:]))

@@ -27,7 +27,7 @@ from numba import njit
 from ..theory import lookup
 
 FIELDS = ("n", "m_x", "m_y", "e")          # conservative state, in this order
-N_COEF = 5                                  # visc, cond, dufour, sink, zeta1 (see local_coefficients)
+N_COEF = 5                                  # visc, cond, dufour, sink, zeta1 (see transport.py)
 
 # status codes of the kernels (first bad cell is reported alongside)
 OK = 0
@@ -62,93 +62,6 @@ def primitives(u, prim):
             if not t > 0.0:
                 return BAD_TEMPERATURE, i * ny + j
             prim[0, i, j], prim[1, i, j], prim[2, i, j], prim[3, i, j] = n, wx, wy, t
-    return OK, -1
-
-
-N_CHEB = 12          # Chebyshev nodes in ln Delta* over the cells' range (see local_coefficients)
-CHEB_RTOL = 1e-12    # accept the expansion if its last two coefficients are below this (relative)
-# fields of lookup.COEFF_FIELDS the PDE needs: zeta, eta, kappa, mu, zeta1
-_NEEDED = (2, 3, 4, 5, 6)
-
-
-@njit(cache=True)
-def _chebyshev_fit(kd, x_mid, x_half, cheb):
-    """Chebyshev coefficients cheb[f, m] in t = (ln D - x_mid)/x_half of the needed table fields;
-    returns (status, max relative size of the last two coefficients)."""
-    vals = np.empty((5, N_CHEB))
-    c = np.empty(lookup.N_COEFF)
-    for k in range(N_CHEB):
-        t = math.cos(math.pi * (k + 0.5) / N_CHEB)
-        status = lookup.coefficients(kd[0], kd[1], kd[2], kd[3], kd[4], kd[5], math.exp(x_mid + x_half * t), c)
-        if status != lookup.OK:
-            return status, math.inf
-        for f in range(5):
-            vals[f, k] = c[_NEEDED[f]]
-    tail = 0.0
-    for f in range(5):
-        scale = 0.0
-        for m in range(N_CHEB):
-            acc = 0.0
-            for k in range(N_CHEB):
-                acc += vals[f, k] * math.cos(math.pi * m * (k + 0.5) / N_CHEB)
-            cheb[f, m] = acc * (2.0 if m else 1.0) / N_CHEB
-            scale = max(scale, abs(vals[f, m]))
-        tail = max(tail, (abs(cheb[f, N_CHEB - 1]) + abs(cheb[f, N_CHEB - 2])) / max(scale, 1e-300))
-    return lookup.OK, tail
-
-
-@njit(cache=True)
-def _clenshaw(cheb, f, t):
-    b1 = 0.0
-    b2 = 0.0
-    for m in range(N_CHEB - 1, 0, -1):
-        b1, b2 = 2.0 * t * b1 - b2 + cheb[f, m], b1
-    return t * b1 - b2 + cheb[f, 0]
-
-
-@njit(cache=True)
-def local_coefficients(prim, d_h, kd, coef):
-    """Transport prefactors per cell (EQ §7 reduced form) at the local D = d_h/sqrt(T~):
-
-    ``coef = (sqrt(T~) eta*, sqrt(T~) kappa*/2, T~^{3/2} mu*/(2N), N^2 T~^{3/2} zeta*/2,
-    zeta_1 N T~/2)``.  Returns ``(status, flat index of the first bad cell)``.
-
-    The table is evaluated at N_CHEB Chebyshev nodes in ln D spanning the cells' range and
-    the cells use the Chebyshev interpolant (~10x cheaper than a lookup per cell); where the
-    expansion has not converged to CHEB_RTOL (a wide range, or the finitely smooth join of the
-    branches at Delta*_st, EQ §5) every cell is looked up directly.
-    """
-    nx, ny = prim.shape[1], prim.shape[2]
-    i_min = np.argmin(prim[3])
-    t_min, t_max = prim[3].flat[i_min], np.max(prim[3])
-    x_lo, x_hi = math.log(d_h) - 0.5 * math.log(t_max), math.log(d_h) - 0.5 * math.log(t_min)
-    cheb = np.zeros((5, N_CHEB))
-    x_mid, x_half = 0.5 * (x_lo + x_hi), 0.5 * (x_hi - x_lo)
-    status, tail = _chebyshev_fit(kd, x_mid, max(x_half, 1e-300), cheb)
-    if status != lookup.OK:
-        return OUT_OF_TABLE, i_min
-    direct = tail > CHEB_RTOL and x_half > 0.0
-    c = np.empty(lookup.N_COEFF)
-    v = np.empty(5)
-    for i in range(nx):
-        for j in range(ny):
-            n, t = prim[0, i, j], prim[3, i, j]
-            st = math.sqrt(t)
-            if direct:
-                status = lookup.coefficients(kd[0], kd[1], kd[2], kd[3], kd[4], kd[5], d_h / st, c)
-                if status != lookup.OK:
-                    return OUT_OF_TABLE, i * ny + j
-                for f in range(5):
-                    v[f] = c[_NEEDED[f]]
-            else:
-                tt = 0.0 if x_half == 0.0 else min(max((math.log(d_h / st) - x_mid) / x_half, -1.0), 1.0)
-                for f in range(5):
-                    v[f] = _clenshaw(cheb, f, tt)
-            coef[0, i, j] = st * v[1]
-            coef[1, i, j] = 0.5 * st * v[2]
-            coef[2, i, j] = 0.5 * t * st * v[3] / n
-            coef[3, i, j] = 0.5 * n * n * t * st * v[0]
-            coef[4, i, j] = 0.5 * v[4] * n * t
     return OK, -1
 
 

@@ -37,6 +37,8 @@ import numpy as np
 from numba import njit
 
 from . import equations as eq
+from . import transport
+from .schemes import Discretisation, register
 
 BETA = 0.5   # Rhie–Chow coefficient: c_f = BETA h/(N_f sqrt(T~_f)) (see the module docstring)
 
@@ -116,11 +118,11 @@ def flux_divergence(fx, fy, dx, dy, out):
 @njit(cache=True)
 def cell_fields(u, d_h, kd, prim, coef):
     """Primitive fields and transport prefactors per cell (:func:`confgas.pde.equations.primitives`,
-    :func:`~confgas.pde.equations.local_coefficients`); returns their ``(status, first bad cell)``."""
+    :func:`~confgas.pde.transport.local_coefficients`); returns their ``(status, first bad cell)``."""
     status, where = eq.primitives(u, prim)
     if status != eq.OK:
         return status, where
-    return eq.local_coefficients(prim, d_h, kd, coef)
+    return transport.local_coefficients(prim, d_h, kd, coef)
 
 
 @njit(cache=True)
@@ -156,3 +158,17 @@ def symbols(grid):
     lap = -(2 / dx * np.sin(kx * dx / 2)) ** 2 - (2 / dy * np.sin(ky * dy / 2)) ** 2
     pc = -4 * BETA * (np.sin(kx * dx / 2) ** 4 / dx + np.sin(ky * dy / 2) ** 4 / dy)
     return gx, gy, lap, pc
+
+
+@register
+class FiniteDifference(Discretisation):
+    """The scheme of this module on ``grid`` (arguments: :class:`~confgas.pde.schemes.Discretisation`)."""
+
+    name = "fd"
+
+    def rate(self, u, out, d_h, zeta_h):
+        dx, dy = self.grid.discretization
+        return rhs(u, out, dx, dy, d_h, zeta_h, self.kd)
+
+    def symbols(self):
+        return symbols(self.grid)

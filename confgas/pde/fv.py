@@ -34,7 +34,7 @@ conserved to round-off and sum(M) changes only by the homogeneous factor (zeta*_
 
 The limiter makes the scheme's linearisation state dependent (it is no Fourier symbol), so the
 IMEX solver, whose implicit part is the scheme's exact linearisation, is not offered for it
-(:class:`~confgas.pde.model.ConfinedGasPDE` rejects ``solver="imex"`` with ``scheme="fv"``).
+(``linearised = False``).
 """
 
 import math
@@ -44,6 +44,7 @@ from numba import njit
 
 from . import equations as eq
 from . import fd
+from .schemes import Discretisation, register
 
 
 @njit(cache=True)
@@ -132,3 +133,15 @@ def rhs(u, out, dx, dy, d_h, zeta_h, kd):
     fd.flux_divergence(fx, fy, dx, dy, out)
     eq.add_sources(u, coef, div_w, zeta_h, out)
     return eq.OK, -1
+
+
+@register
+class FiniteVolume(Discretisation):
+    """The scheme of this module on ``grid`` (arguments: :class:`~confgas.pde.schemes.Discretisation`)."""
+
+    name = "fv"
+    linearised = False
+
+    def rate(self, u, out, d_h, zeta_h):
+        dx, dy = self.grid.discretization
+        return rhs(u, out, dx, dy, d_h, zeta_h, self.kd)

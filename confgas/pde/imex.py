@@ -1,42 +1,162 @@
-"""IMEX Runge–Kutta solver ``"imex"`` for :class:`~confgas.pde.model.ConfinedGasPDE` (py-pde solver).
+"""IMEX Runge–Kutta solver for :class:`~confgas.pde.model.ConfinedGasPDE`, stepping in Fourier space.
 
-Split ``du/ds = L(s) (u - u_H) + [F(u, s) - L(s) (u - u_H)]``: ``L(s)`` is the linearisation
-about the homogeneous state u_H = (1, 0, 0, 1/2), diagonal in Fourier space with a 4x4 block per
-wavevector (EQ §6, (2.18)–(2.20), written for the conservative variables and with the
-discretisation's own symbols, including the FD pressure-coupling term), treated implicitly; the
-nonlinear remainder is explicit.  The coefficients of L are evaluated at Delta*_H of each stage.
-Schemes: ARS(2,2,2) (order 2) and ARS(4,4,3) (order 3) of Ascher, Ruuth & Spiteri, Appl. Numer.
-Math. 25, 151 (1997); both are stiffly accurate (the step is the last stage).
-``adaptive=True`` uses py-pde's step-doubling error estimate (absolute max-norm, the fields are
-O(1)) and its step-size controller.
+Split ``du/ds = L0 (u - u_H) + [F(u, s) - L0 (u - u_H)]``.  ``L0`` is the linearisation of the
+discretisation about the homogeneous state u_H = (1, 0, 0, 1/2) (docs/hydrodynamics.md, (2.18)–(2.20)
+written for the conservative deviations, with the scheme's own Fourier symbols), a 4x4 block per
+wavevector, treated implicitly; the rest is explicit.  The state is held as the spectrum of
+u - u_H between tracker interrupts, so one stage costs one inverse transform of the state plus
+one evaluation of the scheme's spectral rate (17 transforms for ``spectral``, see
+:mod:`.spectral`), and the implicit stage solve is a 4x4 matrix-vector product per wavevector
+(the inverses of ``I - gamma dt L0`` are formed once per step attempt).
+
+Stabilisation of the explicit remainder (add and subtract).  Where local transport
+coefficients exceed the homogeneous ones (hot, dilute regions), the remainder holds an explicit
+diffusion ``div((nu(x) - nu0) grad)`` that would limit the step like an explicit scheme.  So
+``L0`` uses, instead of eta*_H and kappa*_H, the upper bounds ``eta0 = max(eta*_H, max_x visc/N)``
+and ``kappa0 = max(kappa*_H, max_x 2 cond/N)`` of the kinematic viscosity and heat diffusivity of
+the state at the start of the step (:func:`confgas.pde.transport.diffusivities`).  Frozen
+coefficients, the test ``y' = -z y (implicit) + (1 - r) z y (explicit)`` with r = nu/nu0 in
+(0, 1] and z = dt nu0 k^2 > 0 has, for the globally stiffly accurate ARS(4,4,3) scheme,
+``|R| <= 1`` for all z (measured: sup_z |R| = 1, |R(inf)| <= 0.5 over r in [0.001, 1.5]), so
+the step is not limited by diffusion however the coefficients vary; without the bound (r up to
+the local-to-homogeneous ratio, > 2 in clusters) it is limited to z < ~11.  The additive pairs
+of Kennedy & Carpenter (ARK3(2)4L[2]SA, ARK4(3)6L[2]SA), whose update adds an undamped explicit
+stage, are stable only for z below a bound that shrinks as r departs from 1 (about 30–40 at
+r = 0.5–0.8): they are kept for smooth, nearly homogeneous flows, where r ~ 1 and their higher
+order pays (``tests/pde/test_pde_imex.py`` checks both statements).
+
+Error control: each tableau has embedded weights; the error ``dt sum_j (e_E,j FE_j + e_I,j FI_j)``
+is filtered by ``(I - gamma dt L0)^-1`` for the ARS scheme (whose embedded solution is not
+L-stable; the filter is Hairer & Wanner's, IV.8) and measured in the max norm in physical space
+(absolute, on the O(1) scaled fields).  Steps follow ``dt_new = dt min(4, max(0.2, 0.9
+err^(-1/(q+1))))`` with q the embedded order; rejected steps do not grow.
+
+Tableaux: ARS(4,4,3) of Ascher, Ruuth & Spiteri, Appl. Numer. Math. 25, 151 (1997), order 3,
+with an embedded order-2 solution from its first four stages (minimal-norm weights); ARK3(2)4L[2]SA
+and ARK4(3)6L[2]SA of Kennedy & Carpenter, Appl. Numer. Math. 44, 139 (2003), orders 3 and 4.
 """
 
-import numpy as np
-import scipy.fft as sfft
-from numba import njit
-from pde.solvers.base import AdaptiveSolverBase
+import functools
+import math
+from dataclasses import dataclass
 
-_G = 1 - 1 / np.sqrt(2)
-_D = 1 - 1 / (2 * _G)
-TABLEAUX = {   # (A implicit, A explicit, c); the first stage is explicit in both
-    "ars222": (np.array([[0, 0, 0], [0, _G, 0], [0, 1 - _G, _G]]),
-               np.array([[0, 0, 0], [_G, 0, 0], [_D, 1 - _D, 0]]),
-               np.array([0, _G, 1])),
-    "ars443": (np.array([[0, 0, 0, 0, 0], [0, 1 / 2, 0, 0, 0], [0, 1 / 6, 1 / 2, 0, 0],
-                         [0, -1 / 2, 1 / 2, 1 / 2, 0], [0, 3 / 2, -3 / 2, 1 / 2, 1 / 2]]),
-               np.array([[0, 0, 0, 0, 0], [1 / 2, 0, 0, 0, 0], [11 / 18, 1 / 18, 0, 0, 0],
-                         [5 / 6, -5 / 6, 1 / 2, 0, 0], [1 / 4, 7 / 4, 3 / 4, -7 / 4, 0]]),
-               np.array([0, 1 / 2, 2 / 3, 1 / 2, 1])),
-}
+import numpy as np
+from numba import njit
+
+from . import equations as eq
+from . import transport
+
+SOLVER_NAME = "confgas-imex"   # py-pde registry name (unique to this package)
 U_H = np.array([1.0, 0.0, 0.0, 0.5])
 
 
+@dataclass(frozen=True)
+class Tableau:
+    """An IMEX Runge–Kutta tableau whose first stage is explicit and whose implicit diagonal is
+    constant (gamma); ``b_*`` None means the update is the last stage (stiffly accurate)."""
+
+    name: str
+    order: int
+    embedded_order: int
+    a_ex: np.ndarray
+    a_im: np.ndarray
+    b_ex: np.ndarray | None
+    b_im: np.ndarray | None
+    e_ex: np.ndarray     # update weights minus embedded weights
+    e_im: np.ndarray
+    filter_error: bool   # filter the error estimate by (I - gamma dt L0)^-1
+
+    @property
+    def c(self):
+        return self.a_ex.sum(axis=1)
+
+    @property
+    def gamma(self):
+        return float(self.a_im[1, 1])
+
+    @property
+    def stages(self):
+        return len(self.a_ex)
+
+    def weights(self):
+        """(explicit, implicit) update weights."""
+        return (self.a_ex[-1] if self.b_ex is None else self.b_ex,
+                self.a_im[-1] if self.b_im is None else self.b_im)
+
+
+TABLEAUX = {}
+
+
+def _register(t: Tableau):
+    TABLEAUX[t.name] = t
+
+
+def _ars443():
+    a_im = np.array([[0, 0, 0, 0, 0], [0, 1 / 2, 0, 0, 0], [0, 1 / 6, 1 / 2, 0, 0],
+                     [0, -1 / 2, 1 / 2, 1 / 2, 0], [0, 3 / 2, -3 / 2, 1 / 2, 1 / 2]])
+    a_ex = np.array([[0, 0, 0, 0, 0], [1 / 2, 0, 0, 0, 0], [11 / 18, 1 / 18, 0, 0, 0],
+                     [5 / 6, -5 / 6, 1 / 2, 0, 0], [1 / 4, 7 / 4, 3 / 4, -7 / 4, 0]])
+    c = a_ex.sum(axis=1)
+
+    def order2(stages):   # minimal-norm weights on these stages with sum 1 and sum b c = 1/2
+        m = np.array([np.ones(len(stages)), c[stages]])
+        w = np.zeros(len(c))
+        w[stages] = m.T @ np.linalg.solve(m @ m.T, [1.0, 0.5])
+        return w
+
+    return Tableau("ars443", 3, 2, a_ex, a_im, None, None, a_ex[-1] - order2([0, 1, 2, 3]),
+                   a_im[-1] - order2([1, 2, 3]), True)
+
+
+def _kennedy_carpenter(name, order, a_ex, a_im_low, gamma, b, b_hat):
+    s = len(b)
+    a_e = np.zeros((s, s))
+    a_i = np.zeros((s, s))
+    for i, row in enumerate(a_ex, start=1):
+        a_e[i, :i] = row
+    for i, row in enumerate(a_im_low, start=1):
+        a_i[i, :i] = row
+        a_i[i, i] = gamma
+    a_i[-1, :-1], a_i[-1, -1] = b[:-1], gamma     # stiffly accurate implicit part
+    b, b_hat = np.array(b), np.array(b_hat)
+    return Tableau(name, order, order - 1, a_e, a_i, b, b, b - b_hat, b - b_hat, False)
+
+
+_register(_ars443())
+_register(_kennedy_carpenter(
+    "ark3", 3,
+    [[1767732205903 / 2027836641118],
+     [5535828885825 / 10492691773637, 788022342437 / 10882634858940],
+     [6485989280629 / 16251701735622, -4246266847089 / 9704473918619, 10755448449292 / 10357097424841]],
+    [[0.4358665215084589994160194511935568425293],
+     [0.2576482460664272457999960162840797092643, -0.09351476757488624521601546747763655179361]],
+    0.4358665215084589994160194511935568425293,
+    [1471266399579 / 7840856788654, -4482444167858 / 7529755066697, 11266239266428 / 11593286722821,
+     1767732205903 / 4055673282236],
+    [2756255671327 / 12835298489170, -10771552573575 / 22201958757719, 9247589265047 / 10645013368117,
+     2193209047091 / 5459859503100]))
+_register(_kennedy_carpenter(
+    "ark4", 4,
+    [[1 / 2], [13861 / 62500, 6889 / 62500],
+     [-116923316275 / 2393684061468, -2731218467317 / 15368042101831, 9408046702089 / 11113171139209],
+     [-451086348788 / 2902428689909, -2682348792572 / 7519795681897, 12662868775082 / 11960479115383,
+      3355817975965 / 11060851509271],
+     [647845179188 / 3216320057751, 73281519250 / 8382639484533, 552539513391 / 3454668386233,
+      3354512671639 / 8306763924573, 4040 / 17871]],
+    [[1 / 4], [8611 / 62500, -1743 / 31250], [5012029 / 34652500, -654441 / 2922500, 174375 / 388108],
+     [15267082809 / 155376265600, -71443401 / 120774400, 730878875 / 902184768, 2285395 / 8070912]],
+    1 / 4,
+    [82889 / 524892, 0, 15625 / 83664, 69875 / 102672, -2260 / 8211, 1 / 4],
+    [4586570599 / 29645900160, 0, 178811875 / 945068544, 814220225 / 1159782912, -3700637 / 11593932,
+     61727 / 225920]))
+
+
+# ------------------------------------------------------------------ the implicit operator
 @njit(cache=True)
 def _primitive_block(gx, gy, lap, pc, c, a):
     """L in the primitive basis (rho, w_x, w_y, theta) at one wavevector, (2.18)–(2.20) plus the
     discretisation's pressure-coupling term ``pc (rho + theta)/2`` in d rho/ds (zero if
-    spectral, :func:`confgas.pde.fd.symbols`); ``c`` = (zeta, eta, kappa, mu, zeta1, psi) at
-    Delta*_H."""
+    spectral, :func:`confgas.pde.fd.symbols`); ``c`` = (zeta, eta, kappa, mu, zeta1, psi)."""
     z, eta, kap, mu, z1, psi = c[0], c[1], c[2], c[3], c[4], c[5]
     a[:, :] = 0.0
     a[0, 0] = a[0, 3] = 0.5 * pc
@@ -50,115 +170,236 @@ def _primitive_block(gx, gy, lap, pc, c, a):
 
 
 @njit(cache=True)
-def implicit_stage(r, gx, gy, lap, pc, mask, c, gamma, x, lx):
-    """Per wavevector: x = (I - gamma L)^-1 r and lx = L x, for the Fourier coefficients
-    ``r`` (4, nx, ny//2+1) of the conservative deviations (dN, dM_x, dM_y, dE = (rho+theta)/2)."""
+def operator_blocks(gx, gy, lap, pc, mask, c, gdt, lblk, minv):
+    """Per wavevector: ``lblk`` = L0 on the conservative deviations (dN, dM_x, dM_y, dE =
+    (rho + theta)/2) and ``minv`` = (I - gdt L0)^-1 (identity and 0 outside ``mask``)."""
     a = np.empty((4, 4), dtype=np.complex128)
-    m = np.empty((4, 5), dtype=np.complex128)
-    for i in range(r.shape[1]):
-        for j in range(r.shape[2]):
+    m = np.empty((4, 8), dtype=np.complex128)
+    for i in range(gx.shape[0]):
+        for j in range(gx.shape[1]):
             if mask[i, j] == 0.0:
-                x[:, i, j] = 0.0
-                lx[:, i, j] = 0.0
+                lblk[i, j] = 0.0
+                minv[i, j] = 0.0
+                for p in range(4):
+                    minv[i, j, p, p] = 1.0
                 continue
             _primitive_block(gx[i, j], gy[i, j], lap[i, j], pc[i, j], c, a)
-            # primitive right-hand side: rho = dN, w = dM, theta = 2 dE - dN
-            m[0, 4], m[1, 4], m[2, 4], m[3, 4] = r[0, i, j], r[1, i, j], r[2, i, j], 2 * r[3, i, j] - r[0, i, j]
+            # conservative basis: rho = dN, w = dM, theta = 2 dE - dN, and dE = (rho + theta)/2
+            for p in range(4):
+                a[p, 0] -= a[p, 3]
+                a[p, 3] *= 2.0
+            for q in range(4):
+                a[3, q] = 0.5 * (a[0, q] + a[3, q])
             for p in range(4):
                 for q in range(4):
-                    m[p, q] = (1.0 if p == q else 0.0) - gamma * a[p, q]
-            for col in range(4):              # Gaussian elimination, partial pivoting
+                    lblk[i, j, p, q] = a[p, q]
+                    m[p, q] = (1.0 if p == q else 0.0) - gdt * a[p, q]
+                    m[p, q + 4] = 1.0 if p == q else 0.0
+            for col in range(4):              # Gauss–Jordan, partial pivoting
                 piv = col
                 for p in range(col + 1, 4):
                     if abs(m[p, col]) > abs(m[piv, col]):
                         piv = p
-                if piv != col:
-                    for q in range(5):
-                        m[col, q], m[piv, q] = m[piv, q], m[col, q]
-                for p in range(col + 1, 4):
-                    f = m[p, col] / m[col, col]
-                    for q in range(col, 5):
-                        m[p, q] -= f * m[col, q]
-            for p in range(3, -1, -1):
-                acc = m[p, 4]
-                for q in range(p + 1, 4):
-                    acc -= m[p, q] * m[q, 4]
-                m[p, 4] = acc / m[p, p]
-            ap = np.zeros(4, dtype=np.complex128)
+                for q in range(8):
+                    m[col, q], m[piv, q] = m[piv, q], m[col, q]
+                f = 1.0 / m[col, col]
+                for q in range(8):
+                    m[col, q] *= f
+                for p in range(4):
+                    if p != col:
+                        f = m[p, col]
+                        for q in range(8):
+                            m[p, q] -= f * m[col, q]
             for p in range(4):
                 for q in range(4):
-                    ap[p] += a[p, q] * m[q, 4]
-            x[0, i, j], x[1, i, j], x[2, i, j] = m[0, 4], m[1, 4], m[2, 4]
-            x[3, i, j] = 0.5 * (m[0, 4] + m[3, 4])
-            lx[0, i, j], lx[1, i, j], lx[2, i, j] = ap[0], ap[1], ap[2]
-            lx[3, i, j] = 0.5 * (ap[0] + ap[3])
+                    minv[i, j, p, q] = m[p, q + 4]
 
 
-def operator_symbols(pde, grid):
-    """(gx, gy, lap, pc, mask) of ``pde``'s discretisation on ``grid`` as :func:`implicit_stage`
-    takes them."""
-    return tuple(np.ascontiguousarray(v, dtype=d) for v, d in
-                 zip((*pde.symbols(grid), pde.dealias_mask(grid)), (complex, complex, float, float, float)))
+@njit(cache=True)
+def apply_blocks(blk, x, out):
+    """out[:, i, j] = blk[i, j] @ x[:, i, j]."""
+    for i in range(x.shape[1]):
+        for j in range(x.shape[2]):
+            x0, x1, x2, x3 = x[0, i, j], x[1, i, j], x[2, i, j], x[3, i, j]
+            for p in range(4):
+                out[p, i, j] = blk[i, j, p, 0] * x0 + blk[i, j, p, 1] * x1 + blk[i, j, p, 2] * x2 + blk[i, j, p, 3] * x3
 
 
-def operator_rates(pde, s):
-    """The coefficients ``c`` of :func:`_primitive_block` at Delta*_H(s)."""
-    rates = pde.homogeneous_rates(s)
-    return np.array([rates[f] for f in ("zeta", "eta", "kappa", "mu", "zeta1", "psi")])
+def operator_rates(pde, s, nu=0.0, chi=0.0):
+    """Coefficients (zeta, eta0, kappa0, mu, zeta1, psi) of L0 at Delta*_H(s), with eta0 and
+    kappa0 raised to the bounds ``nu`` and ``chi`` of the kinematic viscosity and heat
+    diffusivity (module docstring)."""
+    r = pde.homogeneous_rates(s)
+    return np.array([r["zeta"], max(r["eta"], nu), max(r["kappa"], chi), r["mu"], r["zeta1"], r["psi"]])
 
 
-class IMEXSolver(AdaptiveSolverBase):
-    """Implicit–explicit Runge–Kutta (ARS family) for :class:`ConfinedGasPDE`.
+# ------------------------------------------------------------------ the stepper
+class Stepper:
+    """One IMEX step in Fourier space of ``pde`` on ``grid`` with ``tableau`` (module docstring).
 
-    Args:
-        pde: the :class:`~confgas.pde.model.ConfinedGasPDE`.
-        backend: only ``"numpy"`` (the RHS kernels are compiled by themselves).
-        adaptive: adapt the step (step doubling) to ``tolerance``.
-        tolerance: absolute error per step for adaptive stepping.
-        tableau: ``"ars443"`` (default) or ``"ars222"``.
+    :meth:`attempt` takes the spectrum ``x`` of u - u_H and the state ``u`` at time ``t`` and
+    returns ``(x_new, u_new, error)``; ``error`` is NaN if a stage went unphysical.
     """
 
-    name = "imex"
+    def __init__(self, pde, grid, tableau: Tableau):
+        self.pde, self.grid, self.tab = pde, grid, tableau
+        self.disc = pde.discretisation(grid)
+        gx, gy, lap, pc = self.disc.symbols()
+        self.symbols = tuple(np.ascontiguousarray(v, dtype=d) for v, d in
+                             zip((gx, gy, lap, pc, self.disc.mask), (complex, complex, float, float, float)))
+        nx, nk = self.symbols[0].shape
+        self.lblk = np.empty((nx, nk, 4, 4), dtype=complex)
+        self.minv = np.empty((nx, nk, 4, 4), dtype=complex)
+        a_ex = tableau.a_ex
+        b_ex, _ = tableau.weights()
+        # the explicit stage rates that are ever used
+        self.need_fe = [bool(np.any(a_ex[:, j]) or b_ex[j] or tableau.e_ex[j]) for j in range(tableau.stages)]
 
-    def __init__(self, pde, *, backend="numpy", adaptive=False, tolerance=1e-4, tableau="ars443"):
-        if tableau not in TABLEAUX:
-            raise ValueError(f"tableau = {tableau!r} must be one of {sorted(TABLEAUX)}")
-        super().__init__(pde, backend="numpy", adaptive=adaptive, tolerance=tolerance)
-        self.tableau = tableau
-        self.info["tableau"] = tableau
+    def begin(self, x0, u0, t):
+        """Start a step from the spectrum ``x0`` of u0 - u_H at time ``t``: the rate of the first
+        (explicit) stage, which does not depend on dt, and the coefficients (zeta, eta0, kappa0,
+        mu, zeta1, psi) of L0 (module docstring).  An unphysical ``u0`` raises
+        :class:`~confgas.errors.UnphysicalStateError`."""
+        pde = self.pde
+        rate0 = np.empty_like(x0)
+        if not pde.rate_hat(self.disc, u0, x0, t, rate0):
+            pde.check(u0, t, self.grid)
+            raise pde.stage_failure("at the start of a step")
+        nu, chi = transport.diffusivities(u0, pde.delta_h(t), pde.kernel_data)
+        self._start = (x0, u0, t, rate0, operator_rates(pde, t, nu, chi))
 
-    def _make_single_step_variable_dt(self, state):
-        grid = state.grid
-        shape = tuple(grid.shape)
-        rhs = self.pde.make_rhs(grid)
-        symbols = operator_symbols(self.pde, grid)
-        a_im, a_ex, c = TABLEAUX[self.tableau]
-        u_h = U_H[:, None, None]
+    def attempt(self, dt):
+        """One step of size ``dt`` from :meth:`begin`'s state: ``(x_new, u_new, error)``, error NaN
+        (and x_new, u_new None) if a stage went unphysical."""
+        tab, disc = self.tab, self.disc
+        x0, u0, t, rate0, coef = self._start
+        gdt = tab.gamma * dt
+        operator_blocks(*self.symbols, coef, gdt, self.lblk, self.minv)
+        fe, fi = [None] * tab.stages, [None] * tab.stages
+        rate = np.empty_like(x0)
+        x, u = x0, u0
+        for i in range(tab.stages):
+            if i > 0:
+                r = x0.copy()
+                for j in range(i):
+                    if tab.a_ex[i, j]:
+                        r += (dt * tab.a_ex[i, j]) * fe[j]
+                    if tab.a_im[i, j]:
+                        r += (dt * tab.a_im[i, j]) * fi[j]
+                x = np.empty_like(r)
+                apply_blocks(self.minv, r, x)
+                fi[i] = (x - r) / gdt
+                u = disc.state(x)
+            else:   # L0 x0, also where no implicit weight uses it: FE_0 = F(u0) - L0 x0
+                fi[0] = np.empty_like(x0)
+                apply_blocks(self.lblk, x0, fi[0])
+            if self.need_fe[i]:
+                if i == 0:
+                    fe[0] = rate0 - fi[0]
+                elif not self.pde.rate_hat(disc, u, x, t + tab.c[i] * dt, rate):
+                    return None, None, math.nan
+                else:
+                    fe[i] = rate - fi[i]
+        if tab.b_ex is None:
+            x_new, u_new = x, u
+        else:
+            x_new = x0 + dt * _combine(*tab.weights(), fe, fi)
+            u_new = disc.state(x_new)
+        err = dt * _combine(tab.e_ex, tab.e_im, fe, fi)
+        if tab.filter_error:
+            filtered = np.empty_like(err)
+            apply_blocks(self.minv, err, filtered)
+            err = filtered
+        return x_new, u_new, float(np.abs(disc.ifft(err)).max())
 
-        def fft(f):
-            return sfft.rfft2(f, axes=(-2, -1))
 
-        def ifft(f_hat):
-            return sfft.irfft2(f_hat, s=shape, axes=(-2, -1))
+def _combine(w_ex, w_im, fe, fi):
+    """sum_j (w_ex[j] fe[j] + w_im[j] fi[j]) over the non-zero weights."""
+    return sum(w * f for ws, fs in ((w_ex, fe), (w_im, fi)) for w, f in zip(ws, fs) if w)
 
-        def step(u, t, dt):
-            x0 = fft(u - u_h)
-            impl, expl = [], []
-            for i in range(len(c)):
-                r = x0 + dt * sum(a_ex[i, j] * expl[j] + a_im[i, j] * impl[j] for j in range(i))
-                x, lx = np.empty_like(r), np.empty_like(r)
-                implicit_stage(r, *symbols, operator_rates(self.pde, t + c[i] * dt), dt * a_im[i, i], x, lx)
-                if i < len(c) - 1:      # the last stage is the step (stiffly accurate)
-                    impl.append(lx)
-                    expl.append(fft(rhs(u_h + ifft(x), t + c[i] * dt)) - lx)
-            return u_h + ifft(x)
 
-        return step
+def next_step(dt, err_rel, order):
+    """The step-size controller of the module docstring."""
+    if not math.isfinite(err_rel):
+        return 0.25 * dt
+    fac = 0.9 * err_rel ** (-1.0 / (order + 1)) if err_rel > 0 else 4.0
+    return dt * min(4.0, max(0.2, fac))
 
-    def _make_single_step_fixed_dt(self, state, dt):
-        step = self._make_single_step_variable_dt(state)
 
-        def single_step(state_data, t):
-            return step(state_data, t, dt)
+@functools.cache
+def solver_class():
+    """The py-pde solver class ``"confgas-imex"``.  Created on first use: py-pde registers every
+    solver class when it is defined, and importing confgas must not change py-pde's registry."""
+    from pde.solvers.base import AdaptiveSolverBase
+    from pde.tools.math import OnlineStatistics
 
-        return single_step
+    class IMEXSolver(AdaptiveSolverBase):
+        """IMEX Runge–Kutta in Fourier space for :class:`~confgas.pde.model.ConfinedGasPDE`
+        (:mod:`confgas.pde.imex`).
+
+        Args:
+            pde: the :class:`~confgas.pde.model.ConfinedGasPDE`.
+            backend: only ``"numpy"`` (the kernels are compiled by themselves).
+            adaptive: adapt the step to ``tolerance`` (absolute max-norm error per step).
+            tolerance: error per step for adaptive stepping.
+            tableau: ``"ars443"`` (default), ``"ark3"`` or ``"ark4"`` (see :data:`TABLEAUX`).
+        """
+
+        name = SOLVER_NAME
+        dt_min = 1e-10
+
+        def __init__(self, pde, *, backend="numpy", adaptive=True, tolerance=1e-8, tableau="ars443"):
+            if not hasattr(pde, "rate_hat"):
+                raise ValueError(f'solver "{SOLVER_NAME}" solves confgas.pde.ConfinedGasPDE only, '
+                                 f"not {type(pde).__name__}")
+            if tableau not in TABLEAUX:
+                raise ValueError(f"tableau = {tableau!r} must be one of {sorted(TABLEAUX)}")
+            super().__init__(pde, backend="numpy", adaptive=adaptive, tolerance=tolerance)
+            self.tableau = TABLEAUX[tableau]
+            self.info["tableau"] = tableau
+
+        def _make_inner_stepper(self, state):
+            stepper = Stepper(self.pde, state.grid, self.tableau)
+            disc, pde, grid = stepper.disc, self.pde, state.grid
+            self.info["dt_adaptive"] = self.adaptive
+            self.info["dt_statistics"] = OnlineStatistics()
+            self.info.setdefault("rejected", 0)
+
+            def inner(state_data, t_start, t_end):
+                u = np.array(state_data)
+                x = disc.deviation_spectrum(u)
+                t, dt = t_start, float(self.info["dt"])
+                if self.adaptive:
+                    while t_end - t > 1e-12 * max(1.0, abs(t_end)):
+                        stepper.begin(x, u, t)
+                        while True:
+                            dt_step = min(dt, t_end - t)
+                            x_new, u_new, err = stepper.attempt(dt_step)
+                            err_rel = err / self.tolerance
+                            dt = next_step(dt_step, err_rel, self.tableau.embedded_order)
+                            if err_rel <= 1.0:
+                                break
+                            self.info["rejected"] += 1
+                            if dt < self.dt_min:
+                                raise pde.stage_failure(f"the step size control gave up (dt < {self.dt_min:g})")
+                        x, u, t = x_new, u_new, t + dt_step
+                        self.info["steps"] += 1
+                        self.info["dt_statistics"].add(dt_step)
+                        pde.last_rhs_failure = None
+                    self.info["dt"] = dt
+                else:
+                    steps = max(1, round((t_end - t_start) / dt))
+                    for _ in range(steps):
+                        stepper.begin(x, u, t)
+                        x, u, _ = stepper.attempt(dt)
+                        if x is None:
+                            raise pde.stage_failure(f"fixed time step dt = {dt:g}")
+                        t += dt
+                    self.info["steps"] += steps
+                pde.check(u, t, grid)
+                state_data[...] = u
+                return t
+
+            return inner
+
+    return IMEXSolver

@@ -3,11 +3,13 @@
 The state is a :class:`pde.FieldCollection` ``[n, m, e]`` (scalar N = n/n_H, vector
 M = N omega, scalar E) of the conservative scaled variables of :mod:`confgas.pde.equations`, on a
 periodic :class:`pde.CartesianGrid` in units of l = 1/(n_H sigma); time is the collision time s.
-The right-hand side is a compiled (``@njit(cache=True)``) kernel of the chosen discretisation,
-``"fd"`` (:mod:`.fd`, conservative second-order finite volume, compact stencils, Rhie–Chow),
-``"fv"`` (:mod:`.fv`, shock-capturing finite volume, MUSCL/Rusanov) or ``"spectral"``
-(:mod:`.spectral`); it runs on py-pde's ``numpy`` backend, so py-pde compiles nothing per
-``solve()`` and a new process loads the kernels from the Numba cache.
+The right-hand side is a compiled (``@njit(cache=True)``) kernel of the chosen discretisation
+(registry :mod:`.schemes`): ``"fd"`` (:mod:`.fd`, conservative second-order finite volume, compact
+stencils, Rhie–Chow), ``"fv"`` (:mod:`.fv`, shock-capturing finite volume, MUSCL/Rusanov) or
+``"spectral"`` (:mod:`.spectral`); it runs on py-pde's ``numpy`` backend, so py-pde compiles
+nothing per ``solve()`` and a new process loads the kernels from the Numba cache.  Solvers: any
+of py-pde's explicit ones (``"runge-kutta"``, RK45) or ``"imex"`` (:mod:`.imex`, Fourier-space
+IMEX Runge–Kutta with embedded error control, for schemes with a linearisation).
 
 Guards: after every accepted step the post-step hook checks the state and raises
 :class:`confgas.errors.UnphysicalStateError` (cause, time, cell and position) for N <= 0,
@@ -25,13 +27,10 @@ from ..errors import UnphysicalStateError
 from ..params import check_alpha, check_positive
 from ..theory import TransportTable, lookup
 from . import equations as eq
-from . import fd, fv
+from . import fd, fv, imex, schemes, spectral  # noqa: F401  (fd, fv, spectral register their schemes)
 from .modes import check_wavevector
 from .reference import Reference, delta_h
-from .spectral import SpectralRHS
-from .spectral import symbols as spectral_symbols
 
-SCHEMES = ("fd", "fv", "spectral")
 D_TABLE_MAX = 2.0   # Delta* range of the table (its d_far); the local Delta* must stay below
 
 
@@ -53,10 +52,10 @@ class ConfinedGasPDE(PDEBase):
     Args:
         alpha: coefficient of normal restitution, 0 < alpha <= 1.
         delta_star0: Delta*_H(0) of the homogeneous reference.
-        scheme: ``"spectral"`` (pseudo-spectral, 2/3 dealiased), ``"fd"`` (conservative
-            second-order finite-volume scheme with compact stencils and Rhie–Chow pressure
-            coupling) or ``"fv"`` (shock-capturing finite-volume scheme, MUSCL/Rusanov; not with
-            ``solver="imex"``).
+        scheme: a registered scheme (:data:`confgas.pde.schemes.SCHEMES`): ``"spectral"``
+            (pseudo-spectral, 2/3 dealiased), ``"fd"`` (conservative second-order finite-volume
+            scheme with compact stencils and Rhie–Chow pressure coupling) or ``"fv"``
+            (shock-capturing finite-volume scheme, MUSCL/Rusanov; explicit solvers only).
         table: a :class:`~confgas.theory.TransportTable` for ``alpha`` (built if omitted).
     """
 
@@ -68,8 +67,7 @@ class ConfinedGasPDE(PDEBase):
         self.delta_star0 = float(check_positive("delta_star0", delta_star0))
         if self.delta_star0 >= D_TABLE_MAX:
             raise ValueError(f"delta_star0 = {delta_star0!r} is outside the allowed range (0, {D_TABLE_MAX:g})")
-        if scheme not in SCHEMES:
-            raise ValueError(f"scheme = {scheme!r} must be one of {SCHEMES}")
+        self.scheme_class = schemes.get(scheme)
         self.scheme = scheme
         self.table = table or TransportTable(self.alpha, delta_range=(0.0, D_TABLE_MAX))
         if self.table.alpha != self.alpha:
@@ -78,7 +76,7 @@ class ConfinedGasPDE(PDEBase):
         self.d_max = float(self.kernel_data[0][lookup.D_MAX])   # largest tabulated Delta*
         self.reference = Reference(self.table, self.delta_star0)
         self.last_rhs_failure = None
-        self._spectral = {}
+        self._discretisations = {}
 
     # ---------------------------------------------------------------- reference state
     def delta_h(self, s: float) -> float:
@@ -92,21 +90,21 @@ class ConfinedGasPDE(PDEBase):
         return dict(zip(lookup.COEFF_FIELDS, c))
 
     # ---------------------------------------------------------------- discretisation
+    def discretisation(self, grid) -> schemes.Discretisation:
+        """The scheme's :class:`~confgas.pde.schemes.Discretisation` on ``grid`` (one per grid)."""
+        key = (tuple(grid.shape), tuple(grid.discretization))
+        if key not in self._discretisations:
+            self._discretisations[key] = self.scheme_class(grid, self.kernel_data)
+        return self._discretisations[key]
+
     def symbols(self, grid):
         """(gx, gy, lap, pc): Fourier symbols of the linearised discretisation (rfft2 layout);
         ``pc`` is the FD pressure-coupling term (:func:`confgas.pde.fd.symbols`), zero if spectral."""
-        if self.scheme == "fd":
-            return fd.symbols(grid)
-        if self.scheme == "fv":
-            raise ValueError('scheme "fv" has no Fourier symbols (its limiter is nonlinear, see confgas.pde.fv)')
-        gx, gy, lap = spectral_symbols(grid)
-        return gx, gy, lap, np.zeros_like(lap)
+        return self.discretisation(grid).symbols()
 
     def dealias_mask(self, grid):
         """Modes the scheme evolves (all for the finite-volume schemes)."""
-        if self.scheme in ("fd", "fv"):
-            return np.ones((grid.shape[0], grid.shape[1] // 2 + 1))
-        return self._spectral_rhs(grid).mask
+        return self.discretisation(grid).mask
 
     def check_resolved(self, grid, k, what="wavevector"):
         """Return ``k`` (:func:`~confgas.pde.modes.check_wavevector`); ValueError if the scheme
@@ -124,47 +122,40 @@ class ConfinedGasPDE(PDEBase):
                 "amplitude would be zeroed; use a finer grid, a smaller |k| or another scheme")
         return k
 
-    def _spectral_rhs(self, grid) -> SpectralRHS:
-        key = (tuple(grid.shape), tuple(grid.discretization))
-        if key not in self._spectral:
-            self._spectral[key] = SpectralRHS(grid)
-        return self._spectral[key]
-
     def project(self, state: FieldCollection) -> FieldCollection:
         """The state as the scheme represents it (band-limited for ``spectral``)."""
         out = state.copy()
-        if self.scheme == "spectral":
-            out.data = self._spectral_rhs(state.grid).project(state.data)
+        out.data = self.discretisation(state.grid).project(state.data)
         return out
+
+    def _evaluate(self, evaluate, out, t, grid):
+        """Run ``evaluate(d_h, zeta_h) -> (status, where)`` at time ``t``; on an unphysical stage
+        keep the first cause in ``last_rhs_failure``, fill ``out`` with NaN and return False."""
+        d_h = delta_h(self.reference.x, self.reference.r, self.reference.h, t)
+        status, where = evaluate(d_h, eq.reference_rate(d_h, self.kernel_data)) if math.isfinite(d_h) else (-1, -1)
+        if status == eq.OK:
+            return True
+        if status != eq.NOT_FINITE or self.last_rhs_failure is None:   # keep the first cause
+            self.last_rhs_failure = (status, where, t, grid)
+        out[...] = math.nan
+        return False
 
     def make_rhs(self, grid):
         """Function ``rhs(u, t) -> du/ds`` on plain arrays (NaN-filled on an unphysical stage)."""
-        kd = self.kernel_data
-        if self.scheme in ("fd", "fv"):
-            dx, dy = grid.discretization
-            scheme_rhs = fd.rhs if self.scheme == "fd" else fv.rhs
-
-            def kernel(u, out, d_h, zeta_h):
-                return scheme_rhs(u, out, dx, dy, d_h, zeta_h, kd)
-        else:
-            spec = self._spectral_rhs(grid)
-
-            def kernel(u, out, d_h, zeta_h):
-                return spec(u, out, d_h, zeta_h, kd)
-
-        ref = self.reference
+        disc = self.discretisation(grid)
 
         def rhs(u, t):
-            d_h = delta_h(ref.x, ref.r, ref.h, t)
             out = np.empty_like(u)
-            status, where = kernel(u, out, d_h, eq.reference_rate(d_h, kd)) if math.isfinite(d_h) else (-1, -1)
-            if status != eq.OK:
-                if status != eq.NOT_FINITE or self.last_rhs_failure is None:   # keep the first cause
-                    self.last_rhs_failure = (status, where, t, grid)
-                out[...] = math.nan
+            self._evaluate(lambda d_h, zeta_h: disc.rate(u, out, d_h, zeta_h), out, t, grid)
             return out
 
         return rhs
+
+    def rate_hat(self, disc, u, du_hat, t, out_hat) -> bool:
+        """Spectrum of du/ds at time ``t`` into ``out_hat`` (:meth:`Discretisation.rate_hat
+        <confgas.pde.schemes.Discretisation.rate_hat>`); False (and NaN) on an unphysical stage."""
+        return self._evaluate(lambda d_h, zeta_h: disc.rate_hat(u, du_hat, d_h, zeta_h, out_hat),
+                              out_hat, t, disc.grid)
 
     def evolution_rate(self, state, t: float = 0):
         """du/ds as a field (py-pde's numpy backend entry point)."""
@@ -221,10 +212,14 @@ class ConfinedGasPDE(PDEBase):
               ret_info=False, **kwargs):
         """py-pde's :meth:`~pde.pdes.base.PDEBase.solve` on the numpy backend (the compiled
         kernels are called from it), after extending the reference trajectory to the end time.
-        ``solver="imex"`` is :class:`confgas.pde.imex.IMEXSolver` (not for ``scheme="fv"``)."""
-        if solver == "imex" and self.scheme == "fv":
-            raise ValueError('solver "imex" needs the linearised scheme as its implicit part; scheme "fv" '
-                             'is nonlinear (limited), use an explicit solver such as "runge-kutta"')
+        ``solver="imex"`` is :mod:`confgas.pde.imex` (for schemes with a linearisation; options
+        ``tableau``, ``adaptive``, ``tolerance``)."""
+        if solver in ("imex", imex.SOLVER_NAME):
+            if not self.scheme_class.linearised:
+                raise ValueError(f'solver "imex" needs the linearised scheme as its implicit part; scheme '
+                                 f'"{self.scheme}" has none (its linearisation is state dependent), use an '
+                                 'explicit solver such as "runge-kutta"')
+            solver = imex.solver_class()
         t_end = t_range if np.isscalar(t_range) else t_range[1]
         self.reference.extend(float(t_end) + 1.0)
         self.last_rhs_failure = None

@@ -13,7 +13,7 @@ level or in the project scene's ``[model]`` and ``[initial]`` tables).  Amplitud
 ``scheme``          ``"spectral"`` (default), ``"fd"`` (2nd-order finite volume, Rhie–Chow) or
                     ``"fv"`` (shock-capturing finite volume, MUSCL/Rusanov; explicit solvers only)
 ``solver``          ``"runge-kutta"`` (py-pde RK45, default) or ``"imex"``;
-                    ``imex_scheme`` ``"ars443"`` (default) / ``"ars222"``
+                    ``imex_scheme`` ``"ars443"`` (default), ``"ark3"`` or ``"ark4"`` (:mod:`.imex`)
 ``tolerance``       absolute error per step of adaptive stepping (default 1e-8; the fields are
                     O(1), so use ~1e-6 x the perturbation amplitude for 1e-6 relative error)
 ``adaptive``        adaptive steps (default true); ``dt``: initial or fixed step

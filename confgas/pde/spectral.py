@@ -1,10 +1,18 @@
 """Fourier pseudo-spectral discretisation on a periodic Cartesian grid, with 2/3 dealiasing.
 
 Gradients of the primitive fields are exact spectral derivatives (Nyquist modes dropped); the
-fluxes (:func:`confgas.pde.equations.flux`) and sources are formed at the nodes, and the
+fluxes (:func:`confgas.pde.equations.flux`) and the energy sink are formed at the nodes, and the
 right-hand side ``-div F + S`` is assembled in Fourier space and truncated to
 ``|k_a| < (2/3) k_Nyquist`` on each axis.  The k = 0 component of the divergence vanishes
 exactly, so sum(N) is conserved to round-off and sum(M) follows the homogeneous factor.
+
+One evaluation from the state's spectrum (:meth:`Spectral.rate_hat`, what the IMEX solver
+calls) takes 17 real transforms of one field: 3 forward (omega_x, omega_y, T~; N's spectrum is
+the state's), 8 inverse (the gradients of N, omega_x, omega_y, T~) and 6 forward (the symmetric
+momentum flux, the energy flux and sink; the mass flux is M itself, and the rescaling terms are
+linear in the state's spectrum).  The physical-space interface :meth:`Spectral.rate` adds the
+4 forward transforms of the state and the 4 inverse ones of the rate.  The pointwise work runs in
+three fused Numba passes over preallocated arrays.
 """
 
 import numpy as np
@@ -12,6 +20,8 @@ import scipy.fft as sfft
 from numba import njit
 
 from . import equations as eq
+from . import transport
+from .schemes import WORKERS, Discretisation, register
 
 
 def wavenumbers(grid):
@@ -45,8 +55,23 @@ def symbols(grid):
 
 
 @njit(cache=True)
-def _nodal_fluxes(prim, grad, coef, stack):
-    """Fluxes along x into stack[0:4], along y into stack[4:8], div omega into stack[8]."""
+def _gradient_spectra(n_hat, p_hat, ikx, iky, g):
+    """g[a, f] = i k_a times the spectrum of (N, omega_x, omega_y, T~)[f]."""
+    for i in range(g.shape[2]):
+        a = ikx[i]
+        for j in range(g.shape[3]):
+            b = iky[j]
+            v = n_hat[i, j]
+            g[0, 0, i, j], g[1, 0, i, j] = a * v, b * v
+            for f in range(3):
+                v = p_hat[f, i, j]
+                g[0, f + 1, i, j], g[1, f + 1, i, j] = a * v, b * v
+
+
+@njit(cache=True)
+def _nodal_fluxes(prim, grad, coef, flux):
+    """flux = (Pi_xx, Pi_xy, Pi_yy, Q_x, Q_y, S) per node: momentum and energy fluxes
+    (:func:`~confgas.pde.equations.flux`) and the energy sink S = -(sink + z1c div omega)."""
     nx, ny = prim.shape[1], prim.shape[2]
     for i in range(nx):
         for j in range(ny):
@@ -54,48 +79,79 @@ def _nodal_fluxes(prim, grad, coef, stack):
             visc, cond, duf = coef[0, i, j], coef[1, i, j], coef[2, i, j]
             dwxx, dwxy = grad[0, 1, i, j], grad[1, 1, i, j]
             dwyx, dwyy = grad[0, 2, i, j], grad[1, 2, i, j]
-            stack[0, i, j], stack[1, i, j], stack[2, i, j], stack[3, i, j] = eq.flux(
-                0, n, wx, wy, t, visc, cond, duf, dwxx, dwxy, dwyx, dwyy, grad[0, 3, i, j], grad[0, 0, i, j])
-            stack[4, i, j], stack[5, i, j], stack[6, i, j], stack[7, i, j] = eq.flux(
-                1, n, wx, wy, t, visc, cond, duf, dwxx, dwxy, dwyx, dwyy, grad[1, 3, i, j], grad[1, 0, i, j])
-            stack[8, i, j] = dwxx + dwyy
+            _, pxx, pxy, qx = eq.flux(0, n, wx, wy, t, visc, cond, duf, dwxx, dwxy, dwyx, dwyy,
+                                      grad[0, 3, i, j], grad[0, 0, i, j])
+            _, _, pyy, qy = eq.flux(1, n, wx, wy, t, visc, cond, duf, dwxx, dwxy, dwyx, dwyy,
+                                    grad[1, 3, i, j], grad[1, 0, i, j])
+            flux[0, i, j], flux[1, i, j], flux[2, i, j] = pxx, pxy, pyy
+            flux[3, i, j], flux[4, i, j] = qx, qy
+            flux[5, i, j] = -(coef[3, i, j] + coef[4, i, j] * (dwxx + dwyy))
 
 
-class SpectralRHS:
-    """Right-hand side du/ds of EQ §7 with spectral derivatives on ``grid``."""
+@njit(cache=True)
+def _assemble(du_hat, f_hat, ikx, iky, mask, zeta_h, e0, out):
+    """Rate spectrum: -i k.F + S + the rescaling terms (zeta*_H/2) M, zeta*_H E, on the
+    dealiased band; ``du_hat`` is the spectrum of u - u_H, ``e0`` that of E_H at k = 0."""
+    for i in range(out.shape[1]):
+        a = ikx[i]
+        for j in range(out.shape[2]):
+            if not mask[i, j]:
+                for f in range(4):
+                    out[f, i, j] = 0.0
+                continue
+            b = iky[j]
+            e = du_hat[3, i, j] + (e0 if i == 0 and j == 0 else 0.0)
+            out[0, i, j] = -(a * du_hat[1, i, j] + b * du_hat[2, i, j])
+            out[1, i, j] = -(a * f_hat[0, i, j] + b * f_hat[1, i, j]) + 0.5 * zeta_h * du_hat[1, i, j]
+            out[2, i, j] = -(a * f_hat[1, i, j] + b * f_hat[2, i, j]) + 0.5 * zeta_h * du_hat[2, i, j]
+            out[3, i, j] = -(a * f_hat[3, i, j] + b * f_hat[4, i, j]) + f_hat[5, i, j] + zeta_h * e
 
-    def __init__(self, grid):
-        self.shape = tuple(grid.shape)
-        self.gx, self.gy, _ = symbols(grid)
-        self.mask = dealias_mask(grid)
 
-    def fft(self, f):
-        return sfft.rfft2(f, axes=(-2, -1))
+@register
+class Spectral(Discretisation):
+    """Pseudo-spectral right-hand side (module docstring) on ``grid``; see
+    :class:`~confgas.pde.schemes.Discretisation` for the arguments."""
 
-    def ifft(self, f_hat):
-        return sfft.irfft2(f_hat, s=self.shape, axes=(-2, -1))
+    name = "spectral"
+    band_limited = True
 
-    def __call__(self, u, out, d_h, zeta_h, kd):
-        """Fill ``out`` with du/ds; return ``(status, flat index of first bad cell)``."""
+    def __init__(self, grid, kernel_data, workers=WORKERS):
+        super().__init__(grid, kernel_data, workers)
         nx, ny = self.shape
-        prim = np.empty((4, nx, ny))
+        self._gx, self._gy, self._lap = symbols(grid)
+        self.ikx, self.iky = np.ascontiguousarray(self._gx[:, 0]), np.ascontiguousarray(self._gy[0, :])
+        self.mask = dealias_mask(grid)
+        self._keep = self.mask > 0
+        self._prim = np.empty((4, nx, ny))
+        self._coef = np.empty((eq.N_COEF, nx, ny))
+        self._flux = np.empty((6, nx, ny))
+        self._grad_hat = np.empty((2, 4, nx, ny // 2 + 1), dtype=complex)
+        self._rate_hat = np.empty((4, nx, ny // 2 + 1), dtype=complex)
+
+    def rate_hat(self, u, du_hat, d_h, zeta_h, out_hat):
+        """Fill ``out_hat`` with the spectrum of du/ds from the state ``u`` and the spectrum
+        ``du_hat`` of u - u_H (band-limited); return ``(status, flat index of first bad cell)``."""
+        prim, coef = self._prim, self._coef
         status, where = eq.primitives(u, prim)
         if status != eq.OK:
             return status, where
-        coef = np.empty((eq.N_COEF, nx, ny))
-        status, where = eq.local_coefficients(prim, d_h, kd, coef)
+        status, where = transport.local_coefficients(prim, d_h, self.kd, coef)
         if status != eq.OK:
             return status, where
-        p_hat = self.fft(prim)
-        grad = self.ifft(np.stack([self.gx * p_hat, self.gy * p_hat]))
-        stack = np.empty((9, nx, ny))
-        _nodal_fluxes(prim, grad, coef, stack)
-        src = np.zeros((4, nx, ny))
-        eq.add_sources(u, coef, stack[8], zeta_h, src)
-        f_hat = self.fft(np.concatenate([stack[:8], src]))
-        out[...] = self.ifft(self.mask * (f_hat[8:] - self.gx * f_hat[:4] - self.gy * f_hat[4:8]))
+        _gradient_spectra(du_hat[0], self.fft(prim[1:]), self.ikx, self.iky, self._grad_hat)
+        grad = sfft.irfft2(self._grad_hat, s=self.shape, axes=(-2, -1), workers=self.workers, overwrite_x=True)
+        _nodal_fluxes(prim, grad, coef, self._flux)
+        _assemble(du_hat, self.fft(self._flux), self.ikx, self.iky, self._keep, zeta_h, self.e0, out_hat)
         return eq.OK, -1
 
+    def rate(self, u, out, d_h, zeta_h):
+        status, where = self.rate_hat(u, self.deviation_spectrum(u), d_h, zeta_h, self._rate_hat)
+        if status == eq.OK:
+            out[...] = self.ifft(self._rate_hat)
+        return status, where
+
+    def symbols(self):
+        return self._gx, self._gy, self._lap, np.zeros_like(self._lap)
+
     def project(self, u):
-        """Band-limit ``u`` to the dealiased modes (so a spectral run starts consistently)."""
         return self.ifft(self.mask * self.fft(u))

@@ -41,7 +41,7 @@ _psi = njit(cache=True)(cf.psi)
 
 
 @njit(cache=True)
-def _hermite(x, x0, h, y, m, out):
+def hermite(x, x0, h, y, m, out):
     """Cubic Hermite interpolation on a uniform grid; ``x`` is clipped to the grid ends (the
     caller guarantees it lies within one rounding error of them)."""
     n = y.shape[0]
@@ -79,11 +79,11 @@ def normal_solution(meta, y_cool, m_cool, y_heat, m_heat, special, d, out):
     if d < d_st:
         if meta[N_COOL] == 0:
             return NOT_TABULATED
-        _hermite(math.log(d / (d_st - d)), meta[X0_COOL], meta[H_COOL], y_cool, m_cool, out)
+        hermite(math.log(d / (d_st - d)), meta[X0_COOL], meta[H_COOL], y_cool, m_cool, out)
     else:
         if meta[N_HEAT] == 0:
             return NOT_TABULATED
-        _hermite(math.log(d - d_st), meta[X0_HEAT], meta[H_HEAT], y_heat, m_heat, out)
+        hermite(math.log(d - d_st), meta[X0_HEAT], meta[H_HEAT], y_heat, m_heat, out)
     return OK
 
 
@@ -119,5 +119,5 @@ def coefficients_many(meta, y_cool, m_cool, y_heat, m_heat, special, d):
 
 
 # the kernels embed closed_forms and the constants of normal_solutions: recompile when they change
-refresh([_zeta, _z_coef, _psi, _hermite, normal_solution, coefficients, coefficients_many],
+refresh([_zeta, _z_coef, _psi, hermite, normal_solution, coefficients, coefficients_many],
         [Path(cf.__file__), Path(__file__).parent / "normal_solutions.py"])

@@ -1,33 +1,104 @@
-"""The IMEX schemes have their design order, are stable far beyond the explicit limit, and their
-implicit operator is the linearisation of each discretisation."""
+"""The IMEX tableaux have their design orders, the solver its measured temporal order and error
+control, its implicit operator is the linearisation of each discretisation, and the bounded
+implicit operator keeps large steps stable in strongly nonlinear states."""
+
+import subprocess
+import sys
 
 import numpy as np
 import pytest
-import scipy.fft as sfft
 
-from confgas.pde import ConfinedGasPDE, imex, initial, make_grid, mode_amplitudes
+from confgas.pde import ConfinedGasPDE, imex, initial, make_grid, mode_amplitudes, transport
 
 K = 0.2
 MODE = dict(k=K, rho=1e-2, w_par=1e-2, w_perp=1e-3, theta=-1e-2)
+TABLEAUX = sorted(imex.TABLEAUX)
+
+
+def order_conditions(b, a, c, order):
+    """Residuals of the classical order conditions up to ``order`` (Butcher trees to order 4)."""
+    res = [b.sum() - 1, b @ c - 1 / 2]
+    if order >= 3:
+        res += [b @ c ** 2 - 1 / 3, b @ a @ c - 1 / 6]
+    if order >= 4:
+        res += [b @ c ** 3 - 1 / 4, b @ (c * (a @ c)) - 1 / 8, b @ a @ c ** 2 - 1 / 12, b @ a @ a @ c - 1 / 24]
+    return np.abs(res).max()
+
+
+@pytest.mark.parametrize("name", TABLEAUX)
+def test_tableau_order_conditions(name):
+    """Independent check of the transcribed coefficients: each part (and the embedded weights)
+    meets the order conditions of its design order to the precision of the published rationals
+    (1e-12), the coupling conditions b_E A_I c = b_I A_E c = 1/6 of order 3 hold, and c_E = c_I."""
+    t = imex.TABLEAUX[name]
+    b_ex, b_im = t.weights()
+    c = t.c
+    assert np.allclose(t.a_im.sum(axis=1), c, atol=1e-12)
+    for b, a in ((b_ex, t.a_ex), (b_im, t.a_im)):
+        assert order_conditions(b, a, c, t.order) < 1e-12
+    for b, e, a in ((b_ex, t.e_ex, t.a_ex), (b_im, t.e_im, t.a_im)):
+        assert order_conditions(b - e, a, c, t.embedded_order) < 1e-12
+    assert abs(b_ex @ t.a_im @ c - 1 / 6) < 1e-12 and abs(b_im @ t.a_ex @ c - 1 / 6) < 1e-12
+
+
+def amplification(t, z_ex, z_im):
+    """Stability function of tableau ``t`` for y' = (z_ex + z_im) y, explicit + implicit parts."""
+    m = np.eye(t.stages) - z_ex * t.a_ex - z_im * t.a_im
+    y = np.linalg.solve(m, np.ones(t.stages))
+    if t.b_ex is None:
+        return y[-1]
+    b_ex, b_im = t.weights()
+    return 1 + (z_ex * b_ex + z_im * b_im) @ y
+
+
+def test_add_and_subtract_stability_of_ars443_and_not_of_ark4():
+    """The module docstring's claims: implicit -z, explicit (1 - r) z (r = nu/nu0): ARS(4,4,3) has
+    |R| <= 1 on z in [1e-3, 1e7] for r in [0.001, 1.8]; without the bound (r = 2.5: local
+    coefficients 2.5x the implicit ones) it is unstable beyond z ~ 2.7; ARK4(3)6L is unstable at
+    large z even for r = 0.8."""
+    z = np.logspace(-3, 7, 600)
+    ars, ark = imex.TABLEAUX["ars443"], imex.TABLEAUX["ark4"]
+    for r in (0.001, 0.1, 0.5, 0.9, 1.0, 1.5, 1.8):
+        assert max(abs(amplification(ars, (1 - r) * v, -v)) for v in z) <= 1 + 1e-12, r
+    assert abs(amplification(ars, (1 - 2.5) * 10.0, -10.0)) > 1
+    assert abs(amplification(ark, 0.2 * 1e4, -1e4)) > 1
 
 
 def final_modes(solver, **kwargs):
     pde = ConfinedGasPDE(0.9, 1e-3)
     grid = make_grid([2 * np.pi / K] * 2, (16, 16))
-    out = pde.solve(pde.project(initial.with_modes(grid, [MODE])), 16.0, tracker=None, solver=solver, **kwargs)
-    return mode_amplitudes(out.data, grid, [(K, 0), (2 * K, 0)])
+    out, info = pde.solve(pde.project(initial.with_modes(grid, [MODE])), 16.0, tracker=None, solver=solver,
+                          ret_info=True, **kwargs)
+    return mode_amplitudes(out.data, grid, [(K, 0), (2 * K, 0)]), info["solver"]
 
 
-@pytest.mark.parametrize("tableau, order", [("ars222", 2), ("ars443", 3)])
-def test_imex_order(tableau, order):
+@pytest.fixture(scope="module")
+def rk_reference():
+    return final_modes("runge-kutta", adaptive=True, tolerance=1e-13)[0]
+
+
+@pytest.mark.parametrize("name", TABLEAUX)
+def test_imex_order(name, rk_reference):
     """Fixed steps dt = 2, 1, 0.5 (lambda dt up to ~1) on a nonlinear mode (amplitude 1e-2, so
-    the explicit part matters too) against RK45 at tolerance 1e-13: observed orders within 0.4
-    of the design order (the nonlinear 2k harmonic included)."""
-    ref = final_modes("runge-kutta", adaptive=True, tolerance=1e-13)
-    errors = [np.abs(final_modes("imex", dt=dt, adaptive=False, tableau=tableau) - ref).max() for dt in (2.0, 1.0, 0.5)]
+    the explicit part matters too) against RK45 at tolerance 1e-13: observed orders within 0.5
+    of the design order (the nonlinear 2k harmonic included; at dt = 2 the ARK4 error is still
+    pre-asymptotic)."""
+    order = imex.TABLEAUX[name].order
+    errors = [np.abs(final_modes("imex", dt=dt, adaptive=False, tableau=name)[0] - rk_reference).max()
+              for dt in (2.0, 1.0, 0.5)]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    print(tableau, "errors", errors, "orders", orders)
-    assert np.all(np.abs(orders - order) < 0.4), orders
+    assert np.all(np.abs(orders - order) < 0.5), (errors, orders)
+
+
+@pytest.mark.parametrize("name", TABLEAUX)
+def test_adaptive_imex_meets_its_tolerance(name, rk_reference):
+    """Adaptive steps at tolerance 1e-9 per step: the final amplitudes (O(1e-2)) agree with RK45
+    within 20 x the tolerance (the global error sums ~10-80 local errors, each below the
+    tolerance), and tightening the tolerance 100-fold takes more steps."""
+    got, info = final_modes("imex", adaptive=True, tolerance=1e-9, tableau=name)
+    assert np.abs(got - rk_reference).max() < 20 * 1e-9
+    _, tight = final_modes("imex", adaptive=True, tolerance=1e-11, tableau=name)
+    assert tight["steps"] > info["steps"]
 
 
 def test_imex_stable_at_100x_the_explicit_step():
@@ -45,24 +116,72 @@ def test_imex_stable_at_100x_the_explicit_step():
     assert np.abs(mode_amplitudes(out.data, grid, [(k, 0)])[0] - ref).max() < 1e-2 * 1e-5
 
 
+def dilute_hot_state(grid):
+    """Density 1 +- 0.75 along x at uniform pressure: the dilute cells are 7x hotter, so their
+    kinematic viscosity sqrt(T) eta*/N is ~10x the homogeneous one."""
+    x = grid.cell_coords[..., 0]
+    n = 1 + 0.75 * np.sin(2 * np.pi * x / (grid.axes_bounds[0][1] - grid.axes_bounds[0][0]))
+    return initial.from_primitives(grid, n - 1, 0 * n, 0 * n, 1 / n - 1)
+
+
+@pytest.mark.parametrize("bounded", [True, False])
+def test_bounded_implicit_operator_keeps_large_steps_stable(bounded, monkeypatch):
+    """Strongly nonlinear state (dilute_hot_state, 48^2, L = 20, alpha = 0.8): with the bound on
+    the implicit viscosity and diffusivity, ARS(4,4,3) runs s = 0 ... 6 in fixed steps dt = 0.5
+    (dt nu0 k_max^2 ~ 100, 40x the explicit limit) and stays within 5 % of an adaptive reference
+    in every field; with the homogeneous coefficients instead (r up to ~10, unstable beyond
+    z ~ 0.3, see the test above) the same run blows up."""
+    pde = ConfinedGasPDE(0.8, 0.02)
+    grid = make_grid([20.0, 20.0], (48, 48))
+    state = pde.project(dilute_hot_state(grid))
+    ref = pde.solve(state, 6.0, tracker=None, solver="imex", adaptive=True, tolerance=1e-7)
+    if not bounded:
+        monkeypatch.setattr(transport, "diffusivities", lambda u, d_h, kd: (0.0, 0.0))
+    try:
+        out = pde.solve(state, 6.0, tracker=None, solver="imex", dt=0.5, adaptive=False)
+        error = np.abs(out.data - ref.data).max()
+    except Exception as err:   # UnphysicalStateError: NaN or negative T
+        error = np.inf
+        print(err)
+    if bounded:
+        assert error < 0.05, error
+    else:
+        assert error > 0.05, error
+
+
 @pytest.mark.parametrize("scheme", ["fd", "spectral"])
 def test_implicit_operator_is_the_linearised_rhs(scheme):
-    """The IMEX block L (the scheme's symbols, incl. the FD Rhie–Chow term) applied to a random
-    perturbation with content up to the grid scale equals the central difference
+    """The implicit block L0 (the scheme's symbols, incl. the FD Rhie–Chow term) applied to a
+    random perturbation with content up to the grid scale equals the central difference
     [F(u_H + e v) - F(u_H - e v)]/(2 e) of the compiled RHS: error O(e^2) ~ 1e-8 plus round-off
     1e-16/e = 1e-12 of the scale (measured 3.7e-9 fd, 1.4e-9 spectral); accepted 1e-7.  With the
-    FD pc term dropped the mismatch is 0.48."""
+    FD pc term dropped the mismatch is 0.48.  And (I - g L0) applied to minv r gives r back."""
     pde = ConfinedGasPDE(0.9, 1e-3, scheme=scheme)
     grid = make_grid([20.0, 15.0], (16, 12))
+    disc = pde.discretisation(grid)
     v = pde.project(initial.random_fields(grid, 0.3, 10.0, seed=7)).data - imex.U_H[:, None, None]
     rhs = pde.make_rhs(grid)
     e = 1e-4
     u_h = np.broadcast_to(imex.U_H[:, None, None], v.shape)
+    want = disc.fft((rhs(u_h + e * v, 0.0) - rhs(u_h - e * v, 0.0)) / (2 * e))
+    stepper = imex.Stepper(pde, grid, imex.TABLEAUX["ars443"])
+    imex.operator_blocks(*stepper.symbols, imex.operator_rates(pde, 0.0), 0.3, stepper.lblk, stepper.minv)
+    got, x = np.empty_like(want), np.empty_like(want)
+    imex.apply_blocks(stepper.lblk, disc.fft(v), got)
+    assert np.abs(got - want).max() < 1e-7 * np.abs(want).max()
+    imex.apply_blocks(stepper.minv, want, x)
+    imex.apply_blocks(stepper.lblk, x, got)
+    assert np.abs(x - 0.3 * got - want).max() < 1e-12 * np.abs(want).max()
 
-    def fft(f):
-        return sfft.rfft2(f, axes=(-2, -1))
 
-    want = fft((rhs(u_h + e * v, 0.0) - rhs(u_h - e * v, 0.0)) / (2 * e))
-    x, lx = np.empty_like(want), np.empty_like(want)
-    imex.implicit_stage(fft(v), *imex.operator_symbols(pde, grid), imex.operator_rates(pde, 0.0), 0.0, x, lx)
-    assert np.abs(lx - want).max() < 1e-7 * np.abs(want).max()
+def test_solver_leaves_py_pde_registry_alone_and_refuses_other_pdes():
+    """Importing confgas.pde registers nothing with py-pde (a fresh interpreter); the solver class,
+    made on first use, refuses a PDE that is not a ConfinedGasPDE with a clear message."""
+    code = ("import pde.solvers.base as b; before = set(b.SolverBase._subclasses); import confgas.pde; "
+            "print(sorted(set(b.SolverBase._subclasses) - before))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+    import pde
+    state = pde.ScalarField.random_uniform(pde.UnitGrid([8]))
+    with pytest.raises(ValueError, match="ConfinedGasPDE"):
+        pde.DiffusionPDE().solve(state, 0.01, solver=imex.solver_class())

@@ -6,28 +6,28 @@ import pytest
 from confgas.pde import ConfinedGasPDE, initial, make_grid
 from confgas.pde import equations as eq
 from confgas.pde.fd import BETA
-from confgas.pde.spectral import SpectralRHS, wavenumbers
+from confgas.pde.spectral import symbols
 
 
-def spectral_grad(grid):
-    kx, ky = wavenumbers(grid)
-    spec = SpectralRHS(grid)
+def spectral_grad(pde, grid):
+    spec = pde.discretisation(grid)
+    gx, gy, _ = symbols(grid)
 
     def grad(f):
         f_hat = spec.fft(f)
-        return spec.ifft(spec.gx * f_hat), spec.ifft(spec.gy * f_hat)
+        return spec.ifft(gx * f_hat), spec.ifft(gy * f_hat)
 
     return grad, spec
 
 
 @pytest.mark.parametrize("alpha, d_h, amplitude", [(0.9, 1e-3, 0.05), (0.9, 0.0781695, 0.3), (0.5, 0.7, 0.2)])
 def test_spectral_rhs_equals_numpy_reference(alpha, d_h, amplitude):
-    """Same physics, same derivatives: agreement to round-off plus the Chebyshev coefficient
-    interpolation (converged to 1e-12 or replaced by direct lookups), so 1e-9 of the RHS scale.
+    """Same physics, same derivatives: agreement to round-off plus the resampled coefficient
+    table (error <= RTOL = 1e-10 of each field's scale, else direct lookups), so 1e-9 of the RHS scale.
     Cases: cooling branch, a T range spanning Delta*_st (the finitely smooth join), heating."""
     pde = ConfinedGasPDE(alpha, d_h, scheme="spectral")
     grid = make_grid([40.0, 30.0], (24, 20))
-    grad, spec = spectral_grad(grid)
+    grad, spec = spectral_grad(pde, grid)
     u = spec.project(initial.random_fields(grid, amplitude, 0.6, seed=3).data)
     got = pde.make_rhs(grid)(u, 0.0)
     ref = spec.ifft(spec.mask * spec.fft(eq.rhs_reference(u, grad, d_h, pde.table)))

@@ -10,14 +10,15 @@ import pytest
 from confgas.theory import shear_mode
 from pde_helpers import relative_error, run_mode
 
-STEPPERS = [("runge-kutta", {}), ("imex", {"tableau": "ars443"}), ("imex", {"tableau": "ars222"})]
+STEPPERS = [("runge-kutta", {}), ("imex", {"tableau": "ars443"}), ("imex", {"tableau": "ark3"}),
+            ("imex", {"tableau": "ark4"})]
 
 
 @pytest.mark.parametrize("scheme", ["spectral", "fd"])
-@pytest.mark.parametrize("solver, options", STEPPERS, ids=["rk45", "ars443", "ars222"])
+@pytest.mark.parametrize("solver, options", STEPPERS, ids=["rk45", "ars443", "ark3", "ark4"])
 def test_shear_mode_closed_form(scheme, solver, options):
     """alpha = 0.8 from Delta*(0) = 0.01, k = 0.5 (> k_perp at late times), s <= 30.  Spectral:
-    nonlinear ~1e-6, time error ~ 1e-11 x steps / 1e-3 <~ 3e-6; measured 1.3-1.4e-6 for all three
+    nonlinear ~1e-6, time error ~ 1e-11 x steps / 1e-3 <~ 3e-6; measured 1.3-1.4e-6 for all
     steppers, accepted 5e-6.  FD 16^2 adds the viscous-symbol error, (k h)^2/12 ~ 0.03 of
     eta k^2 s ~ 1.1; measured 1.34e-2, accepted 2.5e-2, which a missing eta (error O(1)) or a
     wrong rescaling term (Delta* factor ~3) fails."""

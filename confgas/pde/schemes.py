@@ -1,0 +1,98 @@
+"""Spatial discretisations of the reduced equations: a registry of :class:`Discretisation` classes.
+
+A discretisation is built for one periodic grid and the table's ``kernel_data``; it evaluates
+du/ds in physical space (:meth:`~Discretisation.rate`, for py-pde's explicit solvers) and as a
+spectrum (:meth:`~Discretisation.rate_hat`, for the Fourier-space IMEX solver), and declares
+what it supports: ``linearised`` (it has Fourier symbols, so the IMEX solver can treat its
+linearisation implicitly) and ``band_limited`` (it evolves only the modes of ``mask``).
+Register a new one with ``@register`` on its class (see :mod:`.spectral`, :mod:`.fd`, :mod:`.fv`).
+"""
+
+import os
+
+import numpy as np
+import scipy.fft as sfft
+
+from . import equations as eq
+
+WORKERS = os.cpu_count() or 1   # threads of scipy.fft
+SCHEMES = {}                    # name -> Discretisation subclass
+
+
+def register(cls):
+    """Class decorator: make ``cls`` available as ``scheme=cls.name``."""
+    SCHEMES[cls.name] = cls
+    return cls
+
+
+def get(name):
+    """The registered class of scheme ``name`` (ValueError naming the registered ones)."""
+    if name not in SCHEMES:
+        raise ValueError(f"scheme = {name!r} must be one of {sorted(SCHEMES)}")
+    return SCHEMES[name]
+
+
+class Discretisation:
+    """du/ds of the reduced equations on ``grid`` (base class; subclasses implement
+    :meth:`rate`, and :meth:`symbols` if ``linearised``).
+
+    Args:
+        grid: the periodic :class:`pde.CartesianGrid`.
+        kernel_data: the transport table's ``kernel_data``.
+        workers: threads of the Fourier transforms (default: all cores).
+    """
+
+    name = ""
+    linearised = True      # has Fourier symbols (IMEX-capable)
+    band_limited = False   # evolves only the modes of ``mask``
+
+    def __init__(self, grid, kernel_data, workers=WORKERS):
+        self.grid = grid
+        self.kd = kernel_data
+        self.shape = nx, ny = tuple(grid.shape)
+        self.workers = int(workers)
+        self.e0 = 0.5 * nx * ny            # spectrum of E_H = 1/2 at k = 0
+        self.mask = np.ones((nx, ny // 2 + 1))
+
+    # ------------------------------------------------------------- transforms
+    def fft(self, f):
+        return sfft.rfft2(f, axes=(-2, -1), workers=self.workers)
+
+    def ifft(self, f_hat):
+        return sfft.irfft2(f_hat, s=self.shape, axes=(-2, -1), workers=self.workers)
+
+    def deviation_spectrum(self, u):
+        """Spectrum of u - u_H, u_H = (1, 0, 0, 1/2)."""
+        du_hat = self.fft(u)
+        du_hat[0, 0, 0] -= 2 * self.e0
+        du_hat[3, 0, 0] -= self.e0
+        return du_hat
+
+    def state(self, du_hat):
+        """u = u_H + the inverse transform of ``du_hat``."""
+        u = self.ifft(du_hat)
+        u[0] += 1.0
+        u[3] += 0.5
+        return u
+
+    # ------------------------------------------------------------- evaluation
+    def rate(self, u, out, d_h, zeta_h):
+        """Fill ``out`` with du/ds; return ``(status, flat index of the first bad cell)``."""
+        raise NotImplementedError
+
+    def rate_hat(self, u, du_hat, d_h, zeta_h, out_hat):
+        """Fill ``out_hat`` with the spectrum of du/ds at ``u`` (``du_hat``: spectrum of u - u_H)."""
+        out = np.empty_like(u)
+        status, where = self.rate(u, out, d_h, zeta_h)
+        if status == eq.OK:
+            out_hat[...] = self.fft(out)
+        return status, where
+
+    def symbols(self):
+        """(gx, gy, lap, pc): Fourier symbols of the linearised scheme (rfft2 layout); ``pc`` is a
+        pressure-coupling term in d rho/ds (:mod:`.fd`), zero where there is none."""
+        raise ValueError(f'scheme "{self.name}" has no Fourier symbols (its linearisation is state dependent)')
+
+    def project(self, u):
+        """``u`` as the scheme represents it (band-limited if ``band_limited``)."""
+        return u

@@ -1,0 +1,192 @@
+"""Local transport prefactors per cell, from the Delta* table resampled once per evaluation.
+
+Within one right-hand-side evaluation Delta*_H is fixed, so every cell's coefficients are
+functions of the single variable ``D = Delta*_H/sqrt(T~)``.  :func:`resample` evaluates the table
+(:func:`confgas.theory.lookup.coefficients`) on a uniform grid in D spanning the cells' range
+(spacing <= ``H_D``), takes the node slopes from fifth-order finite differences and stores one
+cubic per interval (power basis, Hermite data).  It checks every interval at its midpoint against
+the table and marks the intervals whose error exceeds ``RTOL`` of the field's scale: there (the
+normal solutions are only finitely smooth at the steady state Delta*_st, docs/theory.md) the
+cells are looked up directly.  Per cell :func:`prefactors` then costs one square root, one
+division and five cubics, ~10 ns, against ~0.2 µs for a direct lookup (measured in
+``benchmarks/bench_pde.py``).
+
+The prefactors are those of the reduced equations (docs/hydrodynamics.md):
+
+    visc = sqrt(T~) eta*(D),   cond = sqrt(T~) kappa*(D)/2,   duf = T~^{3/2} mu*(D)/(2N),
+    sink = N^2 T~^{3/2} zeta*(D)/2,   z1c = zeta_1(D) N T~/2.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..theory import lookup
+from . import equations as eq
+
+H_D = 2e-3        # largest node spacing in D (interpolation error O(H_D^4) where smooth)
+RTOL = 1e-10      # intervals whose midpoint error exceeds RTOL x field scale are looked up directly
+SCALE_FLOOR = 0.1  # field scale = max(|field| over the nodes, SCALE_FLOOR): zeta* vanishes at
+                   # Delta*_st and zeta_1 at Delta* -> 0, where a relative error means nothing
+N_TRANSPORT = 5   # eta, kappa, mu, zeta, zeta1
+FIELDS = (3, 4, 5, 2, 6)   # their indices in lookup.COEFF_FIELDS
+# first-derivative weights (x 12 h) on five equispaced nodes, for the node at position p = 0..4
+_FD5 = np.array([[-25.0, 48.0, -36.0, 16.0, -3.0], [-3.0, -10.0, 18.0, -6.0, 1.0],
+                 [1.0, -8.0, 0.0, 8.0, -1.0], [-1.0, 6.0, -18.0, 10.0, 3.0],
+                 [3.0, -16.0, 36.0, -48.0, 25.0]]) / 12.0
+OK, OUT_OF_TABLE = eq.OK, eq.OUT_OF_TABLE
+
+
+@njit(cache=True)
+def work_arrays(kd):
+    """(poly, direct) work arrays of :func:`resample`, long enough for the whole table range."""
+    n = int(math.ceil(kd[0][lookup.D_MAX] / H_D)) + 8
+    return np.empty((n, N_TRANSPORT, 4)), np.empty(n, dtype=np.bool_)
+
+
+@njit(cache=True)
+def _values(kd, d, c, out, row):
+    status = lookup.coefficients(kd[0], kd[1], kd[2], kd[3], kd[4], kd[5], d, c)
+    for f in range(N_TRANSPORT):
+        out[row, f] = c[FIELDS[f]]
+    return status
+
+
+@njit(cache=True)
+def resample(kd, d_lo, d_hi, poly, direct):
+    """Cubics of (eta, kappa, mu, zeta, zeta1) on a uniform D grid covering [d_lo, d_hi].
+
+    Fills ``poly[k, f, :]`` (coefficients in t = (D - d0)/h - k) and ``direct[k]`` for the
+    intervals k < n.  Returns ``(status, d0, 1/h, n)``; status OUT_OF_TABLE if the range leaves
+    the table.
+    """
+    d_max = kd[0][lookup.D_MAX]
+    if not (d_lo > 0.0 and d_hi <= d_max):
+        return OUT_OF_TABLE, d_lo, 1.0, 1
+    width = max(d_hi - d_lo, 1e-9 * d_hi)
+    n = min(max(4, int(math.ceil(width / H_D))), poly.shape[0])
+    h = width / n
+    lo = min(d_lo, d_max - width)
+    y = np.empty((n + 1, N_TRANSPORT))
+    mid = np.empty((1, N_TRANSPORT))
+    c = np.empty(lookup.N_COEFF)
+    for i in range(n + 1):
+        if _values(kd, lo + i * h, c, y, i) != lookup.OK:
+            return OUT_OF_TABLE, lo, 1.0 / h, n
+    scale = np.full(N_TRANSPORT, SCALE_FLOOR)
+    for i in range(n + 1):
+        for f in range(N_TRANSPORT):
+            scale[f] = max(scale[f], abs(y[i, f]))
+    slope = np.empty((n + 1, N_TRANSPORT))   # h dY/dD
+    for i in range(n + 1):
+        s = min(max(i - 2, 0), n - 4)
+        for f in range(N_TRANSPORT):
+            acc = 0.0
+            for q in range(5):
+                acc += _FD5[i - s, q] * y[s + q, f]
+            slope[i, f] = acc
+    for k in range(n):
+        _values(kd, lo + (k + 0.5) * h, c, mid, 0)
+        direct[k] = False
+        for f in range(N_TRANSPORT):
+            y0, y1, m0, m1 = y[k, f], y[k + 1, f], slope[k, f], slope[k + 1, f]
+            poly[k, f, 0] = y0
+            poly[k, f, 1] = m0
+            poly[k, f, 2] = 3.0 * (y1 - y0) - 2.0 * m0 - m1
+            poly[k, f, 3] = 2.0 * (y0 - y1) + m0 + m1
+            half = y0 + 0.5 * (m0 + 0.5 * (poly[k, f, 2] + 0.5 * poly[k, f, 3]))
+            if abs(half - mid[0, f]) > RTOL * scale[f]:
+                direct[k] = True
+    return OK, lo, 1.0 / h, n
+
+
+@njit(inline="always", error_model="numpy")
+def interval(d_h, t_cell, d0, inv_h, n):
+    """(1/sqrt(T~), interval index k, position t in [0, 1]) of a cell on :func:`resample`'s grid."""
+    q = 1.0 / math.sqrt(t_cell)
+    u = (d_h * q - d0) * inv_h
+    k = min(max(int(u), 0), n - 1)
+    return q, k, min(max(u - k, 0.0), 1.0)
+
+
+@njit(inline="always", error_model="numpy")
+def scaled(n_cell, t_cell, q, eta, kap, mu, zeta, zeta1):
+    """(visc, cond, duf, sink, z1c) from the reduced coefficients (module docstring)."""
+    st = t_cell * q
+    tst = t_cell * st
+    return (st * eta, 0.5 * st * kap, 0.5 * tst * mu / n_cell, 0.5 * n_cell * n_cell * tst * zeta,
+            0.5 * zeta1 * n_cell * t_cell)
+
+
+@njit(inline="always", error_model="numpy")
+def prefactors(d_h, n_cell, t_cell, d0, inv_h, n, poly):
+    """(visc, cond, duf, sink, z1c) of one cell from the cubics of :func:`resample` (its
+    ``direct`` intervals are corrected afterwards by :func:`correct_direct`)."""
+    q, k, t = interval(d_h, t_cell, d0, inv_h, n)
+    return scaled(n_cell, t_cell, q,
+                  poly[k, 0, 0] + t * (poly[k, 0, 1] + t * (poly[k, 0, 2] + t * poly[k, 0, 3])),
+                  poly[k, 1, 0] + t * (poly[k, 1, 1] + t * (poly[k, 1, 2] + t * poly[k, 1, 3])),
+                  poly[k, 2, 0] + t * (poly[k, 2, 1] + t * (poly[k, 2, 2] + t * poly[k, 2, 3])),
+                  poly[k, 3, 0] + t * (poly[k, 3, 1] + t * (poly[k, 3, 2] + t * poly[k, 3, 3])),
+                  poly[k, 4, 0] + t * (poly[k, 4, 1] + t * (poly[k, 4, 2] + t * poly[k, 4, 3])))
+
+
+@njit(cache=True, error_model="numpy")
+def correct_direct(prim, d_h, kd, coef, d0, inv_h, n, direct):
+    """Overwrite ``coef`` by direct table lookups in the cells whose interval is ``direct``."""
+    if not direct[:n].any():
+        return
+    c = np.empty(lookup.N_COEFF)
+    for i in range(prim.shape[1]):
+        for j in range(prim.shape[2]):
+            q, k, _ = interval(d_h, prim[3, i, j], d0, inv_h, n)
+            if direct[k]:
+                lookup.coefficients(kd[0], kd[1], kd[2], kd[3], kd[4], kd[5], d_h * q, c)
+                coef[0, i, j], coef[1, i, j], coef[2, i, j], coef[3, i, j], coef[4, i, j] = scaled(
+                    prim[0, i, j], prim[3, i, j], q, c[3], c[4], c[5], c[2], c[6])
+
+
+@njit(cache=True)
+def d_range(prim, d_h):
+    """(smallest, largest) local D = d_h/sqrt(T~) over the cells (T~ = prim[3])."""
+    t_min, t_max = math.inf, 0.0
+    for v in prim[3].flat:
+        t_min = min(t_min, v)
+        t_max = max(t_max, v)
+    return d_h / math.sqrt(t_max), d_h / math.sqrt(t_min)
+
+
+@njit(cache=True, error_model="numpy")
+def local_coefficients(prim, d_h, kd, coef):
+    """Fill ``coef[:, i, j]`` = (visc, cond, duf, sink, z1c) per cell; ``prim`` = (N, w_x, w_y, T~).
+    Returns ``(status, flat index of a bad cell)`` (OUT_OF_TABLE at the coldest cell if the
+    cells' D range leaves the table)."""
+    nx, ny = prim.shape[1], prim.shape[2]
+    poly, direct = work_arrays(kd)
+    d_lo, d_hi = d_range(prim, d_h)
+    status, d0, inv_h, n = resample(kd, d_lo, d_hi, poly, direct)
+    if status != OK:
+        return status, int(np.argmin(prim[3]))
+    for i in range(nx):
+        for j in range(ny):
+            coef[0, i, j], coef[1, i, j], coef[2, i, j], coef[3, i, j], coef[4, i, j] = prefactors(
+                d_h, prim[0, i, j], prim[3, i, j], d0, inv_h, n, poly)
+    correct_direct(prim, d_h, kd, coef, d0, inv_h, n, direct)
+    return OK, -1
+
+
+@njit(cache=True)
+def diffusivities(u, d_h, kd):
+    """(max visc/N, max 2 cond/N) over the cells of the conservative state ``u``: the largest
+    kinematic viscosity (of omega) and heat diffusivity (of T~); NaN if ``u`` is unphysical."""
+    prim = np.empty((4, u.shape[1], u.shape[2]))
+    coef = np.empty((eq.N_COEF, u.shape[1], u.shape[2]))
+    if eq.primitives(u, prim)[0] != eq.OK or local_coefficients(prim, d_h, kd, coef)[0] != OK:
+        return math.nan, math.nan
+    nu, chi = 0.0, 0.0
+    for i in range(u.shape[1]):
+        for j in range(u.shape[2]):
+            nu = max(nu, coef[0, i, j] / prim[0, i, j])
+            chi = max(chi, 2.0 * coef[1, i, j] / prim[0, i, j])
+    return nu, chi
