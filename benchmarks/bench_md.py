@@ -1,12 +1,15 @@
-"""Benchmark of the event-driven MD (confgas.md): collisions per second and cost per collision.
+"""Benchmark of the event-driven MD (confgas.md) beside a compact C peer, in one run.
 
     python benchmarks/bench_md.py [--quick]
 
 Prints a table and writes ``benchmarks/results/bench_md.md`` and ``bench_md.png``:
-* Numba compile time (cold cache) and cache-load time, each in a fresh interpreter;
-* collisions per CPU second for N = 2000, n = 0.05: elastic, and the seed's run (alpha = 0.7,
-  Delta = 1e-4 v0(0)/sqrt 2, tau = 0 -> 400 through the 1e7-fold cooling);
-* cost per collision (elastic, n = 0.05) for N = 1e3 ... 1e6, and state memory per disk.
+* collisions per CPU second, N = 2000, n = 0.05, tau 0 -> 200, elastic and the seed's run
+  (alpha = 0.7, Delta = 1e-4 v0(0)/sqrt 2), against ``edmd_peer.c`` (same algorithm with a binary
+  heap; gcc -O3 -march=native -ffp-contract=off, at its best cell size) from the same initial
+  state, best of 3 interleaved repeats; the final temperatures show both ran the same trajectory;
+* cost per collision (elastic, n = 0.05) for N = 1e3 ... 1e6, and state memory per disk;
+* sampling overhead of the seed scene (samples every tau = 0.25, N = 2000, tau 0 -> 400);
+* wall time of ``python -m confgas.md seed`` (Figs. 5-8 and T from one run).
 """
 
 import argparse
@@ -16,81 +19,117 @@ import subprocess
 import sys
 import tempfile
 import time
+import tomllib
+from importlib import resources
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
-from confgas.md import EDMD  # noqa: E402
+from confgas.md import EDMD, random_state  # noqa: E402
+from confgas.md.scene import run_scene  # noqa: E402
 
-RESULTS = Path(__file__).parent / "results"
-FIRST_RUN = "import time; t = time.perf_counter(); from confgas.md import EDMD; " \
-            "EDMD.random(100, 0.05, 1.0, seed=0, alpha=0.9, delta=0.01).run(100); print(time.perf_counter() - t)"
-
-
-def startup_seconds(cache_dir):
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache_dir)}
-    out = subprocess.run([sys.executable, "-c", FIRST_RUN], env=env, capture_output=True, text=True, check=True)
-    return float(out.stdout)
+HERE = Path(__file__).parent
+RESULTS = HERE / "results"
+PEER_CELLS = (2.0, 3.0, 4.47)
+CASES = {"elastic": (1.0, 0.0), "seed run": (0.7, 1e-4)}  # Delta = 1e-4 v0(0)/sqrt 2 at T0 = 1
 
 
-def rate(sim, collisions, chunk=None):
-    """Collisions per CPU second over ``collisions`` collisions, run in chunks (like sampling).
+def build_peer(tmp):
+    exe = Path(tmp) / "edmd_peer"
+    subprocess.run(["gcc", "-O3", "-march=native", "-ffp-contract=off", "-o", str(exe), str(HERE / "edmd_peer.c"), "-lm"],
+                   check=True)
+    return exe
 
-    CPU time of this (single-threaded) process, so that other jobs on the shared cores do not
-    count; they still share the caches, so repeat on a quiet machine for the best figures."""
-    chunk = chunk or collisions
+
+def peer_rate(exe, state, n, box, alpha, delta, collisions, cell):
+    out = subprocess.run([str(exe), str(state), str(n), repr(box), repr(alpha), repr(delta), str(collisions),
+                          repr(cell), str(20 * n)], capture_output=True, text=True, check=True).stdout.split()
+    return int(out[0]) / float(out[1]), float(out[2])
+
+
+def confgas_rate(pos, vel, box, alpha, delta, collisions, chunk):
+    sim = EDMD(pos, vel, box, alpha=alpha, delta=delta)
     t = time.process_time()
     for _ in range(collisions // chunk):
         sim.run(chunk)
-    return collisions / (time.process_time() - t)
+    rate = collisions / (time.process_time() - t)
+    return rate, 0.5 * np.mean(np.sum(sim.velocities**2, axis=1))
+
+
+def seed_scene():
+    return tomllib.loads((resources.files("confgas.md") / "scenes" / "seed.toml").read_text())["md"]
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="N up to 1e5 and shorter runs")
+    parser.add_argument("--quick", action="store_true", help="N up to 1e5, one repeat")
     args = parser.parse_args()
-    rows = []
-    with tempfile.TemporaryDirectory() as cache:
-        cold, warm = startup_seconds(cache), startup_seconds(cache)
-    rows.append(("Numba compile + first run (cold cache)", f"{cold:.1f} s"))
-    rows.append(("start-up with cached kernels", f"{warm:.1f} s"))
-
-    n = 2000
-    elastic = EDMD.random(n, 0.05, 1.0, seed=1, alpha=1.0)
-    elastic.run(n)
-    r_el = rate(elastic, 400 * n // 2 if not args.quick else 50 * n, chunk=n // 4)
-    rows.append(("N = 2000, n = 0.05, alpha = 1", f"{r_el:.3g} collisions per CPU second"))
-    seed_run = EDMD.random(n, 0.05, 1.0, seed=1, alpha=0.7, delta=1e-4 * math.sqrt(2 * 1.0) / math.sqrt(2))  # 1e-4 v0(0)/sqrt 2
-    r_seed = rate(seed_run, 400 * n // 2, chunk=n // 4)  # sampling every tau = 0.25, as the scenes
-    t_ratio = 0.5 * (seed_run.velocities ** 2).sum(axis=1).mean()
-    rows.append(("N = 2000, seed run alpha = 0.7, tau 0 -> 400", f"{r_seed:.3g} collisions per CPU second (T/T0 = {t_ratio:.3g})"))
+    rows, repeats = [], 1 if args.quick else 3
+    n, tau = 2000, 200
+    pos, vel, box = random_state(n, 0.05, 1.0, seed=1)
+    EDMD(pos, vel, box).run(100)  # load the kernels
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = build_peer(tmp)
+        state = Path(tmp) / "state.bin"
+        np.concatenate([pos.ravel(), vel.ravel()]).tofile(state)
+        best = {}
+        for _ in range(repeats):
+            for case, (alpha, delta) in CASES.items():
+                r, t_end = confgas_rate(pos, vel, box, alpha, delta, tau * n // 2, n // 4)
+                best.setdefault((case, "confgas"), []).append((r, t_end))
+                for cell in PEER_CELLS:
+                    best.setdefault((case, cell), []).append(peer_rate(exe, state, n, box, alpha, delta, tau * n // 2, cell))
+    rates = {}
+    for case in CASES:
+        ours, t_ours = max(best[(case, "confgas")])
+        cell, (peer, t_peer) = max(((c, max(best[(case, c)])) for c in PEER_CELLS), key=lambda x: x[1][0])
+        rates[case] = (ours, peer)
+        rows.append((f"{case}: N = 2000, n = 0.05, tau 0 -> {tau}",
+                     f"confgas {ours:.3g} coll/s, C peer {peer:.3g} coll/s (cell {cell}), ratio {ours / peer:.2f} "
+                     f"(T/T0 at the end {t_ours:.6g} / {t_peer:.6g})"))
 
     sizes = [10**3, 10**4, 10**5] + ([] if args.quick else [10**6])
     costs = []
     for size in sizes:
-        t = time.perf_counter()
         sim = EDMD.random(size, 0.05, 1.0, seed=1, alpha=1.0)
-        setup = time.perf_counter() - t
-        sim.run(size // 2)  # one collision per particle to warm up
-        r = rate(sim, max(200_000, size) if not args.quick else max(50_000, size // 2))
-        costs.append(1e6 / r)
-        memory = sim.nbytes / size
-        rows.append((f"N = {size:.0e}, alpha = 1", f"{1e6 / r:.2f} us/collision (setup {setup:.1f} s, {memory:.0f} B/disk)"))
+        sim.run(size // 2)
+        collisions = max(200_000, size)
+        t = time.process_time()
+        sim.run(collisions)
+        costs.append(1e6 * (time.process_time() - t) / collisions)
+        rows.append((f"N = {size:.0e}, alpha = 1", f"{costs[-1]:.2f} us/collision, {sim.nbytes / size:.0f} B/disk"))
+    rows.append(("cost per collision, N = 1e6 / 1e3" if not args.quick else "N = 1e5 / 1e3", f"{costs[-1] / costs[0]:.2f}"))
+
+    md = seed_scene()
+    md["plots"] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        timing = {}
+        for label, every in (("sampled", md["sample_every"]), ("3 samples", 200.0)):
+            t = time.process_time()
+            run_scene({"md": {**md, "sample_every": every}}, Path(tmp) / label.replace(" ", ""), progress=False)
+            timing[label] = time.process_time() - t
+        share = 1 - timing["3 samples"] / timing["sampled"]
+        rows.append(("seed scene, samples every tau = 0.25 (1601)",
+                     f"{timing['sampled']:.2f} s, with 3 samples {timing['3 samples']:.2f} s: sampling {100 * share:.1f} %"))
+        t = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "confgas.md", "seed", "--out", str(Path(tmp) / "seed"), "--quiet"], check=True)
+        rows.append(("python -m confgas.md seed (Figs. 5-8 + T, one run)", f"{time.perf_counter() - t:.1f} s wall"))
 
     width = max(len(r[0]) for r in rows)
-    table = "\n".join(["| case | result |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows])
     print("\n".join(f"{a:<{width}}  {b}" for a, b in rows))
+    table = "\n".join(["| case | result |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows])
     RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "bench_md.md").write_text(f"# confgas.md benchmark\n\n{table}\n\n"
-                                         f"Machine: {os.cpu_count()} cores shared with other jobs (load average "
-                                         f"{os.getloadavg()[0]:.1f} at the end); one core used.\n")
+    (RESULTS / "bench_md.md").write_text(f"# confgas.md benchmark\n\n{table}\n\nMachine: {os.cpu_count()} cores shared "
+                                         f"with other jobs (load average {os.getloadavg()[0]:.1f} at the end); one core "
+                                         "used; CPU time of each process.\n")
     fig, ax = plt.subplots(figsize=(5, 3.5))
     ax.semilogx(sizes, costs, "o-")
     ax.set(xlabel="N (n = 0.05, alpha = 1)", ylabel="cost per collision (us)", ylim=(0, 1.3 * max(costs)),
-           title=f"confgas.md: {r_el:.3g} coll/s elastic, {r_seed:.3g} seed run (N = 2000)")
+           title="confgas.md: " + ", ".join(f"{c} {o / p:.2f}x C" for c, (o, p) in rates.items()) + " (N = 2000)")
     ax.title.set_fontsize(8)
     fig.tight_layout()
     fig.savefig(RESULTS / "bench_md.png", dpi=120)

@@ -31,7 +31,7 @@ COS = np.cos(2 * np.pi * np.arange(TABLE) / TABLE)
 SIN = np.sin(2 * np.pi * np.arange(TABLE) / TABLE)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def cos_sin_2pi(u):
     """``(cos 2 pi u, sin 2 pi u)``: table entry at the nearest multiple of 1/TABLE, rotated by
     the remainder ``|d| <= pi/TABLE`` (Taylor series to d^6, truncation < 1e-20)."""
@@ -40,12 +40,12 @@ def cos_sin_2pi(u):
     d = (s - j) * (2.0 * math.pi / TABLE)
     i = int(j) & (TABLE - 1)
     d2 = d * d
-    cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0))
-    sd = d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0)))
+    cd = 1.0 + d2 * (-1.0 / 2.0 + d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)))
+    sd = d * (1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0))))
     return COS[i] * cd - SIN[i] * sd, SIN[i] * cd + COS[i] * sd  # tables frozen into the kernel
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract"})
 def sample_flat(x, y, vx, vy, tloc, clock, box, out):
     """All observables at time ``clock`` of disks at ``(x, y)`` at their local times ``tloc``
     (positions ``x + vx (clock - tloc)``), written to ``out`` in the layout above."""
@@ -55,28 +55,27 @@ def sample_flat(x, y, vx, vy, tloc, clock, box, out):
         e += vx[i] * vx[i] + vy[i] * vy[i]
     t = 0.5 * e / n  # sum |v|^2 / (2N), m = 1, d = 2
     v0 = math.sqrt(2.0 * t)
-    out[:] = 0.0
-    s2 = s4 = s6 = 0.0
+    s2 = s4 = s6 = px = py = 0.0
+    # (field, wave) sums in the order of MODES, (cos, sin) each; scalars stay in registers
+    a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = a9 = a10 = a11 = a12 = a13 = a14 = a15 = 0.0
     inv_2t, inv_v0, inv_box = 1.0 / (2.0 * t), 1.0 / v0, 1.0 / box
     for i in range(n):
         c2 = (vx[i] * vx[i] + vy[i] * vy[i]) * inv_2t
         s2 += c2
         s4 += c2 * c2
         s6 += c2 * c2 * c2
-        out[MOMENTUM] += vx[i]
-        out[MOMENTUM + 1] += vy[i]
+        px += vx[i]
+        py += vy[i]
         cxk, sxk = cos_sin_2pi((x[i] + vx[i] * (clock - tloc[i])) * inv_box)
         cyk, syk = cos_sin_2pi((y[i] + vy[i] * (clock - tloc[i])) * inv_box)
         ux, uy, th = vx[i] * inv_v0, vy[i] * inv_v0, c2 - 1.0
-        m = FIRST_MODE  # (field, wave) pairs in the order of MODES
-        out[m], out[m + 1] = out[m] + ux * cyk, out[m + 1] + ux * syk
-        out[m + 2], out[m + 3] = out[m + 2] + ux * cxk, out[m + 3] + ux * sxk
-        out[m + 4], out[m + 5] = out[m + 4] + uy * cxk, out[m + 5] + uy * sxk
-        out[m + 6], out[m + 7] = out[m + 6] + uy * cyk, out[m + 7] + uy * syk
-        out[m + 8], out[m + 9] = out[m + 8] + cxk, out[m + 9] + sxk
-        out[m + 10], out[m + 11] = out[m + 10] + cyk, out[m + 11] + syk
-        out[m + 12], out[m + 13] = out[m + 12] + th * cxk, out[m + 13] + th * sxk
-        out[m + 14], out[m + 15] = out[m + 14] + th * cyk, out[m + 15] + th * syk
+        a0, a1, a2, a3 = a0 + ux * cyk, a1 + ux * syk, a2 + ux * cxk, a3 + ux * sxk
+        a4, a5, a6, a7 = a4 + uy * cxk, a5 + uy * sxk, a6 + uy * cyk, a7 + uy * syk
+        a8, a9, a10, a11 = a8 + cxk, a9 + sxk, a10 + cyk, a11 + syk
+        a12, a13, a14, a15 = a12 + th * cxk, a13 + th * sxk, a14 + th * cyk, a15 + th * syk
+    out[MOMENTUM], out[MOMENTUM + 1] = px, py
+    for m, a in enumerate((a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15)):
+        out[FIRST_MODE + m] = a
     out[0] = t
     out[1] = s4 / (2.0 * n) - 1.0  # <S2(c^2)> = <c^4>/2 - 1, c = v / v0 (EQ §3)
     out[2] = (n - 3.0 * s2 + 1.5 * s4 - s6 / 6.0) / n  # <S3(c^2)>, next Sonine (Laguerre) coefficient

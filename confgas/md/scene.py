@@ -14,7 +14,7 @@ Scene keys (in a ``[md]`` table, or at the top level of the dict):
 ``sample_every``   tau between samples of the observables (default 0.5)
 ``snapshots``      list of tau at which positions and velocities are stored (default none)
 ``checkpoint_every`` tau between checkpoints ``outdir/md_checkpoint.h5`` (default 50; 0: none)
-``flush_every``    samples buffered between writes to disk (default 64): a run killed hard loses
+``flush_every``    samples buffered between writes to disk (default 256): a run killed hard loses
                    at most this many samples (none on a Python exception); resumable from the
                    last checkpoint either way
 ``cell_size``      minimal cell side, in [1, L/4] (default 1/sqrt(n) clamped to that range)
@@ -66,7 +66,7 @@ def md_section(scene):
     md.setdefault("seed", 0)
     md.setdefault("sample_every", 0.5)
     md.setdefault("checkpoint_every", 50.0)
-    md.setdefault("flush_every", 64)
+    md.setdefault("flush_every", 256)
     md.setdefault("snapshots", [])
     md.setdefault("plots", [])
     if "delta_star0" in md:

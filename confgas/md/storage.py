@@ -8,6 +8,7 @@ Run file (one per run; samples appended in blocks, see :class:`H5MDWriter`)::
     particles/all/position     {step, time, value (n_snapshots, N, 2)}   only if snapshots were asked
     particles/all/velocity     idem
     observables/temperature, a2, a3, collisions_per_particle   {step, time, value}
+                               (one step and one time dataset, hard-linked into every series)
     observables/momentum       value (n_samples, 2)
     observables/modes/<name>   value (n_samples, 2) = (cos, sin) components, see observables.MODES
 
@@ -42,7 +43,7 @@ class H5MDWriter:
     and truncated to that many entries (restart from a checkpoint).
     """
 
-    def __init__(self, h5, sim, parameters, *, resume_samples=None, resume_snapshots=0, flush_every=64):
+    def __init__(self, h5, sim, parameters, *, resume_samples=None, resume_snapshots=0, flush_every=256):
         self.h5 = h5
         if resume_samples is None:
             _write_header(h5, sim, parameters)
@@ -58,6 +59,13 @@ class H5MDWriter:
         for m, name in enumerate(observables.MODES):
             start = 1 + observables.FIRST_MODE + 2 * m
             self._series.append((make("observables/modes", name, (2,)), slice(start, start + 2)))
+        if resume_samples is None:  # one step and one time dataset, hard-linked into every series (H5MD 1.1)
+            clock = self._series[0][0]
+            for series, _ in self._series[1:]:
+                for name in ("step", "time"):
+                    del series.group[name]
+                    series.group[name] = getattr(clock, name)
+                series.step, series.time = clock.step, clock.time
         self._buffer = np.empty((check_int("flush_every", flush_every, 1), 1 + observables.SIZE))
         self._steps, self._times = np.empty(len(self._buffer), np.int64), np.empty(len(self._buffer))
         self._pending = 0
@@ -88,8 +96,12 @@ class H5MDWriter:
         """Write the buffered samples and flush the file."""
         m = self._pending
         if m:
-            for series, columns in self._series:
-                series.extend(self._steps[:m], self._times[:m], self._buffer[:m, columns])
+            (clock, columns), *others = self._series
+            n = len(clock)
+            clock.extend(self._steps[:m], self._times[:m], self._buffer[:m, columns])
+            for series, columns in others:  # their step and time are the clock's
+                series.value.resize(n + m, axis=0)
+                series.value[n:] = self._buffer[:m, columns]
             self._pending = 0
         self.h5.flush()
 
