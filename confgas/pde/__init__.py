@@ -18,7 +18,7 @@ from .run import run_scene
 
 _THEORY = Path(__file__).parent.parent / "theory"
 refresh([equations.primitives, transport.local_coefficients, fd.rhs, fv.rhs, spectral._nodal_fluxes,
-         imex.operator_blocks, reference._integrate],
+         imex.implicit_operator, reference._integrate],
         [_THEORY / f"{m}.py" for m in ("lookup", "closed_forms", "normal_solutions")])
 
 __all__ = ["MODE_FIELDS", "ConfinedGasPDE", "make_grid", "make_state", "mode_amplitude", "mode_amplitudes",

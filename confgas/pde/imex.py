@@ -169,60 +169,79 @@ def _primitive_block(gx, gy, lap, pc, c, a):
     a[3, 3] = kap * lap - psi
 
 
-@njit(cache=True)
-def operator_blocks(gx, gy, lap, pc, mask, c, gdt, lblk, minv):
-    """Per wavevector: ``lblk`` = L0 on the conservative deviations (dN, dM_x, dM_y, dE =
-    (rho + theta)/2) and ``minv`` = (I - gdt L0)^-1 (identity and 0 outside ``mask``)."""
-    a = np.empty((4, 4), dtype=np.complex128)
-    m = np.empty((4, 8), dtype=np.complex128)
-    for i in range(gx.shape[0]):
-        for j in range(gx.shape[1]):
-            if mask[i, j] == 0.0:
-                lblk[i, j] = 0.0
-                minv[i, j] = 0.0
-                for p in range(4):
-                    minv[i, j, p, p] = 1.0
-                continue
-            _primitive_block(gx[i, j], gy[i, j], lap[i, j], pc[i, j], c, a)
-            # conservative basis: rho = dN, w = dM, theta = 2 dE - dN, and dE = (rho + theta)/2
-            for p in range(4):
-                a[p, 0] -= a[p, 3]
-                a[p, 3] *= 2.0
-            for q in range(4):
-                a[3, q] = 0.5 * (a[0, q] + a[3, q])
-            for p in range(4):
-                for q in range(4):
-                    lblk[i, j, p, q] = a[p, q]
-                    m[p, q] = (1.0 if p == q else 0.0) - gdt * a[p, q]
-                    m[p, q + 4] = 1.0 if p == q else 0.0
-            for col in range(4):              # Gauss–Jordan, partial pivoting
-                piv = col
-                for p in range(col + 1, 4):
-                    if abs(m[p, col]) > abs(m[piv, col]):
-                        piv = p
-                for q in range(8):
-                    m[col, q], m[piv, q] = m[piv, q], m[col, q]
-                f = 1.0 / m[col, col]
-                for q in range(8):
-                    m[col, q] *= f
-                for p in range(4):
-                    if p != col:
-                        f = m[p, col]
-                        for q in range(8):
-                            m[p, q] -= f * m[col, q]
-            for p in range(4):
-                for q in range(4):
-                    minv[i, j, p, q] = m[p, q + 4]
+def operator_symbols(disc):
+    """(gk, ex, ey, lap, pc, mask) of a discretisation: its first-derivative symbols are
+    (gx, gy) = i gk (ex, ey) with (ex, ey) a real unit vector (the longitudinal direction; (1, 0)
+    where gk = 0); ``lap``, ``pc`` as in :func:`_primitive_block`."""
+    gx, gy, lap, pc = disc.symbols()
+    kx, ky = np.broadcast_arrays(np.imag(gx), np.imag(gy))
+    gk = np.hypot(kx, ky)
+    safe = np.where(gk > 0, gk, 1.0)
+    ex, ey = np.where(gk > 0, kx / safe, 1.0), np.where(gk > 0, ky / safe, 0.0)
+    return tuple(np.ascontiguousarray(np.broadcast_to(v, gk.shape), dtype=float)
+                 for v in (gk, ex, ey, lap, pc, disc.mask))
 
 
 @njit(cache=True)
-def apply_blocks(blk, x, out):
-    """out[:, i, j] = blk[i, j] @ x[:, i, j]."""
+def _longitudinal_block(gk, lap, pc, c, a):
+    """L restricted to (rho, w_L, theta), w_L = e.w: :func:`_primitive_block` in the rotated basis,
+    where the transverse w_T = e_perp.w decouples with rate zeta/2 + eta lap."""
+    z, eta, kap, mu, z1, psi = c[0], c[1], c[2], c[3], c[4], c[5]
+    ig = 1j * gk
+    a[0, 0], a[0, 1], a[0, 2] = 0.5 * pc, -ig, 0.5 * pc
+    a[1, 0], a[1, 1], a[1, 2] = -0.5 * ig, 0.5 * z + eta * lap, -0.5 * ig
+    a[2, 0], a[2, 1], a[2, 2] = mu * lap - z, -(1 + z1) * ig, kap * lap - psi
+
+
+@njit(cache=True)
+def implicit_operator(gk, ex, ey, lap, pc, mask, c, h, x, out):
+    """Per wavevector, on the conservative deviations (dN, dM_x, dM_y, dE = (rho + theta)/2):
+    ``out = L0 x`` if h == 0, else ``out = (I - h L0)^-1 x`` (Cramer's rule on the longitudinal
+    3x3 block, the transverse part scalar); the identity (h > 0) or 0 (h == 0) outside ``mask``."""
+    a = np.empty((3, 3), dtype=np.complex128)
     for i in range(x.shape[1]):
         for j in range(x.shape[2]):
-            x0, x1, x2, x3 = x[0, i, j], x[1, i, j], x[2, i, j], x[3, i, j]
-            for p in range(4):
-                out[p, i, j] = blk[i, j, p, 0] * x0 + blk[i, j, p, 1] * x1 + blk[i, j, p, 2] * x2 + blk[i, j, p, 3] * x3
+            if mask[i, j] == 0.0:
+                for p in range(4):
+                    out[p, i, j] = x[p, i, j] if h > 0.0 else 0.0
+                continue
+            _longitudinal_block(gk[i, j], lap[i, j], pc[i, j], c, a)
+            e0, e1 = ex[i, j], ey[i, j]
+            rho, wx, wy = x[0, i, j], x[1, i, j], x[2, i, j]
+            th = 2.0 * x[3, i, j] - rho
+            wl, wt = e0 * wx + e1 * wy, e0 * wy - e1 * wx
+            dw = 0.5 * c[0] + c[1] * lap[i, j]
+            if h == 0.0:
+                y0 = a[0, 0] * rho + a[0, 1] * wl + a[0, 2] * th
+                y1 = a[1, 0] * rho + a[1, 1] * wl + a[1, 2] * th
+                y2 = a[2, 0] * rho + a[2, 1] * wl + a[2, 2] * th
+                yt = dw * wt
+            else:
+                m00, m01, m02 = 1.0 - h * a[0, 0], -h * a[0, 1], -h * a[0, 2]
+                m10, m11, m12 = -h * a[1, 0], 1.0 - h * a[1, 1], -h * a[1, 2]
+                m20, m21, m22 = -h * a[2, 0], -h * a[2, 1], 1.0 - h * a[2, 2]
+                c00, c01, c02 = m11 * m22 - m12 * m21, m12 * m20 - m10 * m22, m10 * m21 - m11 * m20
+                inv = 1.0 / (m00 * c00 + m01 * c01 + m02 * c02)
+                y0 = (c00 * rho + (m02 * m21 - m01 * m22) * wl + (m01 * m12 - m02 * m11) * th) * inv
+                y1 = (c01 * rho + (m00 * m22 - m02 * m20) * wl + (m02 * m10 - m00 * m12) * th) * inv
+                y2 = (c02 * rho + (m01 * m20 - m00 * m21) * wl + (m00 * m11 - m01 * m10) * th) * inv
+                yt = wt / (1.0 - h * dw)
+            out[0, i, j] = y0
+            out[1, i, j] = e0 * y1 - e1 * yt
+            out[2, i, j] = e1 * y1 + e0 * yt
+            out[3, i, j] = 0.5 * (y0 + y2)
+
+
+@njit(cache=True)
+def combine(x0, base, h, w_ex, w_im, fe, fi, n, out):
+    """out = base x0 + h sum_{j<n} (w_ex[j] fe[j] + w_im[j] fi[j]), in one pass over memory."""
+    for f in range(out.shape[0]):
+        for p in range(out.shape[1]):
+            for q in range(out.shape[2]):
+                acc = base * x0[f, p, q]
+                for j in range(n):
+                    acc += h * (w_ex[j] * fe[j, f, p, q] + w_im[j] * fi[j, f, p, q])
+                out[f, p, q] = acc
 
 
 def operator_rates(pde, s, nu=0.0, chi=0.0):
@@ -235,25 +254,20 @@ def operator_rates(pde, s, nu=0.0, chi=0.0):
 
 # ------------------------------------------------------------------ the stepper
 class Stepper:
-    """One IMEX step in Fourier space of ``pde`` on ``grid`` with ``tableau`` (module docstring).
-
-    :meth:`attempt` takes the spectrum ``x`` of u - u_H and the state ``u`` at time ``t`` and
-    returns ``(x_new, u_new, error)``; ``error`` is NaN if a stage went unphysical.
-    """
+    """One IMEX step in Fourier space of ``pde`` on ``grid`` with ``tableau`` (module docstring):
+    :meth:`begin` from a state, then :meth:`attempt` with a step size (again after a rejection).
+    Memory: the stage rates, 2 x stages x 4 complex spectra (~64 s N^2 bytes on an N^2 grid)."""
 
     def __init__(self, pde, grid, tableau: Tableau):
         self.pde, self.grid, self.tab = pde, grid, tableau
         self.disc = pde.discretisation(grid)
-        gx, gy, lap, pc = self.disc.symbols()
-        self.symbols = tuple(np.ascontiguousarray(v, dtype=d) for v, d in
-                             zip((gx, gy, lap, pc, self.disc.mask), (complex, complex, float, float, float)))
-        nx, nk = self.symbols[0].shape
-        self.lblk = np.empty((nx, nk, 4, 4), dtype=complex)
-        self.minv = np.empty((nx, nk, 4, 4), dtype=complex)
-        a_ex = tableau.a_ex
+        self.symbols = operator_symbols(self.disc)
+        shape = (4, *self.symbols[0].shape)
+        self.fe = np.zeros((tableau.stages, *shape), dtype=complex)
+        self.fi = np.zeros((tableau.stages, *shape), dtype=complex)
         b_ex, _ = tableau.weights()
         # the explicit stage rates that are ever used
-        self.need_fe = [bool(np.any(a_ex[:, j]) or b_ex[j] or tableau.e_ex[j]) for j in range(tableau.stages)]
+        self.need_fe = [bool(np.any(tableau.a_ex[:, j]) or b_ex[j] or tableau.e_ex[j]) for j in range(tableau.stages)]
 
     def begin(self, x0, u0, t):
         """Start a step from the spectrum ``x0`` of u0 - u_H at time ``t``: the rate of the first
@@ -266,56 +280,40 @@ class Stepper:
             pde.check(u0, t, self.grid)
             raise pde.stage_failure("at the start of a step")
         nu, chi = transport.diffusivities(u0, pde.delta_h(t), pde.kernel_data)
-        self._start = (x0, u0, t, rate0, operator_rates(pde, t, nu, chi))
+        coef = operator_rates(pde, t, nu, chi)
+        implicit_operator(*self.symbols, coef, 0.0, x0, self.fi[0])      # L0 x0: FE_0 = F(u0) - L0 x0
+        self.fe[0] = rate0 - self.fi[0]
+        self._start = (x0, u0, t, coef)
 
     def attempt(self, dt):
         """One step of size ``dt`` from :meth:`begin`'s state: ``(x_new, u_new, error)``, error NaN
         (and x_new, u_new None) if a stage went unphysical."""
-        tab, disc = self.tab, self.disc
-        x0, u0, t, rate0, coef = self._start
+        tab, disc, fe, fi = self.tab, self.disc, self.fe, self.fi
+        x0, u0, t, coef = self._start
         gdt = tab.gamma * dt
-        operator_blocks(*self.symbols, coef, gdt, self.lblk, self.minv)
-        fe, fi = [None] * tab.stages, [None] * tab.stages
-        rate = np.empty_like(x0)
-        x, u = x0, u0
-        for i in range(tab.stages):
-            if i > 0:
-                r = x0.copy()
-                for j in range(i):
-                    if tab.a_ex[i, j]:
-                        r += (dt * tab.a_ex[i, j]) * fe[j]
-                    if tab.a_im[i, j]:
-                        r += (dt * tab.a_im[i, j]) * fi[j]
-                x = np.empty_like(r)
-                apply_blocks(self.minv, r, x)
-                fi[i] = (x - r) / gdt
-                u = disc.state(x)
-            else:   # L0 x0, also where no implicit weight uses it: FE_0 = F(u0) - L0 x0
-                fi[0] = np.empty_like(x0)
-                apply_blocks(self.lblk, x0, fi[0])
+        r, x, rate = np.empty_like(x0), np.empty_like(x0), np.empty_like(x0)
+        for i in range(1, tab.stages):
+            combine(x0, 1.0, dt, tab.a_ex[i], tab.a_im[i], fe, fi, i, r)
+            implicit_operator(*self.symbols, coef, gdt, r, x)
+            np.subtract(x, r, out=fi[i])
+            fi[i] /= gdt
+            u = disc.state(x)
             if self.need_fe[i]:
-                if i == 0:
-                    fe[0] = rate0 - fi[0]
-                elif not self.pde.rate_hat(disc, u, x, t + tab.c[i] * dt, rate):
+                if not self.pde.rate_hat(disc, u, x, t + tab.c[i] * dt, rate):
                     return None, None, math.nan
-                else:
-                    fe[i] = rate - fi[i]
+                np.subtract(rate, fi[i], out=fe[i])
         if tab.b_ex is None:
             x_new, u_new = x, u
         else:
-            x_new = x0 + dt * _combine(*tab.weights(), fe, fi)
+            x_new = np.empty_like(x0)
+            combine(x0, 1.0, dt, *tab.weights(), fe, fi, tab.stages, x_new)
             u_new = disc.state(x_new)
-        err = dt * _combine(tab.e_ex, tab.e_im, fe, fi)
+        err = np.empty_like(x0)
+        combine(x0, 0.0, dt, tab.e_ex, tab.e_im, fe, fi, tab.stages, err)
         if tab.filter_error:
-            filtered = np.empty_like(err)
-            apply_blocks(self.minv, err, filtered)
-            err = filtered
+            implicit_operator(*self.symbols, coef, gdt, err, r)
+            err = r
         return x_new, u_new, float(np.abs(disc.ifft(err)).max())
-
-
-def _combine(w_ex, w_im, fe, fi):
-    """sum_j (w_ex[j] fe[j] + w_im[j] fi[j]) over the non-zero weights."""
-    return sum(w * f for ws, fs in ((w_ex, fe), (w_im, fi)) for w, f in zip(ws, fs) if w)
 
 
 def next_step(dt, err_rel, order):

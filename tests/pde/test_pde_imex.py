@@ -155,7 +155,8 @@ def test_implicit_operator_is_the_linearised_rhs(scheme):
     random perturbation with content up to the grid scale equals the central difference
     [F(u_H + e v) - F(u_H - e v)]/(2 e) of the compiled RHS: error O(e^2) ~ 1e-8 plus round-off
     1e-16/e = 1e-12 of the scale (measured 3.7e-9 fd, 1.4e-9 spectral); accepted 1e-7.  With the
-    FD pc term dropped the mismatch is 0.48.  And (I - g L0) applied to minv r gives r back."""
+    FD pc term dropped the mismatch is 0.48.  And (I - h L0) applied to the implicit solve of r
+    gives r back (the closed-form 3x3 inverse, to round-off)."""
     pde = ConfinedGasPDE(0.9, 1e-3, scheme=scheme)
     grid = make_grid([20.0, 15.0], (16, 12))
     disc = pde.discretisation(grid)
@@ -164,13 +165,12 @@ def test_implicit_operator_is_the_linearised_rhs(scheme):
     e = 1e-4
     u_h = np.broadcast_to(imex.U_H[:, None, None], v.shape)
     want = disc.fft((rhs(u_h + e * v, 0.0) - rhs(u_h - e * v, 0.0)) / (2 * e))
-    stepper = imex.Stepper(pde, grid, imex.TABLEAUX["ars443"])
-    imex.operator_blocks(*stepper.symbols, imex.operator_rates(pde, 0.0), 0.3, stepper.lblk, stepper.minv)
+    symbols, rates = imex.operator_symbols(disc), imex.operator_rates(pde, 0.0)
     got, x = np.empty_like(want), np.empty_like(want)
-    imex.apply_blocks(stepper.lblk, disc.fft(v), got)
+    imex.implicit_operator(*symbols, rates, 0.0, disc.fft(v), got)
     assert np.abs(got - want).max() < 1e-7 * np.abs(want).max()
-    imex.apply_blocks(stepper.minv, want, x)
-    imex.apply_blocks(stepper.lblk, x, got)
+    imex.implicit_operator(*symbols, rates, 0.3, want, x)
+    imex.implicit_operator(*symbols, rates, 0.0, x, got)
     assert np.abs(x - 0.3 * got - want).max() < 1e-12 * np.abs(want).max()
 
 
