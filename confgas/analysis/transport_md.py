@@ -7,13 +7,15 @@ units 1/l) is eta*.  Per alpha and seed, one run:
 1. random disks at T = 1 with ``Delta = Delta*_st sqrt(2)`` (first Sonine), so ``T_st ~ 1``;
    ``tau_equil`` collisions per particle reach the steady state, whose T, a2 and a3 are averaged
    over the second half of that stretch;
-2. from that state two decay runs with every mode imposed at once, ``v_x += +-amplitude v0
-   cos(k y)`` and ``v_y += +-amplitude v0 cos(k x)`` for each harmonic ``h`` (``k = 2 pi h/L``;
-   independent at linear order); the antithetic member ``(b+ - b-)/2`` of each projection
-   ``b = (2/N) sum v_x cos(k y)/v0`` cancels the thermal fluctuation already present at the start.
-   The run lasts ``efolds`` first-Sonine decay times of the lowest harmonic;
+2. from that state two decay runs with ``v_x += +-amplitude v0 cos(k y)`` for every harmonic
+   ``h`` at once (``k = 2 pi h/L``): a pure shear flow ``u_x(y)`` has no advection, so the
+   harmonics stay independent at any amplitude (up to viscous heating; crossed waves
+   ``u_x(y) + u_y(x)`` would couple through ``u.grad u`` at Reynolds numbers ~1).  The
+   antithetic member ``(b+ - b-)/2`` of each projection ``b = (2/N) sum v_x cos(k y)/v0``
+   cancels the thermal fluctuation already present at the start.  The run lasts ``efolds``
+   first-Sonine decay times of the lowest harmonic;
 3. a least-squares fit ``B exp(-lambda s)`` of each member over ``efolds`` decay times of its
-   harmonic gives ``eta*(k) = lambda/k^2`` (averaged over the two orientations).
+   harmonic gives ``eta*(k) = lambda/k^2``.
 
 Across seeds: mean and standard error; eta*(k) is extrapolated to k -> 0 by a weighted straight
 line in k^2.  The MD is at finite density: eta* in units of the dilute ``m n l v0`` is divided by
@@ -25,7 +27,7 @@ corrections are not known for the Delta model (for inelastic hard disks they are
 Scene table ``[transport_md]`` (defaults in :data:`DEFAULTS`)::
 
     alphas = [0.5, 0.7, 0.9]   N = 8000   density = 0.05   harmonics = [1, 2, 3]
-    amplitude = 0.15           seeds = 8   tau_equil = 40   efolds = 2.0   samples = 90
+    amplitude = 0.2            seeds = 8   tau_equil = 40   efolds = 2.0   samples = 90
 
 Output below the scene folder: ``transport_md/alpha<a>_seed<s>.h5`` (one atomic file per run, so an
 interrupted scene resumes where it stopped) and ``transport_md.h5`` with the table (layout in
@@ -48,7 +50,7 @@ from ..params import check_alpha, check_int, check_positive, check_range
 from ..theory import closed_forms as cf
 from .md_data import enskog_chi
 
-DEFAULTS = dict(alphas=[0.5, 0.7, 0.9], N=8000, density=0.05, harmonics=[1, 2, 3], amplitude=0.15, seeds=8,
+DEFAULTS = dict(alphas=[0.5, 0.7, 0.9], N=8000, density=0.05, harmonics=[1, 2, 3], amplitude=0.2, seeds=8,
                 tau_equil=40.0, efolds=2.0, samples=90, steady_densities=[], steady_N=4000, steady_seeds=4)
 RUN_KEYS = ("N", "density", "harmonics", "amplitude", "tau_equil", "efolds", "samples")   # what a decay run depends on
 STEADY_KEYS = ("steady_N", "tau_equil")
@@ -87,10 +89,8 @@ def enskog_viscosity_factor(density) -> float:
 
 
 def mode_projections(pos, vel, ks, v0):
-    """b[orientation, harmonic]: (2/N) sum_i v_x,i cos(k y_i)/v0 (k along y) and the same with
-    x and y exchanged (k along x), for every wavenumber in ``ks``."""
-    n = len(pos)
-    return np.array([[2 * float(np.cos(k * pos[:, 1 - a]) @ vel[:, a]) / (n * v0) for k in ks] for a in (0, 1)])
+    """b[harmonic] = (2/N) sum_i v_x,i cos(k y_i)/v0 for every wavenumber in ``ks``."""
+    return np.array([2 * float(np.cos(k * pos[:, 1]) @ vel[:, 0]) / (len(pos) * v0) for k in ks])
 
 
 def equilibrate(alpha, N, density, seed, tau_equil):
@@ -114,9 +114,9 @@ def equilibrate(alpha, N, density, seed, tau_equil):
 def steady_run(alpha, sec, seed):
     """One seed: the steady state (T, a2, a3) and the antithetic decay members.
 
-    All modes (both orientations, every harmonic) are imposed together: they are independent at
-    linear order.  ``s = int v0(t)/l dt`` uses the peculiar temperature (the modes' kinetic energy
-    ``b^2 v0^2/4`` per disk removed), so viscous heating does not bias the rates.
+    Every harmonic is imposed at once (module docstring).  ``s = int v0(t)/l dt`` uses the
+    peculiar temperature (the modes' kinetic energy ``b^2 v0^2/4`` per disk removed), so viscous
+    heating does not bias the rates.
     """
     from ..md import EDMD
 
@@ -136,9 +136,8 @@ def steady_run(alpha, sec, seed):
     for sign in (1.0, -1.0):
         vel = vel0.copy()
         for k in ks:
-            for a in (0, 1):
-                kick = sign * sec["amplitude"] * v0 * np.cos(k * pos0[:, 1 - a])
-                vel[:, a] += kick - kick.mean()
+            kick = sign * sec["amplitude"] * v0 * np.cos(k * pos0[:, 1])
+            vel[:, 0] += kick - kick.mean()
         # disks that just collided touch (distance 1 up to rounding), which the constructor
         # refuses as overlap: restart in a box larger by 1e-9 relative (density change 2e-9)
         run = EDMD(pos0 * (1 + STRETCH), vel, box * (1 + STRETCH), alpha=alpha, delta=sim.delta)
@@ -155,22 +154,21 @@ def steady_run(alpha, sec, seed):
         records.append((s_axis, np.array(b)))
     # both runs share the event count, not the clock: put the minus run on the plus run's s axis
     (s_p, b_p), (s_m, b_m) = records
-    b_m = np.stack([np.interp(s_p, s_m, b_m[:, a, j]) for a in (0, 1) for j in range(len(ks))], axis=1)
-    b_m = b_m.reshape(len(s_p), 2, len(ks))
+    b_m = np.stack([np.interp(s_p, s_m, b_m[:, j]) for j in range(len(ks))], axis=1)
     out = dict(T=stats[:, 0], a2=stats[:, 1], a3=stats[:, 2], harmonics={})
     for j, h in enumerate(sec["harmonics"]):
-        out["harmonics"][h] = dict(k_star=ks[j] * ell, s=s_p, member=(b_p[:, :, j] - b_m[:, :, j]).T / 2)
+        out["harmonics"][h] = dict(k_star=ks[j] * ell, s=s_p, member=(b_p[:, j] - b_m[:, j]) / 2)
     return out
 
 
 def member_rate(alpha, efolds, rec):
     """eta*(k) of one seed and harmonic: the fit over the first ``efolds`` first-Sonine decay
-    times of that harmonic, averaged over the two orientations."""
-    s, members = rec["s"], np.atleast_2d(rec["member"])
+    times of that harmonic (at least 4 samples)."""
+    s, member = rec["s"], rec["member"]
     k2 = rec["k_star"] ** 2
     keep = s <= 1.05 * efolds / (_first_sonine_steady(alpha).y[2] * k2)
     keep[:4] = True
-    return float(np.mean([decay_rate(s[keep], m[keep]) for m in members])) / k2
+    return decay_rate(s[keep], member[keep]) / k2
 
 
 def _first_sonine_steady(alpha):
@@ -204,7 +202,7 @@ def run_file(outdir, alpha, seed, density=None) -> Path:
 
 def write_run(path, alpha, seed, sec, res, keys=RUN_KEYS):
     """One run file: attrs alpha, seed, scene (JSON); datasets T, a2, a3 (steady samples);
-    groups h<harmonic>/ with attr k_star and datasets s, member (orientation, sample))."""
+    groups h<harmonic>/ with attr k_star and datasets s, member."""
     with atomic_h5(path) as h5:
         h5.attrs.update(alpha=alpha, seed=seed, scene=json.dumps({k: sec[k] for k in keys}))
         for key in ("T", "a2", "a3"):
