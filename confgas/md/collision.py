@@ -10,7 +10,7 @@ together.
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)  # allocates nothing: no reference counting (see kernels.leaf)
 def collide(vel, i, j, nx, ny, alpha, delta):
     """Apply (2.1)-(2.2) in place to rows ``i`` and ``j`` of ``vel`` (m = 1); return ``g_n``.
 

@@ -6,8 +6,10 @@ Scheme (one pending event per particle, O(N) memory):
   particle ``p`` stores its position at its own local time ``TLOC``.
 * The box is cut into ``ncell x ncell`` cells of side ``w >= sigma`` with ``ncell >= 4``, so a
   pair can touch only from the same or adjacent cells and the minimum image is the colliding
-  image. Each cell holds a doubly linked list of its particles; the cell index is authoritative
-  (it changes only at cell-crossing events), positions may sit a round-off outside it.
+  image. Each cell holds a linked list of its particles in the int32 array ``cells``: the first
+  particle of cell ``c`` is ``cells[c]``, the one after ``p`` is ``cells[ncell**2 + p]`` (``-1``
+  ends a list; ``PRV`` is the index in ``cells`` that points to ``p``). The cell index is
+  authoritative (it changes only at cell-crossing events), positions may sit a round-off outside.
 * Each particle stores its earliest predicted collision (time ``TC``, ``PARTNER`` and the
   partner's collision counter ``PCOUNT`` at prediction time), its next cell crossing (``TX``,
   ``XDIR``) and its event time ``TEV = min(TC, TX)``.
@@ -28,8 +30,9 @@ Scheme (one pending event per particle, O(N) memory):
 
 Memory layout: per-particle data are rows of a float array ``f`` (8 columns, one 64-byte cache
 line) X, Y, VX, VY, TLOC, TC, TX, TEV and of an int32 array ``k`` (16 columns, one line) CELL,
-NXT, PRV, COUNT, PARTNER, PCOUNT, XDIR, QSLOT, QNEXT, QPREV (calendar slot and list links).
-State tuple ``st = (f, k, head, bucket, cal, dt)`` with ``cal = [cur, particles in slots < nb]``
+PRV, COUNT, PARTNER, PCOUNT, XDIR, QSLOT, QNEXT, QPREV (calendar slot and list links); the cell
+lists' next pointers sit apart in ``cells`` (4 bytes a disk, read for every neighbour scanned).
+State tuple ``st = (f, k, cells, bucket, cal, dt)`` with ``cal = [cur, particles in slots < nb]``
 and ``dt = [bucket width]``; geometry tuple ``geo = (L, ncell, w)``; kernels take them unpacked.
 """
 
@@ -42,11 +45,11 @@ from .collision import collide
 
 INF = math.inf
 X, Y, VX, VY, TLOC, TC, TX, TEV = range(8)  # columns of f
-CELL, NXT, PRV, COUNT, PARTNER, PCOUNT, XDIR, QSLOT, QNEXT, QPREV = range(10)  # columns of k
+CELL, PRV, COUNT, PARTNER, PCOUNT, XDIR, QSLOT, QNEXT, QPREV = range(9)  # columns of k
 CUR, NLIST = range(2)  # entries of cal
 NOWHERE = -1  # QSLOT of a particle not in the calendar
 BUCKET_EVENTS = 2.0  # mean events per calendar bucket
-STATE_FIELDS = ("f", "k", "head", "bucket", "cal", "dt")
+STATE_FIELDS = ("f", "k", "cells", "bucket", "cal", "dt")
 
 
 def allocate_state(n, ncell):
@@ -57,7 +60,7 @@ def allocate_state(n, ncell):
     k = np.full((n, 16), -1, np.int32)
     k[:, COUNT] = k[:, PCOUNT] = 0
     k[:, QSLOT] = NOWHERE
-    return f, k, np.full(ncell * ncell, -1, np.int64), np.full(nb + 1, -1, np.int64), np.zeros(2, np.int64), np.ones(1)
+    return f, k, np.full(ncell * ncell + n, -1, np.int32), np.full(nb + 1, -1, np.int64), np.zeros(2, np.int64), np.ones(1)
 
 
 # Every kernel called inside the event loop is a leaf (it calls no other kernel and allocates
@@ -156,13 +159,14 @@ def _wrap(i, n):
 
 
 @leaf
-def scan(p, now, f, k, head, L, ncell, x0, x1, y0, y1):
+def scan(p, now, f, k, cells, L, ncell, x0, x1, y0, y1):
     """Lower p's pending collision with the particles in cells (cx + x0..x1, cy + y0..y1)."""
     cx, cy = k[p, CELL] % ncell, k[p, CELL] // ncell
+    nc = ncell * ncell
     px, py = f[p, X] + f[p, VX] * (now - f[p, TLOC]), f[p, Y] + f[p, VY] * (now - f[p, TLOC])
     for ix in range(cx + x0, cx + x1 + 1):
         for iy in range(cy + y0, cy + y1 + 1):
-            q = head[_wrap(ix, ncell) + ncell * _wrap(iy, ncell)]
+            q = cells[_wrap(ix, ncell) + ncell * _wrap(iy, ncell)]
             while q >= 0:
                 if q != p:
                     delay = contact_delay(_min_image(px - f[q, X] - f[q, VX] * (now - f[q, TLOC]), L),
@@ -170,7 +174,7 @@ def scan(p, now, f, k, head, L, ncell, x0, x1, y0, y1):
                                           f[p, VX] - f[q, VX], f[p, VY] - f[q, VY], f[p, TC] - now)
                     if now + delay < f[p, TC]:
                         f[p, TC], k[p, PARTNER], k[p, PCOUNT] = now + delay, q, k[q, COUNT]
-                q = k[q, NXT]
+                q = cells[nc + q]
 
 
 @leaf
@@ -196,36 +200,36 @@ def predict_crossing(p, now, f, k, ncell, w):
 
 # ---- cells ---------------------------------------------------------------------------------------
 @leaf
-def cell_insert(p, c, head, k):
-    k[p, CELL], k[p, NXT], k[p, PRV] = c, head[c], -1
-    if head[c] >= 0:
-        k[head[c], PRV] = p
-    head[c] = p
+def cell_insert(p, c, cells, k):
+    nxt = cells[c]
+    nc = cells.shape[0] - k.shape[0]
+    k[p, CELL], k[p, PRV], cells[nc + p] = c, c, nxt
+    if nxt >= 0:
+        k[nxt, PRV] = nc + p
+    cells[c] = p
 
 
 @leaf
-def cell_remove(p, head, k):
-    if k[p, PRV] >= 0:
-        k[k[p, PRV], NXT] = k[p, NXT]
-    else:
-        head[k[p, CELL]] = k[p, NXT]
-    if k[p, NXT] >= 0:
-        k[k[p, NXT], PRV] = k[p, PRV]
+def cell_remove(p, cells, k):
+    nxt = cells[cells.shape[0] - k.shape[0] + p]
+    cells[k[p, PRV]] = nxt
+    if nxt >= 0:
+        k[nxt, PRV] = k[p, PRV]
 
 
 @njit(cache=True, error_model="numpy")
-def rebuild(f, k, head, bucket, cal, dt, L, ncell, w):
+def rebuild(f, k, cells, bucket, cal, dt, L, ncell, w):
     """Put every particle (positions at TLOC = 0, inside the box) in its cell, predict all events
     and file them in a new calendar (clock at 0, bucket width from the median event time)."""
     n = f.shape[0]
-    head[:] = -1
+    cells[:] = -1
     for p in range(n - 1, -1, -1):  # insert in reverse so that lists run in index order
         cx = min(int(f[p, X] / w), ncell - 1)
         cy = min(int(f[p, Y] / w), ncell - 1)
-        cell_insert(p, cx + ncell * cy, head, k)
+        cell_insert(p, cx + ncell * cy, cells, k)
     for p in range(n):
         f[p, TC] = INF
-        scan(p, 0.0, f, k, head, L, ncell, -1, 1, -1, 1)
+        scan(p, 0.0, f, k, cells, L, ncell, -1, 1, -1, 1)
         predict_crossing(p, 0.0, f, k, ncell, w)
         f[p, TEV] = min(f[p, TC], f[p, TX])
     finite = f[:, TEV][f[:, TEV] < INF]
@@ -283,7 +287,7 @@ def crossed_cell(p, f, k, L, ncell):
 
 
 @njit(cache=True, error_model="numpy")
-def run_events(f, k, head, bucket, cal, dt, L, ncell, w, alpha, delta, now, n_coll, collapse_tol,
+def run_events(f, k, cells, bucket, cal, dt, L, ncell, w, alpha, delta, now, n_coll, collapse_tol,
                log_t, log_i, log_j, log_gn):
     """Process events until ``n_coll`` collisions have happened (a collision ends the call).
 
@@ -317,11 +321,11 @@ def run_events(f, k, head, bucket, cal, dt, L, ncell, w, alpha, delta, now, n_co
         if f[p, TX] <= f[p, TC]:
             advance(p, now, f)
             c = crossed_cell(p, f, k, L, ncell)
-            cell_remove(p, head, k)
-            cell_insert(p, c, head, k)
+            cell_remove(p, cells, k)
+            cell_insert(p, c, cells, k)
             # the newly adjacent row or column of cells, one further in the direction of motion
             d = k[p, XDIR]
-            scan(p, now, f, k, head, L, ncell, 1 if d == 0 else -1, -1 if d == 1 else 1,
+            scan(p, now, f, k, cells, L, ncell, 1 if d == 0 else -1, -1 if d == 1 else 1,
                  1 if d == 2 else -1, -1 if d == 3 else 1)
             predict_crossing(p, now, f, k, ncell, w)
             schedule(p, f, k, bucket, cal, dt)
@@ -329,7 +333,7 @@ def run_events(f, k, head, bucket, cal, dt, L, ncell, w, alpha, delta, now, n_co
         q = np.int64(k[p, PARTNER])
         if k[q, COUNT] != k[p, PCOUNT]:  # stale: the partner has collided since the prediction
             f[p, TC] = INF
-            scan(p, now, f, k, head, L, ncell, -1, 1, -1, 1)
+            scan(p, now, f, k, cells, L, ncell, -1, 1, -1, 1)
             schedule(p, f, k, bucket, cal, dt)
             continue
         advance(p, now, f)
@@ -349,7 +353,7 @@ def run_events(f, k, head, bucket, cal, dt, L, ncell, w, alpha, delta, now, n_co
             return 1, now, done, min(p, q), max(p, q), g_n
         for s in (p, q):
             f[s, TC] = INF
-            scan(s, now, f, k, head, L, ncell, -1, 1, -1, 1)
+            scan(s, now, f, k, cells, L, ncell, -1, 1, -1, 1)
             predict_crossing(s, now, f, k, ncell, w)
             schedule(s, f, k, bucket, cal, dt)
     return 0, now, done, -1, -1, 0.0
