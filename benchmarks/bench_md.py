@@ -116,7 +116,8 @@ def main():
         rows.append(("seed scene, samples every tau = 0.25 (1601)",
                      f"{timing['sampled']:.2f} s, with 3 samples {timing['3 samples']:.2f} s: sampling {100 * share:.1f} %"))
         t = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "confgas.md", "seed", "--out", str(Path(tmp) / "seed"), "--quiet"], check=True)
+        subprocess.run([sys.executable, "-m", "confgas.md", "seed", "--out", str(Path(tmp) / "seed"), "--quiet"],
+                       check=True, capture_output=True)
         rows.append(("python -m confgas.md seed (Figs. 5-8 + T, one run)", f"{time.perf_counter() - t:.1f} s wall"))
 
     width = max(len(r[0]) for r in rows)

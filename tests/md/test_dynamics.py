@@ -129,3 +129,21 @@ def test_kernel_cache_is_stamped_with_collision_source():
         pytest.skip("read-only Numba cache")
     sources = Path(kernels.__file__).read_bytes() + Path(collision.__file__).read_bytes()
     assert stamp.read_text() == hashlib.sha1(sources).hexdigest()
+
+
+def test_calendar_far_events_and_jumps_give_the_exact_sequence():
+    """Three head-on pairs on separate lines y = 5, 15, 30 of a 40 x 40 box (no other contacts):
+    elastic, so each pair exchanges velocities and meets again around the torus after
+    (L - 2 sigma)/|relative speed|. The slow pair collides at 8/2e-3 = 4000 while the bucket
+    width (from the median event time at t = 0) is ~0.24 with 16 slots: almost every event lies
+    beyond the calendar's horizon (overflow list, jumps to its earliest event). Times to 1e-12:
+    round-off of a few hundred flights of length <= 40."""
+    pos = np.array([[5, 5], [6.5, 5], [5, 15], [6.5, 15], [20, 30], [29, 30]], dtype=float)
+    vel = np.array([[1, 0], [-1, 0], [0.5, 0], [-0.5, 0], [1e-3, 0], [-1e-3, 0]])
+    sim = EDMD(pos, vel, 40.0, cell_size=10.0, sync_every=10**9)
+    fast = [(0.25 + 19 * k, 0, 1) for k in range(211)]   # relative speed 2: 0.5/2, then 38/2
+    medium = [(0.5 + 38 * k, 2, 3) for k in range(106)]  # relative speed 1
+    expected = sorted(fast + medium + [(4000.0, 4, 5)])
+    log = sim.run(len(expected), record_events=True)
+    np.testing.assert_array_equal(np.c_[log.i, log.j], [(i, j) for _, i, j in expected])
+    np.testing.assert_allclose(log.time, [t for t, _, _ in expected], rtol=1e-12)
