@@ -26,7 +26,7 @@ from .. import __version__
 from ..io import atomic_h5
 from ..params import check_alpha, check_int, check_positive, check_range
 from . import closed_forms as cf
-from . import lookup
+from . import heating_tail, lookup
 from . import normal_solutions as ns
 from . import sonine_transport
 
@@ -76,7 +76,9 @@ class TransportTable:
         alpha: coefficient of normal restitution, 0 < alpha <= 1.
         delta_range: (lo, hi), the Delta* interval lookups need; only the branches it touches
             are built (lo = 0 means "down to the HCS").  hi <= d_far.
-        d_far: start of the heating branch (EQ §5 convention, default 2).
+        d_far: start of the heating branch (EQ §5 convention, default 2); below the Delta* where
+            its damping rates change sign (:func:`confgas.theory.heating_tail.limits`, 4.6 at
+            alpha = 0.7), beyond which no normal solution exists.
         points: grid points per branch (uniform in the branch variable x).
         rtol: relative tolerance of the ODE solver.
         cache: reuse a table built earlier in this process or found in the on-disk cache
@@ -94,7 +96,9 @@ class TransportTable:
                  sonine=1):
         self.alpha = check_alpha(alpha)
         self.sonine = check_int("sonine", sonine, 1, SONINE_MAX)
-        self.d_far = float(check_range("d_far", d_far, 0.0, 10.0, lo_open=True))
+        # beyond heating_tail's anti-damping limit (~4-5.7) a start at d_far is amplified, not forgotten
+        self.d_far = float(check_range("d_far", d_far, 0.0, heating_tail.limits(self.alpha).d_antidamped,
+                                       lo_open=True, hi_open=True))
         lo, hi = (float(v) for v in delta_range)
         check_range("delta_range[0]", lo, 0.0, self.d_far, hi_open=True)
         check_range("delta_range[1]", hi, lo, self.d_far, lo_open=True)
