@@ -199,6 +199,10 @@ class EDMD:
     @classmethod
     def from_state(cls, state):
         """Rebuild a simulation from :meth:`get_state` output (no re-prediction: bit for bit)."""
+        missing = [name for name in kernels.STATE_FIELDS if name not in state]
+        if missing:
+            raise ValueError(f"state: no {missing} (a checkpoint of an older event-loop layout?); "
+                             f"expected {list(kernels.STATE_FIELDS)}")
         self = cls.__new__(cls)
         self.alpha, self.delta = float(state["alpha"]), float(state["delta"])
         self.sync_every, self.collapse_tol = int(state["sync_every"]), float(state["collapse_tol"])

@@ -1,14 +1,11 @@
 """Figures of an MD run file: the seed's Figs. 5-8 and the temperature history."""
 
 import h5py
-import matplotlib
+import numpy as np
+from matplotlib.collections import EllipseCollection
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import EllipseCollection  # noqa: E402
-
-from ..theory import steady_state  # noqa: E402
+from ..theory import steady_state
 
 
 def _modes(fig, h5, names, labels, ylabel):
@@ -73,9 +70,8 @@ def draw(path, md, outdir):
     with h5py.File(path, "r") as h5:
         for name in md["plots"]:
             size = (5.2 * len(md["snapshots"]), 5.6) if name == "fig7" else (7, 4.2)
-            fig = plt.figure(figsize=size, layout="constrained")
+            fig = Figure(figsize=size, layout="constrained")  # no pyplot: no global backend state
             FIGURES[name](fig, h5, md)
             fig.suptitle(f"{name}: N = {md['N']}, n = {md['density']}, alpha = {md['alpha']}, "
                          f"Delta/v0(0) = {md['delta'] / (2 * md['T0']) ** 0.5:.3g}", fontsize=9)
             fig.savefig(outdir / f"{name}.png", dpi=110)
-            plt.close(fig)
