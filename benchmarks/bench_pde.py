@@ -96,6 +96,45 @@ def sweep(label, amps, s, wavevectors, reference, grids, tols):
     return rows
 
 
+def lookup_section():
+    """Cost per cell and error of the per-evaluation resampled coefficient table
+    (:func:`confgas.pde.transport.local_coefficients`) on 1024^2 cells, beside the direct table
+    lookup (:func:`confgas.theory.lookup.coefficients_many`) in the same run."""
+    from confgas.pde import transport
+    from confgas.theory import TransportTable, lookup
+    lines = ["## Transport coefficients per cell (1024^2 cells)", "",
+             "Resampled table (`confgas.pde.transport`) against the direct lookup, same cells, same run.  Error: "
+             "max over cells and the five prefactors of |resampled - direct| / max(|direct|, 0.1 x scale).", "",
+             "| alpha | Delta*_H | T~ range | resampled [ns/cell] | direct [ns/cell] | ratio | max error |",
+             "|---|---|---|---|---|---|---|"]
+    rng = np.random.default_rng(1)
+    for alpha, d_h, (t_lo, t_hi) in ((0.8, 0.02, (0.5, 2.0)), (0.7, 0.05, (2.5e-3, 4.0)), (0.9, 1e-3, (0.9, 1.1))):
+        kd = TransportTable(alpha, delta_range=(0.0, 2.0)).kernel_data
+        prim = np.ones((4, 1024, 1024))
+        prim[0] = rng.uniform(0.5, 2.0, prim[0].shape)
+        prim[3] = np.exp(rng.uniform(np.log(t_lo), np.log(t_hi), prim[3].shape))
+        coef = np.empty((5, *prim.shape[1:]))
+        transport.local_coefficients(prim, d_h, kd, coef)
+        t0 = time.perf_counter()
+        for _ in range(3):
+            transport.local_coefficients(prim, d_h, kd, coef)
+        fast = (time.perf_counter() - t0) / 3 / prim[0].size
+        d = (d_h / np.sqrt(prim[3])).ravel()
+        t0 = time.perf_counter()
+        vals, _ = lookup.coefficients_many(*kd, d)
+        slow = (time.perf_counter() - t0) / d.size
+        n, t = prim[0].ravel(), prim[3].ravel()
+        st = np.sqrt(t)
+        ref = np.array([st * vals[:, 3], 0.5 * st * vals[:, 4], 0.5 * t * st * vals[:, 5] / n,
+                        0.5 * n * n * t * st * vals[:, 2], 0.5 * vals[:, 6] * n * t])
+        scale = np.maximum(np.abs(ref), 0.1 * np.abs(ref).max(axis=1, keepdims=True))
+        err = float((np.abs(coef.reshape(5, -1) - ref) / scale).max())
+        lines.append(f"| {alpha} | {d_h:g} | [{t_lo:g}, {t_hi:g}] | {fast * 1e9:.1f} | {slow * 1e9:.1f} | "
+                     f"{slow / fast:.0f}x | {err:.1e} |")
+        print(lines[-1], flush=True)
+    return lines
+
+
 SCALE = dict(alpha=0.8, d0=0.02, box=20.0, amplitude=0.2, t_end=20.0)
 
 
@@ -210,7 +249,7 @@ def main():
     args = parser.parse_args()
     RESULTS.mkdir(exist_ok=True)
     if args.only_scale:
-        lines = ["# PDE benchmark: research grids (confgas.pde)", "", *scale_section(args.quick)]
+        lines = ["# PDE benchmark: research grids (confgas.pde)", "", *lookup_section(), "", *scale_section(args.quick)]
         (RESULTS / "bench_pde_scale.md").write_text("\n".join(lines) + "\n")
         print("\n".join(lines))
         return
@@ -287,7 +326,7 @@ def main():
     lines += ["", f"Largest amplitude with <= 1 % deviation from the linear theory: {limit:.2f} x the seed's "
               f"(rho(0) = {limit * 1e-3:.1e}), interpolated in log-log.", ""]
 
-    lines += ["", *scale_section(args.quick)]
+    lines += ["", *lookup_section(), "", *scale_section(args.quick)]
     (RESULTS / "bench_pde.md").write_text("\n".join(lines) + "\n")
     plot(rows, factors, errs)
     print("\n".join(lines[-3:]))

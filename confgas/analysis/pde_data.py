@@ -8,24 +8,18 @@ from .modes import from_pde
 OPTIONS = {"grid", "scheme", "solver", "imex_scheme", "tolerance"}
 
 
-SOLVERS = ("runge-kutta", "imex")
-
-
 def pde_options(options: dict, where: str) -> dict:
     """The ``pde = {...}`` options of a comparison table, checked before anything runs: unknown
-    keys, an unknown scheme or solver, and the pair (fv, imex) are refused."""
-    from ..pde.model import SCHEMES   # comparisons run the PDE anyway
+    keys, an unknown scheme or solver, and a solver the scheme cannot run are refused."""
+    from ..pde import schemes   # comparisons run the PDE anyway
 
     unknown = set(options) - OPTIONS
     if unknown:
         raise ValueError(f"{where}.pde: unknown keys {sorted(unknown)}; allowed {sorted(OPTIONS)}")
-    scheme, solver = options.get("scheme", "spectral"), options.get("solver", "runge-kutta")
-    if scheme not in SCHEMES:
-        raise ValueError(f"{where}.pde.scheme = {scheme!r}; allowed {SCHEMES}")
-    if solver not in SOLVERS:
-        raise ValueError(f"{where}.pde.solver = {solver!r}; allowed {SOLVERS}")
-    if (scheme, solver) == ("fv", "imex"):
-        raise ValueError(f"{where}.pde: scheme 'fv' runs with solver 'runge-kutta' only (no linearised operator)")
+    try:
+        schemes.solver_for(options.get("scheme", "spectral"), options.get("solver"))
+    except ValueError as err:
+        raise ValueError(f"{where}.pde: {err}") from None
     return dict(options)
 
 

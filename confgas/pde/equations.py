@@ -50,18 +50,26 @@ def primitives(u, prim):
     Returns ``(status, flat index of the first bad cell)``.
     """
     nx, ny = u.shape[1], u.shape[2]
+    code = np.zeros(nx, dtype=np.int64)
+    first = np.zeros(nx, dtype=np.int64)
     for i in range(nx):
         for j in range(ny):
             n, mx, my, e = u[0, i, j], u[1, i, j], u[2, i, j], u[3, i, j]
             if not (math.isfinite(n) and math.isfinite(mx) and math.isfinite(my) and math.isfinite(e)):
-                return NOT_FINITE, i * ny + j
+                code[i], first[i] = NOT_FINITE, j
+                break
             if not n > 0.0:
-                return BAD_DENSITY, i * ny + j
+                code[i], first[i] = BAD_DENSITY, j
+                break
             wx, wy = mx / n, my / n
             t = 2.0 * e / n - wx * wx - wy * wy
             if not t > 0.0:
-                return BAD_TEMPERATURE, i * ny + j
+                code[i], first[i] = BAD_TEMPERATURE, j
+                break
             prim[0, i, j], prim[1, i, j], prim[2, i, j], prim[3, i, j] = n, wx, wy, t
+    for i in range(nx):
+        if code[i] != OK:
+            return code[i], i * ny + first[i]
     return OK, -1
 
 

@@ -10,20 +10,27 @@ one evaluation of the scheme's spectral rate (17 transforms for ``spectral``, se
 (the inverses of ``I - gamma dt L0`` are formed once per step attempt).
 
 Stabilisation of the explicit remainder (add and subtract).  Where local transport
-coefficients exceed the homogeneous ones (hot, dilute regions), the remainder holds an explicit
-diffusion ``div((nu(x) - nu0) grad)`` that would limit the step like an explicit scheme.  So
-``L0`` uses, instead of eta*_H and kappa*_H, the upper bounds ``eta0 = max(eta*_H, max_x visc/N)``
-and ``kappa0 = max(kappa*_H, max_x 2 cond/N)`` of the kinematic viscosity and heat diffusivity of
-the state at the start of the step (:func:`confgas.pde.transport.diffusivities`).  Frozen
-coefficients, the test ``y' = -z y (implicit) + (1 - r) z y (explicit)`` with r = nu/nu0 in
-(0, 1] and z = dt nu0 k^2 > 0 has, for the globally stiffly accurate ARS(4,4,3) scheme,
-``|R| <= 1`` for all z (measured: sup_z |R| = 1, |R(inf)| <= 0.5 over r in [0.001, 1.5]), so
-the step is not limited by diffusion however the coefficients vary; without the bound (r up to
-the local-to-homogeneous ratio, > 2 in clusters) it is limited to z < ~11.  The additive pairs
-of Kennedy & Carpenter (ARK3(2)4L[2]SA, ARK4(3)6L[2]SA), whose update adds an undamped explicit
-stage, are stable only for z below a bound that shrinks as r departs from 1 (about 30–40 at
-r = 0.5–0.8): they are kept for smooth, nearly homogeneous flows, where r ~ 1 and their higher
-order pays (``tests/pde/test_pde_imex.py`` checks both statements).
+coefficients differ from the homogeneous ones (dense or dilute, cold or hot regions), the
+remainder holds an explicit diffusion ``div((nu(x) - nu0) grad)`` that can limit the step like an
+explicit scheme.  Frozen coefficients, the test ``y' = -z y (implicit) + (1 - r) z y (explicit)``
+(r = nu/nu0 the local-to-implicit ratio, z = dt nu0 k^2) has ``|R| <= 1`` for all z > 0
+exactly when the scheme is stable whatever the grid:
+
+* ARS(4,4,3), globally stiffly accurate: for every r in (0, 1.9] (sup_z |R| = 1, measured;
+  unstable beyond z ~ 11 at r = 2, ~ 2.7 at r = 2.5);
+* the Kennedy–Carpenter pairs, whose update adds an explicit stage undamped: only at r = 1; the
+  stable range of z shrinks as r leaves 1 (ARK4: z < 875 at r = 1.1, 660 at 1.15, 46 at 1.2,
+  145 at 0.9, 40 at 0.8, 31 at 0.7).
+
+So ``L0`` takes, instead of eta*_H and kappa*_H, ``eta0 = max(nu_max/r_max, nu_min)`` from the
+range [nu_min, nu_max] of the kinematic viscosity visc/N of the state at the start of the step
+(:func:`confgas.pde.transport.diffusivities`), and likewise kappa0 from the heat diffusivity
+2 cond/N, with ``r_max`` per tableau (:attr:`Tableau.r_max`: 1.5 for ARS(4,4,3), margin for the
+growth of nu within a step; 1.1 for ARK4, 1 for ARK3): all cells then have r <= r_max, and a
+uniform state keeps L0 the exact linearisation.  ARS(4,4,3) is so unconditionally stable however
+the coefficients vary; the ARK pairs stay stable for the large z of fine grids only while
+nu_max/nu_min stays close to 1 (smooth, nearly homogeneous flows), where their order pays
+(``tests/pde/test_pde_imex.py`` checks these statements).
 
 Error control: each tableau has embedded weights; the error ``dt sum_j (e_E,j FE_j + e_I,j FI_j)``
 is filtered by ``(I - gamma dt L0)^-1`` for the ARS scheme (whose embedded solution is not
@@ -47,6 +54,7 @@ from . import equations as eq
 from . import transport
 
 SOLVER_NAME = "confgas-imex"   # py-pde registry name (unique to this package)
+DEFAULT_TABLEAU = "ars443"     # unconditionally stable with the bounded L0 (module docstring)
 U_H = np.array([1.0, 0.0, 0.0, 0.5])
 
 
@@ -65,6 +73,7 @@ class Tableau:
     e_ex: np.ndarray     # update weights minus embedded weights
     e_im: np.ndarray
     filter_error: bool   # filter the error estimate by (I - gamma dt L0)^-1
+    r_max: float         # largest local/implicit coefficient ratio with a large stable z (docstring)
 
     @property
     def c(self):
@@ -105,10 +114,10 @@ def _ars443():
         return w
 
     return Tableau("ars443", 3, 2, a_ex, a_im, None, None, a_ex[-1] - order2([0, 1, 2, 3]),
-                   a_im[-1] - order2([1, 2, 3]), True)
+                   a_im[-1] - order2([1, 2, 3]), True, 1.5)
 
 
-def _kennedy_carpenter(name, order, a_ex, a_im_low, gamma, b, b_hat):
+def _kennedy_carpenter(name, order, r_max, a_ex, a_im_low, gamma, b, b_hat):
     s = len(b)
     a_e = np.zeros((s, s))
     a_i = np.zeros((s, s))
@@ -119,12 +128,12 @@ def _kennedy_carpenter(name, order, a_ex, a_im_low, gamma, b, b_hat):
         a_i[i, i] = gamma
     a_i[-1, :-1], a_i[-1, -1] = b[:-1], gamma     # stiffly accurate implicit part
     b, b_hat = np.array(b), np.array(b_hat)
-    return Tableau(name, order, order - 1, a_e, a_i, b, b, b - b_hat, b - b_hat, False)
+    return Tableau(name, order, order - 1, a_e, a_i, b, b, b - b_hat, b - b_hat, False, r_max)
 
 
 _register(_ars443())
 _register(_kennedy_carpenter(
-    "ark3", 3,
+    "ark3", 3, 1.0,
     [[1767732205903 / 2027836641118],
      [5535828885825 / 10492691773637, 788022342437 / 10882634858940],
      [6485989280629 / 16251701735622, -4246266847089 / 9704473918619, 10755448449292 / 10357097424841]],
@@ -136,7 +145,7 @@ _register(_kennedy_carpenter(
     [2756255671327 / 12835298489170, -10771552573575 / 22201958757719, 9247589265047 / 10645013368117,
      2193209047091 / 5459859503100]))
 _register(_kennedy_carpenter(
-    "ark4", 4,
+    "ark4", 4, 1.1,
     [[1 / 2], [13861 / 62500, 6889 / 62500],
      [-116923316275 / 2393684061468, -2731218467317 / 15368042101831, 9408046702089 / 11113171139209],
      [-451086348788 / 2902428689909, -2682348792572 / 7519795681897, 12662868775082 / 11960479115383,
@@ -198,8 +207,8 @@ def implicit_operator(gk, ex, ey, lap, pc, mask, c, h, x, out):
     """Per wavevector, on the conservative deviations (dN, dM_x, dM_y, dE = (rho + theta)/2):
     ``out = L0 x`` if h == 0, else ``out = (I - h L0)^-1 x`` (Cramer's rule on the longitudinal
     3x3 block, the transverse part scalar); the identity (h > 0) or 0 (h == 0) outside ``mask``."""
-    a = np.empty((3, 3), dtype=np.complex128)
     for i in range(x.shape[1]):
+        a = np.empty((3, 3), dtype=np.complex128)
         for j in range(x.shape[2]):
             if mask[i, j] == 0.0:
                 for p in range(4):
@@ -234,22 +243,30 @@ def implicit_operator(gk, ex, ey, lap, pc, mask, c, h, x, out):
 
 @njit(cache=True)
 def combine(x0, base, h, w_ex, w_im, fe, fi, n, out):
-    """out = base x0 + h sum_{j<n} (w_ex[j] fe[j] + w_im[j] fi[j]), in one pass over memory."""
-    for f in range(out.shape[0]):
-        for p in range(out.shape[1]):
+    """out = base x0 + h sum_{j<n} (w_ex[j] fe[j] + w_im[j] fi[j]), in one pass over memory
+    (zero weights skip their arrays)."""
+    for p in range(out.shape[1]):
+        for f in range(out.shape[0]):
             for q in range(out.shape[2]):
                 acc = base * x0[f, p, q]
                 for j in range(n):
-                    acc += h * (w_ex[j] * fe[j, f, p, q] + w_im[j] * fi[j, f, p, q])
+                    if w_ex[j] != 0.0:
+                        acc += (h * w_ex[j]) * fe[j, f, p, q]
+                    if w_im[j] != 0.0:
+                        acc += (h * w_im[j]) * fi[j, f, p, q]
                 out[f, p, q] = acc
 
 
-def operator_rates(pde, s, nu=0.0, chi=0.0):
-    """Coefficients (zeta, eta0, kappa0, mu, zeta1, psi) of L0 at Delta*_H(s), with eta0 and
-    kappa0 raised to the bounds ``nu`` and ``chi`` of the kinematic viscosity and heat
-    diffusivity (module docstring)."""
+def operator_rates(pde, s, bounds=None, r_max=1.0):
+    """Coefficients (zeta, eta0, kappa0, mu, zeta1, psi) of L0 at Delta*_H(s); with ``bounds`` =
+    (nu_min, nu_max, chi_min, chi_max) of the state's kinematic viscosity and heat diffusivity,
+    ``eta0 = max(nu_max/r_max, nu_min)`` and likewise kappa0 (module docstring)."""
     r = pde.homogeneous_rates(s)
-    return np.array([r["zeta"], max(r["eta"], nu), max(r["kappa"], chi), r["mu"], r["zeta1"], r["psi"]])
+    eta, kappa = r["eta"], r["kappa"]
+    if bounds is not None:
+        nu_lo, nu_hi, chi_lo, chi_hi = bounds
+        eta, kappa = max(nu_hi / r_max, nu_lo), max(chi_hi / r_max, chi_lo)
+    return np.array([r["zeta"], eta, kappa, r["mu"], r["zeta1"], r["psi"]])
 
 
 # ------------------------------------------------------------------ the stepper
@@ -279,8 +296,8 @@ class Stepper:
         if not pde.rate_hat(self.disc, u0, x0, t, rate0):
             pde.check(u0, t, self.grid)
             raise pde.stage_failure("at the start of a step")
-        nu, chi = transport.diffusivities(u0, pde.delta_h(t), pde.kernel_data)
-        coef = operator_rates(pde, t, nu, chi)
+        bounds = transport.diffusivities(u0, pde.delta_h(t), pde.kernel_data)
+        coef = operator_rates(pde, t, bounds, self.tab.r_max)
         implicit_operator(*self.symbols, coef, 0.0, x0, self.fi[0])      # L0 x0: FE_0 = F(u0) - L0 x0
         self.fe[0] = rate0 - self.fi[0]
         self._start = (x0, u0, t, coef)
@@ -340,13 +357,13 @@ def solver_class():
             backend: only ``"numpy"`` (the kernels are compiled by themselves).
             adaptive: adapt the step to ``tolerance`` (absolute max-norm error per step).
             tolerance: error per step for adaptive stepping.
-            tableau: ``"ars443"`` (default), ``"ark3"`` or ``"ark4"`` (see :data:`TABLEAUX`).
+            tableau: ``"ars443"`` (:data:`DEFAULT_TABLEAU`), ``"ark3"`` or ``"ark4"`` (:data:`TABLEAUX`).
         """
 
         name = SOLVER_NAME
         dt_min = 1e-10
 
-        def __init__(self, pde, *, backend="numpy", adaptive=True, tolerance=1e-8, tableau="ars443"):
+        def __init__(self, pde, *, backend="numpy", adaptive=True, tolerance=1e-8, tableau=DEFAULT_TABLEAU):
             if not hasattr(pde, "rate_hat"):
                 raise ValueError(f'solver "{SOLVER_NAME}" solves confgas.pde.ConfinedGasPDE only, '
                                  f"not {type(pde).__name__}")

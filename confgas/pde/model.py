@@ -25,9 +25,9 @@ from pde.pdes.base import PDEBase
 
 from ..errors import UnphysicalStateError
 from ..params import check_alpha, check_positive
-from ..theory import TransportTable, lookup
+from ..theory import TransportTable, heating_tail, lookup
 from . import equations as eq
-from . import fd, fv, imex, schemes, spectral  # noqa: F401  (fd, fv, spectral register their schemes)
+from . import fd, fv, imex, schemes, spectral, ssp, weno  # noqa: F401  (fd, fv, spectral, weno register their schemes)
 from .modes import check_wavevector
 from .reference import Reference, delta_h
 
@@ -76,6 +76,7 @@ class ConfinedGasPDE(PDEBase):
         self.d_max = float(self.kernel_data[0][lookup.D_MAX])   # largest tabulated Delta*
         self.reference = Reference(self.table, self.delta_star0)
         self.last_rhs_failure = None
+        self.last_accepted = None   # (s, min T~) of the last state that passed check()
         self._discretisations = {}
 
     # ---------------------------------------------------------------- reference state
@@ -128,15 +129,15 @@ class ConfinedGasPDE(PDEBase):
         out.data = self.discretisation(state.grid).project(state.data)
         return out
 
-    def _evaluate(self, evaluate, out, t, grid):
-        """Run ``evaluate(d_h, zeta_h) -> (status, where)`` at time ``t``; on an unphysical stage
+    def _evaluate(self, evaluate, out, t, grid, u):
+        """Run ``evaluate(d_h, zeta_h) -> (status, where)`` on the state ``u`` at time ``t``; on an unphysical stage
         keep the first cause in ``last_rhs_failure``, fill ``out`` with NaN and return False."""
         d_h = delta_h(self.reference.x, self.reference.r, self.reference.h, t)
         status, where = evaluate(d_h, eq.reference_rate(d_h, self.kernel_data)) if math.isfinite(d_h) else (-1, -1)
         if status == eq.OK:
             return True
         if status != eq.NOT_FINITE or self.last_rhs_failure is None:   # keep the first cause
-            self.last_rhs_failure = (status, where, t, grid)
+            self.last_rhs_failure = (status, where, t, grid, self._local_delta(u, where, d_h))
         out[...] = math.nan
         return False
 
@@ -146,7 +147,7 @@ class ConfinedGasPDE(PDEBase):
 
         def rhs(u, t):
             out = np.empty_like(u)
-            self._evaluate(lambda d_h, zeta_h: disc.rate(u, out, d_h, zeta_h), out, t, grid)
+            self._evaluate(lambda d_h, zeta_h: disc.rate(u, out, d_h, zeta_h), out, t, grid, u)
             return out
 
         return rhs
@@ -155,7 +156,7 @@ class ConfinedGasPDE(PDEBase):
         """Spectrum of du/ds at time ``t`` into ``out_hat`` (:meth:`Discretisation.rate_hat
         <confgas.pde.schemes.Discretisation.rate_hat>`); False (and NaN) on an unphysical stage."""
         return self._evaluate(lambda d_h, zeta_h: disc.rate_hat(u, du_hat, d_h, zeta_h, out_hat),
-                              out_hat, t, disc.grid)
+                              out_hat, t, disc.grid, u)
 
     def evolution_rate(self, state, t: float = 0):
         """du/ds as a field (py-pde's numpy backend entry point)."""
@@ -188,17 +189,57 @@ class ConfinedGasPDE(PDEBase):
             if not (math.isfinite(d_h) and d_h / math.sqrt(prim[3].flat[i]) <= self.d_max):
                 status, where = eq.OUT_OF_TABLE, i
         if status == eq.OK:
+            self.last_accepted = (t, float(prim[3].flat[i]))
             return
         if status == eq.NOT_FINITE and self.last_rhs_failure is not None:
             raise self.stage_failure("it propagated into the accepted step")
-        raise UnphysicalStateError(eq.CAUSES[status], time=t, where=self.describe_cell(grid, where))
+        cause = eq.CAUSES[status] if status != eq.OUT_OF_TABLE else \
+            self.table_limit_message(self.delta_h(t) / math.sqrt(prim[3].flat[where]), self.delta_h(t))
+        raise UnphysicalStateError(cause, time=t, where=self.describe_cell(grid, where))
+
+    def _local_delta(self, u, where, d_h):
+        """Local Delta* = Delta*_H/sqrt(T~) of cell ``where`` of the state ``u`` (NaN if unknown)."""
+        if where < 0 or not math.isfinite(d_h):
+            return math.nan
+        n, m_x, m_y, e = (float(u[f].flat[where]) for f in range(4))
+        t_cell = (2 * e - (m_x * m_x + m_y * m_y) / n) / n
+        return d_h / math.sqrt(t_cell) if t_cell > 0 else math.inf
+
+    def table_limit_message(self, d_local, d_h, stage=None):
+        """The cause of a stop on the table limit: the local Delta* reached, the limit, what the
+        table leaves out there and what to do (docs/theory.md#heating-branch-and-the-d_far-convention);
+        ``stage`` says in which time-step stage, if not in an accepted step."""
+        lim = heating_tail.limits(self.alpha)
+        where = f" {stage}" if stage else ""
+        text = (f"{eq.CAUSES[eq.OUT_OF_TABLE]}{where}: local Delta* = {d_local:.4g} (Delta*_H = {d_h:.4g}, T/T_H = "
+                f"{(d_h / d_local) ** 2:.3g} in the coldest cell) is beyond the table's limit {self.d_max:g} "
+                f"(its d_far = {self.table.d_far:g}). Left out there: the Delta injection reheats such a cell within "
+                f"one collision, so it has no hydrodynamics (scale separation ends near Delta* = "
+                f"{lim.d_scale_separation:.2f}, the first-Sonine f0 turns negative above {lim.d_positive:.2f}); a "
+                f"larger d_far (pass table=TransportTable(alpha, delta_range=(0, d), d_far=d), d < "
+                f"{lim.d_antidamped:.3g}) only moves the limit")
+        if stage and self.last_accepted is not None:
+            s_ok, t_ok = self.last_accepted
+            text += f". The last accepted step (s = {s_ok:.6g}) had T/T_H >= {t_ok:.3g} everywhere"
+            if d_h / math.sqrt(t_ok) < 0.1 * self.d_max:   # far from the limit a step before
+                text += (", so this is an undershoot of a trial stage at a steep front or shock, not a cold "
+                         "cluster: use the shock-capturing scheme 'fv', a finer grid or a smaller tolerance")
+            else:
+                text += " (already near the limit: a cold region, check it on a finer grid)"
+        elif not stage:
+            text += ("; if it persists on a finer grid and with scheme 'fv', the run has reached a region only "
+                     "the MD describes")
+        return text
 
     def stage_failure(self, context):
         """UnphysicalStateError for the first unphysical right-hand-side stage since the last
         accepted step (``context`` says how the run ended)."""
-        status, where, t, grid = self.last_rhs_failure
-        cause = eq.CAUSES.get(status, "Delta*_H beyond the reference trajectory")
-        return UnphysicalStateError(f"{cause} in a time-step stage ({context})", time=t,
+        status, where, t, grid, d_local = self.last_rhs_failure
+        stage = f"in a time-step stage ({context})"
+        cause = f"{eq.CAUSES.get(status, 'Delta*_H beyond the reference trajectory')} {stage}"
+        if status == eq.OUT_OF_TABLE and math.isfinite(d_local):
+            cause = self.table_limit_message(d_local, self.delta_h(t), stage)
+        return UnphysicalStateError(cause, time=t,
                                     where=self.describe_cell(grid, where) if where >= 0 else None)
 
     @staticmethod
@@ -215,14 +256,14 @@ class ConfinedGasPDE(PDEBase):
         ``solver="imex"`` is :mod:`confgas.pde.imex` (for schemes with a linearisation; options
         ``tableau``, ``adaptive``, ``tolerance``)."""
         if solver in ("imex", imex.SOLVER_NAME):
-            if not self.scheme_class.linearised:
-                raise ValueError(f'solver "imex" needs the linearised scheme as its implicit part; scheme '
-                                 f'"{self.scheme}" has none (its linearisation is state dependent), use an '
-                                 'explicit solver such as "runge-kutta"')
+            schemes.solver_for(self.scheme, "imex")
             solver = imex.solver_class()
+        elif solver in ("ssp-rk3", ssp.SOLVER_NAME):
+            solver = ssp.solver_class()
         t_end = t_range if np.isscalar(t_range) else t_range[1]
         self.reference.extend(float(t_end) + 1.0)
         self.last_rhs_failure = None
+        self.last_accepted = None
         self._rhs_grid = None
         return super().solve(state, t_range, dt, tracker, backend=backend, solver=solver,
                              ret_info=ret_info, **kwargs)

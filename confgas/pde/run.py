@@ -12,8 +12,10 @@ level or in the project scene's ``[model]`` and ``[initial]`` tables).  Amplitud
 ``grid``            ``[nx, ny]`` cells (default ``[32, 32]``)
 ``scheme``          ``"spectral"`` (default), ``"fd"`` (2nd-order finite volume, Rhie–Chow) or
                     ``"fv"`` (shock-capturing finite volume, MUSCL/Rusanov; explicit solvers only)
-``solver``          ``"runge-kutta"`` (py-pde RK45, default) or ``"imex"``;
-                    ``imex_scheme`` ``"ars443"`` (default), ``"ark3"`` or ``"ark4"`` (:mod:`.imex`)
+``solver``          ``"imex"`` (default for schemes with a linearisation: ``spectral``, ``fd``) or
+                    ``"runge-kutta"`` (py-pde RK45; the only one for ``fv``);
+                    ``imex_scheme``: a tableau of :data:`confgas.pde.imex.TABLEAUX`, default
+                    :data:`~confgas.pde.imex.DEFAULT_TABLEAU`
 ``tolerance``       absolute error per step of adaptive stepping (default 1e-8; the fields are
                     O(1), so use ~1e-6 x the perturbation amplitude for 1e-6 relative error)
 ``adaptive``        adaptive steps (default true); ``dt``: initial or fixed step
@@ -39,7 +41,7 @@ from ..errors import UnphysicalStateError
 from ..io import open_run_file, write_parameters
 from ..params import check_int, check_positive, complex_amplitude
 from ..theory.linear import MODE_FIELDS
-from . import initial
+from . import initial, schemes
 from .model import ConfinedGasPDE, make_grid
 from .storage import UNITS, H5Tracker, snapshots_path
 
@@ -48,8 +50,8 @@ SCENE_KEYS = {"alpha", "delta_star0", "t_end", "box", "k0", "grid", "scheme", "s
               "snapshot_every", "progress"}
 
 
-def run(pde: ConfinedGasPDE, state, t_end, path, *, solver="runge-kutta", tolerance=1e-8, adaptive=True,
-        dt=None, imex_scheme="ars443", track=None, sample_interval=1.0, snapshot_every=0, progress=True,
+def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8, adaptive=True,
+        dt=None, imex_scheme=None, track=None, sample_interval=1.0, snapshot_every=0, progress=True,
         parameters=None, trackers_extra=()):
     """Evolve ``state`` to ``t_end`` and write ``path`` (see :mod:`confgas.pde.storage`).
 
@@ -60,13 +62,14 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver="runge-kutta", tolera
     taken until then (its ``pde`` attributes ``status``/``error`` say why).
     """
     t_end = float(check_positive("t_end", t_end))
+    solver = schemes.solver_for(pde.scheme, solver)
     sample_interval = float(check_positive("sample_interval", sample_interval))
     snapshot_every = check_int("snapshot_every", snapshot_every, 0)
     grid = state.grid
     track = track if track is not None else [(2 * math.pi / (grid.axes_bounds[0][1] - grid.axes_bounds[0][0]), 0.0)]
     track = [pde.check_resolved(grid, k, "tracked wavevector") for k in track]
     kwargs = dict(adaptive=adaptive, tolerance=float(check_positive("tolerance", tolerance)))
-    if solver == "imex":
+    if solver == "imex" and imex_scheme is not None:
         kwargs["tableau"] = imex_scheme
     path = Path(path)
     with open_run_file(path) as h5:
@@ -157,9 +160,9 @@ def run_scene(scene: dict, outdir) -> Path:
         state = initial.from_primitives(grid, *fields)
     track = cfg.get("track") or [m["k"] for m in modes] or None
     outdir = Path(outdir)
-    path, _, _ = run(pde, state, cfg["t_end"], outdir / "pde.h5", solver=cfg.get("solver", "runge-kutta"),
+    path, _, _ = run(pde, state, cfg["t_end"], outdir / "pde.h5", solver=cfg.get("solver"),
                      tolerance=cfg.get("tolerance", 1e-8), adaptive=cfg.get("adaptive", True), dt=cfg.get("dt"),
-                     imex_scheme=cfg.get("imex_scheme", "ars443"), track=track,
+                     imex_scheme=cfg.get("imex_scheme"), track=track,
                      sample_interval=cfg.get("sample_interval", 1.0), snapshot_every=cfg.get("snapshot_every", 0),
                      progress=cfg.get("progress", True), parameters={"pde": cfg})
     from .plots import plot_modes

@@ -17,6 +17,7 @@ from . import equations as eq
 
 WORKERS = os.cpu_count() or 1   # threads of scipy.fft
 SCHEMES = {}                    # name -> Discretisation subclass
+SOLVERS = ("imex", "runge-kutta")   # confgas.pde.imex, py-pde's RK45
 
 
 def register(cls):
@@ -30,6 +31,21 @@ def get(name):
     if name not in SCHEMES:
         raise ValueError(f"scheme = {name!r} must be one of {sorted(SCHEMES)}")
     return SCHEMES[name]
+
+
+def solver_for(scheme, solver=None):
+    """``solver`` checked against ``scheme`` (ValueError naming the allowed ones), or the default:
+    ``"imex"`` for a scheme with a linearisation (steps set by accuracy, not by the grid),
+    ``"runge-kutta"`` otherwise (the implicit part of the IMEX solver is the linearisation)."""
+    linearised = get(scheme).linearised
+    if solver is None:
+        return "imex" if linearised else "runge-kutta"
+    if solver not in SOLVERS:
+        raise ValueError(f"solver = {solver!r} must be one of {SOLVERS}")
+    if solver == "imex" and not linearised:
+        raise ValueError(f'solver "imex" needs the linearised scheme as its implicit part; scheme "{scheme}" has '
+                         'none (its linearisation is state dependent): use solver "runge-kutta"')
+    return solver
 
 
 class Discretisation:

@@ -178,15 +178,17 @@ def local_coefficients(prim, d_h, kd, coef):
 
 @njit(cache=True)
 def diffusivities(u, d_h, kd):
-    """(max visc/N, max 2 cond/N) over the cells of the conservative state ``u``: the largest
-    kinematic viscosity (of omega) and heat diffusivity (of T~); NaN if ``u`` is unphysical."""
+    """(min, max) over the cells of the conservative state ``u`` of the kinematic viscosity
+    visc/N (of omega) and of the heat diffusivity 2 cond/N (of T~): ``(nu_min, nu_max, chi_min,
+    chi_max)``; NaN if ``u`` is unphysical."""
     prim = np.empty((4, u.shape[1], u.shape[2]))
     coef = np.empty((eq.N_COEF, u.shape[1], u.shape[2]))
     if eq.primitives(u, prim)[0] != eq.OK or local_coefficients(prim, d_h, kd, coef)[0] != OK:
-        return math.nan, math.nan
-    nu, chi = 0.0, 0.0
+        return math.nan, math.nan, math.nan, math.nan
+    nu_lo, nu_hi, chi_lo, chi_hi = math.inf, 0.0, math.inf, 0.0
     for i in range(u.shape[1]):
         for j in range(u.shape[2]):
-            nu = max(nu, coef[0, i, j] / prim[0, i, j])
-            chi = max(chi, 2.0 * coef[1, i, j] / prim[0, i, j])
-    return nu, chi
+            nu, chi = coef[0, i, j] / prim[0, i, j], 2.0 * coef[1, i, j] / prim[0, i, j]
+            nu_lo, nu_hi = min(nu_lo, nu), max(nu_hi, nu)
+            chi_lo, chi_hi = min(chi_lo, chi), max(chi_hi, chi)
+    return nu_lo, nu_hi, chi_lo, chi_hi

@@ -64,7 +64,7 @@ def test_spontaneous_scene_reduced(tmp_path):
     (dict(tau_start=5.25, sample_every=0.5), "multiple of sample_every"),
     (dict(tau_start=10, snapshots=[5]), "snapshots"),
     (dict(tau_start=200), "tau_start"),
-    (dict(pde={"scheme": "fv", "solver": "imex"}), "'runge-kutta' only"),
+    (dict(pde={"scheme": "fv", "solver": "imex"}), 'use solver "runge-kutta"'),
 ])
 def test_bad_spontaneous_scenes(patch, match):
     sc = load_scene("compare_spontaneous")

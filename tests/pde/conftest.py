@@ -35,11 +35,11 @@ def short_run(tmp_path_factory):
 @pytest.fixture(scope="session")
 def failed_run(tmp_path_factory):
     """(run file path, error) of a run that goes unphysical: a supersonic wave (w_par = 2, k = 0.2)
-    steepens until the local Delta* leaves the table near s = 2.9 (see test_pde_guards)."""
+    steepens until the local Delta* leaves the table near s = 2.9 with RK45 (see test_pde_guards)."""
     out = tmp_path_factory.mktemp("failed_run")
     grid = make_grid([2 * math.pi / 0.2] * 2, (16, 16))
     state = initial.with_modes(grid, [dict(k=0.2, w_par=2.0)])
     with pytest.raises(UnphysicalStateError) as err:
-        run(ConfinedGasPDE(0.9, 1e-3, scheme="fd"), state, 50.0, out / "g.h5", progress=False,
-            sample_interval=0.1, snapshot_every=2)
+        run(ConfinedGasPDE(0.9, 1e-3, scheme="fd"), state, 50.0, out / "g.h5", solver="runge-kutta",
+            progress=False, sample_interval=0.1, snapshot_every=2)
     return out / "g.h5", err.value

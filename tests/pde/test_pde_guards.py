@@ -40,12 +40,12 @@ def test_check_local_delta_star_outside_table():
 def test_run_stops_midway_and_keeps_samples(tmp_path):
     """A supersonic velocity wave (w_par = 2, k = 0.2) steepens into a shock and rarefies the gas
     behind it until T/T_H collapses and the local Delta* leaves the table (measured: s = 2.86
-    for FD 16^2); py-pde's controller then fails on NaN stages, which the run reports."""
+    for FD 16^2, RK45); py-pde's controller then fails on NaN stages, which the run reports."""
     pde = ConfinedGasPDE(0.9, 1e-3, scheme="fd")
     grid = make_grid([2 * np.pi / 0.2] * 2, (16, 16))
     state = initial.with_modes(grid, [dict(k=0.2, w_par=2.0)])
     with pytest.raises(UnphysicalStateError, match="transport table") as err:
-        run(pde, state, 50.0, tmp_path / "g.h5", progress=False, sample_interval=0.1)
+        run(pde, state, 50.0, tmp_path / "g.h5", solver="runge-kutta", progress=False, sample_interval=0.1)
     assert err.value.time > 0.5 and "cell (" in err.value.where
     assert not (tmp_path / "g.h5").exists()
     with h5py.File(tmp_path / "g.h5.part") as h5:

@@ -53,15 +53,19 @@ def amplification(t, z_ex, z_im):
 
 def test_add_and_subtract_stability_of_ars443_and_not_of_ark4():
     """The module docstring's claims: implicit -z, explicit (1 - r) z (r = nu/nu0): ARS(4,4,3) has
-    |R| <= 1 on z in [1e-3, 1e7] for r in [0.001, 1.8]; without the bound (r = 2.5: local
-    coefficients 2.5x the implicit ones) it is unstable beyond z ~ 2.7; ARK4(3)6L is unstable at
-    large z even for r = 0.8."""
+    |R| <= 1 on z in [1e-3, 1e7] for r in [0.001, 1.8] (so r_max = 1.5 leaves a margin); without
+    a bound (r = 2.5: local coefficients 2.5x the implicit ones) it is unstable beyond z ~ 2.7;
+    ARK4(3)6L is stable up to z = 800 for r in [1, r_max = 1.1] but unstable at large z even for
+    r = 0.8 or 1.2."""
     z = np.logspace(-3, 7, 600)
     ars, ark = imex.TABLEAUX["ars443"], imex.TABLEAUX["ark4"]
     for r in (0.001, 0.1, 0.5, 0.9, 1.0, 1.5, 1.8):
         assert max(abs(amplification(ars, (1 - r) * v, -v)) for v in z) <= 1 + 1e-12, r
     assert abs(amplification(ars, (1 - 2.5) * 10.0, -10.0)) > 1
-    assert abs(amplification(ark, 0.2 * 1e4, -1e4)) > 1
+    for r in (1.0, 1.05, ark.r_max):
+        assert max(abs(amplification(ark, (1 - r) * v, -v)) for v in z[z < 800]) <= 1 + 1e-12, r
+    for r in (0.8, 1.2):
+        assert abs(amplification(ark, (1 - r) * 1e4, -1e4)) > 1
 
 
 def final_modes(solver, **kwargs):
@@ -135,8 +139,9 @@ def test_bounded_implicit_operator_keeps_large_steps_stable(bounded, monkeypatch
     grid = make_grid([20.0, 20.0], (48, 48))
     state = pde.project(dilute_hot_state(grid))
     ref = pde.solve(state, 6.0, tracker=None, solver="imex", adaptive=True, tolerance=1e-7)
-    if not bounded:
-        monkeypatch.setattr(transport, "diffusivities", lambda u, d_h, kd: (0.0, 0.0))
+    if not bounded:   # the homogeneous coefficients as the "range" of the state
+        h = pde.homogeneous_rates(0.0)
+        monkeypatch.setattr(transport, "diffusivities", lambda u, d_h, kd: (h["eta"],) * 2 + (h["kappa"],) * 2)
     try:
         out = pde.solve(state, 6.0, tracker=None, solver="imex", dt=0.5, adaptive=False)
         error = np.abs(out.data - ref.data).max()
