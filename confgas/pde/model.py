@@ -27,7 +27,7 @@ from ..errors import UnphysicalStateError
 from ..params import check_alpha, check_positive
 from ..theory import TransportTable, heating_tail, lookup
 from . import equations as eq
-from . import fd, fv, imex, schemes, spectral  # noqa: F401  (fd, fv, spectral register their schemes)
+from . import fd, fv, imex, schemes, spectral, ssp, weno  # noqa: F401  (fd, fv, spectral, weno register their schemes)
 from .modes import check_wavevector
 from .reference import Reference, delta_h
 
@@ -256,11 +256,10 @@ class ConfinedGasPDE(PDEBase):
         ``solver="imex"`` is :mod:`confgas.pde.imex` (for schemes with a linearisation; options
         ``tableau``, ``adaptive``, ``tolerance``)."""
         if solver in ("imex", imex.SOLVER_NAME):
-            if not self.scheme_class.linearised:
-                raise ValueError(f'solver "imex" needs the linearised scheme as its implicit part; scheme '
-                                 f'"{self.scheme}" has none (its linearisation is state dependent), use an '
-                                 'explicit solver such as "runge-kutta"')
+            schemes.solver_for(self.scheme, "imex")
             solver = imex.solver_class()
+        elif solver in ("ssp-rk3", ssp.SOLVER_NAME):
+            solver = ssp.solver_class()
         t_end = t_range if np.isscalar(t_range) else t_range[1]
         self.reference.extend(float(t_end) + 1.0)
         self.last_rhs_failure = None
