@@ -29,12 +29,12 @@ def _linear(alpha, d0, k):
     return case
 
 
-def _pde(alpha, d0, k, t_end, amplitude=1e-4, **options):
+def _pde(alpha, d0, k, t_end, amplitude=1e-4, modes=None, **options):
     def case(outdir):
         from ..pde.run import run_scene
 
-        modes = [dict(k=k, rho=amplitude, w_par=amplitude, w_perp=amplitude, theta=-amplitude)]
-        cfg = dict(alpha=alpha, delta_star0=d0, t_end=t_end, modes=modes, progress=False,
+        mode_list = modes or [dict(k=k, rho=amplitude, w_par=amplitude, w_perp=amplitude, theta=-amplitude)]
+        cfg = dict(alpha=alpha, delta_star0=d0, t_end=t_end, modes=mode_list, progress=False,
                    sample_interval=t_end / 10, **options)
         path = run_scene({"pde": cfg}, outdir)
         with h5py.File(path, "r") as h5:
@@ -74,6 +74,10 @@ def _md_overlap(_):
     return None, "should not get here"
 
 
+# issue 9: a new user's cooling state at alpha = 0.7 whose shear flow turns hypersonic as T_H falls
+COLD_FRONT = [dict(k=[0.2, 0.0], rho=0.2, w_perp=0.2)]
+
+
 def cases(quick=False):
     """The matrix: theory extremes, the PDE's stiff cases, MD extremes and bad input."""
     out = []
@@ -92,6 +96,9 @@ def cases(quick=False):
          _pde(0.7, 1e-4 / math.sqrt(2), 2 * math.pi / 10, 100.0, grid=[16, 16])),
         ("pde", "large amplitude 0.5: supersonic, no shock capturing", _pde(0.9, 1e-3, 0.2, 50.0, amplitude=0.5)),
         ("pde", "bad initial state: rho = -1.5 somewhere", _pde_bad_initial),
+        ("pde", "cold front: alpha=0.7 cooling state, rho and w_perp modes 0.2, k=0.2, 16^2 spectral RK45, s<=30",
+         _pde(0.7, 1e-4 / math.sqrt(2), 0.2, 30.0, modes=COLD_FRONT, grid=[16, 16], solver="runge-kutta",
+              tolerance=1e-7)),
         ("md", "N=2000, alpha=1 (elastic), tau<=20", _md(2000, 1.0, 0.0, 20.0)),
         ("md", "N=2000, alpha=0.3, Delta=0: towards inelastic collapse", _md(2000, 0.3, 0.0, 400.0)),
         ("md", "N=2000, alpha=0.3, Delta*(0)=2 (cold start, heating)", _md(2000, 0.3, 2.0, 50.0)),
@@ -104,7 +111,13 @@ def cases(quick=False):
                                                               tolerance=1e-9)),
                 ("md", "N=1e5, alpha=0.7, tau<=2", _md(100_000, 0.7, 7.07e-5, 2.0)),
                 ("pde", "large amplitude 0.5, shock-capturing scheme fv (~100 s)",
-                 _pde(0.9, 1e-3, 0.2, 50.0, amplitude=0.5, scheme="fv"))]
+                 _pde(0.9, 1e-3, 0.2, 50.0, amplitude=0.5, scheme="fv")),
+                ("pde", "cold front on 64^2 spectral RK45 (stops at s ~ 14: a trial stage undershoots T)",
+                 _pde(0.7, 1e-4 / math.sqrt(2), 0.2, 40.0, modes=COLD_FRONT, grid=[64, 64], solver="runge-kutta",
+                      tolerance=1e-7)),
+                ("pde", "cold front on 32^2 fv (runs to s = 40, local Delta* <= 0.1; ~25 s)",
+                 _pde(0.7, 1e-4 / math.sqrt(2), 0.2, 40.0, modes=COLD_FRONT, grid=[32, 32], scheme="fv",
+                      tolerance=1e-7))]
     return out
 
 
