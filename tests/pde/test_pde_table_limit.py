@@ -6,35 +6,37 @@ import pytest
 
 from confgas.errors import UnphysicalStateError
 from confgas.pde import ConfinedGasPDE, initial, make_grid
-from confgas.pde.run import run
+
+
+GRID = make_grid([10.0, 10.0], (8, 8))
+
+
+def one_cold_cell(t_cell):
+    """Conservative state at rest, uniform density, T~ = 1 except T~ = ``t_cell`` in cell (4, 4)."""
+    theta = np.zeros(GRID.shape)
+    theta[4, 4] = t_cell - 1
+    return initial.from_primitives(GRID, 0, 0, 0, theta).data
 
 
 def test_accepted_state_names_local_delta_limit_and_physics():
-    pde = ConfinedGasPDE(0.9, 1.5)
-    grid = make_grid([10.0, 10.0], (8, 8))
-    theta = np.zeros(grid.shape)
-    theta[2, 1] = -0.6                        # local Delta* = 1.5/sqrt(0.4) = 2.3717 > 2
-    u = initial.from_primitives(grid, 0, 0, 0, theta).data
+    pde = ConfinedGasPDE(0.9, 0.15, scheme="fd")
     with pytest.raises(UnphysicalStateError) as err:
-        pde.check(u, 0.0, grid)
+        pde.check(one_cold_cell(0.005), 0.0, GRID)       # local Delta* = 0.15/sqrt(0.005) = 2.121 > 2
     text = str(err.value)
-    assert "local Delta* = 2.372" in text and "T/T_H = 0.4" in text
+    assert "local Delta* = 2.121" in text and "T/T_H = 0.005" in text and "cell (4, 4)" in text
     assert "limit 2 (its d_far = 2)" in text and "no hydrodynamics" in text
     assert "d < 4.24" in text   # heating_tail.limits(0.9).d_antidamped = 4.2403
+    assert "only the MD describes" in text
 
 
 @pytest.mark.parametrize("t_accepted, verdict", [(1.0, "undershoot of a trial stage"), (0.006, "already near")])
 def test_stage_failure_says_whether_the_last_accepted_state_was_cold(t_accepted, verdict):
-    """A trial stage with one cell at T~ = 0.005 (local Delta* = 0.15/sqrt(0.005) = 2.121): after
-    an accepted state with T~ = 1 (local Delta* 0.15, far below the limit 2) it is a numerical
-    undershoot and the message suggests 'fv'; after one already at T~ = 0.006 (Delta* 1.94) not."""
+    """A trial stage with one cell at T~ = 0.005 (local Delta* = 2.121): after an accepted state
+    with T~ >= 1 (local Delta* 0.15, far below the limit 2) it is a numerical undershoot and the
+    message suggests 'fv'; after one already at T~ = 0.006 (Delta* 1.94) not."""
     pde = ConfinedGasPDE(0.9, 0.15, scheme="fd")
-    grid = make_grid([10.0, 10.0], (8, 8))
-    theta = np.zeros(grid.shape)
-    theta[4, 4] = t_accepted - 1
-    pde.check(initial.from_primitives(grid, 0, 0, 0, theta).data, 0.0, grid)   # accepted
-    theta[4, 4] = 0.005 - 1
-    out = pde.make_rhs(grid)(initial.from_primitives(grid, 0, 0, 0, theta).data, 0.0)
+    pde.check(one_cold_cell(t_accepted), 0.0, GRID)   # accepted
+    out = pde.make_rhs(GRID)(one_cold_cell(0.005), 0.0)
     assert np.all(np.isnan(out))
     text = str(pde.stage_failure("a test"))
     assert "in a time-step stage (a test): local Delta* = 2.121" in text and "limit 2" in text
