@@ -137,7 +137,7 @@ class ConfinedGasPDE(PDEBase):
         if status == eq.OK:
             return True
         if status != eq.NOT_FINITE or self.last_rhs_failure is None:   # keep the first cause
-            self.last_rhs_failure = (status, where, t, grid, self._local_delta(u, where, d_h))
+            self.last_rhs_failure = (status, where, t, grid, self._coldest(u, where, d_h))
         out[...] = math.nan
         return False
 
@@ -194,25 +194,28 @@ class ConfinedGasPDE(PDEBase):
         if status == eq.NOT_FINITE and self.last_rhs_failure is not None:
             raise self.stage_failure("it propagated into the accepted step")
         cause = eq.CAUSES[status] if status != eq.OUT_OF_TABLE else \
-            self.table_limit_message(self.delta_h(t) / math.sqrt(prim[3].flat[where]), self.delta_h(t))
+            self.table_limit_message(self.delta_h(t) / math.sqrt(prim[3].flat[where]), self.delta_h(t),
+                                     prim[0].flat[where])
         raise UnphysicalStateError(cause, time=t, where=self.describe_cell(grid, where))
 
-    def _local_delta(self, u, where, d_h):
-        """Local Delta* = Delta*_H/sqrt(T~) of cell ``where`` of the state ``u`` (NaN if unknown)."""
+    @staticmethod
+    def _coldest(u, where, d_h):
+        """(local Delta* = Delta*_H/sqrt(T~), N) of cell ``where`` of the state ``u`` (NaN if unknown)."""
         if where < 0 or not math.isfinite(d_h):
-            return math.nan
+            return math.nan, math.nan
         n, m_x, m_y, e = (float(u[f].flat[where]) for f in range(4))
         t_cell = (2 * e - (m_x * m_x + m_y * m_y) / n) / n
-        return d_h / math.sqrt(t_cell) if t_cell > 0 else math.inf
+        return (d_h / math.sqrt(t_cell) if t_cell > 0 else math.inf), n
 
-    def table_limit_message(self, d_local, d_h, stage=None):
+    def table_limit_message(self, d_local, d_h, n_local, stage=None):
         """The cause of a stop on the table limit: the local Delta* reached, the limit, what the
         table leaves out there and what to do (docs/theory.md#heating-branch-and-the-d_far-convention);
-        ``stage`` says in which time-step stage, if not in an accepted step."""
+        ``n_local`` is N there (a dense cold cluster or a rarefied void); ``stage`` says in which
+        time-step stage, if not in an accepted step."""
         lim = heating_tail.limits(self.alpha)
         where = f" {stage}" if stage else ""
         text = (f"{eq.CAUSES[eq.OUT_OF_TABLE]}{where}: local Delta* = {d_local:.4g} (Delta*_H = {d_h:.4g}, T/T_H = "
-                f"{(d_h / d_local) ** 2:.3g} in the coldest cell) is beyond the table's limit {self.d_max:g} "
+                f"{(d_h / d_local) ** 2:.3g}, n/n_H = {n_local:.3g} in the coldest cell) is beyond the table's limit {self.d_max:g} "
                 f"(its d_far = {self.table.d_far:g}). Left out there: the Delta injection reheats such a cell within "
                 f"one collision, so it has no hydrodynamics (scale separation ends near Delta* = "
                 f"{lim.d_scale_separation:.2f}, the first-Sonine f0 turns negative above {lim.d_positive:.2f}); a "
@@ -234,11 +237,11 @@ class ConfinedGasPDE(PDEBase):
     def stage_failure(self, context):
         """UnphysicalStateError for the first unphysical right-hand-side stage since the last
         accepted step (``context`` says how the run ended)."""
-        status, where, t, grid, d_local = self.last_rhs_failure
+        status, where, t, grid, (d_local, n_local) = self.last_rhs_failure
         stage = f"in a time-step stage ({context})"
         cause = f"{eq.CAUSES.get(status, 'Delta*_H beyond the reference trajectory')} {stage}"
         if status == eq.OUT_OF_TABLE and math.isfinite(d_local):
-            cause = self.table_limit_message(d_local, self.delta_h(t), stage)
+            cause = self.table_limit_message(d_local, self.delta_h(t), n_local, stage)
         return UnphysicalStateError(cause, time=t,
                                     where=self.describe_cell(grid, where) if where >= 0 else None)
 

@@ -23,7 +23,7 @@ def test_accepted_state_names_local_delta_limit_and_physics():
     with pytest.raises(UnphysicalStateError) as err:
         pde.check(one_cold_cell(0.005), 0.0, GRID)       # local Delta* = 0.15/sqrt(0.005) = 2.121 > 2
     text = str(err.value)
-    assert "local Delta* = 2.121" in text and "T/T_H = 0.005" in text and "cell (4, 4)" in text
+    assert "local Delta* = 2.121" in text and "T/T_H = 0.005, n/n_H = 1 in" in text and "cell (4, 4)" in text
     assert "limit 2 (its d_far = 2)" in text and "no hydrodynamics" in text
     assert "d < 4.24" in text   # heating_tail.limits(0.9).d_antidamped = 4.2403
     assert "only the MD describes" in text
