@@ -5,9 +5,9 @@ functions of the single variable ``D = Delta*_H/sqrt(T~)``.  :func:`resample` ev
 (:func:`confgas.theory.lookup.coefficients`) on a uniform grid in D spanning the cells' range
 (spacing <= ``H_D``), takes the node slopes from fifth-order finite differences and stores one
 cubic per interval (power basis, Hermite data).  It checks every interval at its midpoint against
-the table and marks the intervals whose error exceeds ``RTOL`` of the field's scale: there (the
-normal solutions are only finitely smooth at the steady state Delta*_st, docs/theory.md) the
-cells are looked up directly.  Per cell :func:`prefactors` then costs one square root, one
+the table; near the steady state Delta*_st, where the normal solutions are only finitely smooth
+(docs/theory.md), it halves the spacing while more than two intervals fail, and the cells of the
+intervals that still exceed ``RTOL`` of the field's scale are looked up directly.  Per cell :func:`prefactors` then costs one square root, one
 division and five cubics, ~10 ns, against ~0.2 µs for a direct lookup (measured in
 ``benchmarks/bench_pde.py``).
 
@@ -26,7 +26,8 @@ from ..theory import lookup
 from . import equations as eq
 
 H_D = 2e-3        # largest node spacing in D (interpolation error O(H_D^4) where smooth)
-RTOL = 1e-10      # intervals whose midpoint error exceeds RTOL x field scale are looked up directly
+RTOL = 2e-9       # intervals whose midpoint error exceeds RTOL x field scale are looked up directly
+                  # (the table itself is accurate to 2.5e-9 of each field's scale, TransportTable)
 SCALE_FLOOR = 0.1  # field scale = max(|field| over the nodes, SCALE_FLOOR): zeta* vanishes at
                    # Delta*_st and zeta_1 at Delta* -> 0, where a relative error means nothing
 N_TRANSPORT = 5   # eta, kappa, mu, zeta, zeta1
@@ -39,9 +40,10 @@ OK, OUT_OF_TABLE = eq.OK, eq.OUT_OF_TABLE
 
 
 @njit(cache=True)
-def work_arrays(kd):
-    """(poly, direct) work arrays of :func:`resample`, long enough for the whole table range."""
-    n = int(math.ceil(kd[0][lookup.D_MAX] / H_D)) + 8
+def work_arrays(kd, n_refine):
+    """(poly, direct) work arrays of :func:`resample`: the whole table range at spacing H_D, or
+    ``n_refine`` intervals, whichever is more."""
+    n = max(int(math.ceil(kd[0][lookup.D_MAX] / H_D)) + 8, n_refine)
     return np.empty((n, N_TRANSPORT, 4)), np.empty(n, dtype=np.bool_)
 
 
@@ -54,26 +56,15 @@ def _values(kd, d, c, out, row):
 
 
 @njit(cache=True)
-def resample(kd, d_lo, d_hi, poly, direct):
-    """Cubics of (eta, kappa, mu, zeta, zeta1) on a uniform D grid covering [d_lo, d_hi].
-
-    Fills ``poly[k, f, :]`` (coefficients in t = (D - d0)/h - k) and ``direct[k]`` for the
-    intervals k < n.  Returns ``(status, d0, 1/h, n)``; status OUT_OF_TABLE if the range leaves
-    the table.
-    """
-    d_max = kd[0][lookup.D_MAX]
-    if not (d_lo > 0.0 and d_hi <= d_max):
-        return OUT_OF_TABLE, d_lo, 1.0, 1
-    width = max(d_hi - d_lo, 1e-9 * d_hi)
-    n = min(max(4, int(math.ceil(width / H_D))), poly.shape[0])
-    h = width / n
-    lo = min(d_lo, d_max - width)
+def _fit(kd, lo, h, n, poly, direct):
+    """Cubics on the n intervals of the grid lo + i h, and their midpoint check (:func:`resample`);
+    returns (status, number of intervals marked ``direct``)."""
     y = np.empty((n + 1, N_TRANSPORT))
     mid = np.empty((1, N_TRANSPORT))
     c = np.empty(lookup.N_COEFF)
     for i in range(n + 1):
         if _values(kd, lo + i * h, c, y, i) != lookup.OK:
-            return OUT_OF_TABLE, lo, 1.0 / h, n
+            return OUT_OF_TABLE, n
     scale = np.full(N_TRANSPORT, SCALE_FLOOR)
     for i in range(n + 1):
         for f in range(N_TRANSPORT):
@@ -86,6 +77,7 @@ def resample(kd, d_lo, d_hi, poly, direct):
             for q in range(5):
                 acc += _FD5[i - s, q] * y[s + q, f]
             slope[i, f] = acc
+    flagged = 0
     for k in range(n):
         _values(kd, lo + (k + 0.5) * h, c, mid, 0)
         direct[k] = False
@@ -98,7 +90,31 @@ def resample(kd, d_lo, d_hi, poly, direct):
             half = y0 + 0.5 * (m0 + 0.5 * (poly[k, f, 2] + 0.5 * poly[k, f, 3]))
             if abs(half - mid[0, f]) > RTOL * scale[f]:
                 direct[k] = True
-    return OK, lo, 1.0 / h, n
+        flagged += direct[k]
+    return OK, flagged
+
+
+@njit(cache=True)
+def resample(kd, d_lo, d_hi, poly, direct, n_refine):
+    """Cubics of (eta, kappa, mu, zeta, zeta1) on a uniform D grid covering [d_lo, d_hi].
+
+    Fills ``poly[k, f, :]`` (coefficients in t = (D - d0)/h - k) and ``direct[k]`` for the
+    intervals k < n.  The spacing starts at <= H_D and is halved while more than two intervals
+    fail the midpoint check (near Delta*_st, where the normal solutions are finitely smooth),
+    up to ``n_refine`` intervals.  Returns ``(status, d0, 1/h, n)``; status OUT_OF_TABLE if the
+    range leaves the table.
+    """
+    d_max = kd[0][lookup.D_MAX]
+    if not (d_lo > 0.0 and d_hi <= d_max):
+        return OUT_OF_TABLE, d_lo, 1.0, 1
+    width = max(d_hi - d_lo, 1e-9 * d_hi)
+    lo = min(d_lo, d_max - width)
+    n = min(max(4, int(math.ceil(width / H_D))), poly.shape[0])
+    while True:
+        status, flagged = _fit(kd, lo, width / n, n, poly, direct)
+        if status != OK or flagged <= 2 or 2 * n > min(n_refine, poly.shape[0]):
+            return status, lo, n / width, n
+        n *= 2
 
 
 @njit(inline="always", error_model="numpy")
@@ -163,9 +179,10 @@ def local_coefficients(prim, d_h, kd, coef):
     Returns ``(status, flat index of a bad cell)`` (OUT_OF_TABLE at the coldest cell if the
     cells' D range leaves the table)."""
     nx, ny = prim.shape[1], prim.shape[2]
-    poly, direct = work_arrays(kd)
+    n_refine = max(64, nx * ny // 16)   # refinement costs at most ~1/8 table lookup per cell
+    poly, direct = work_arrays(kd, n_refine)
     d_lo, d_hi = d_range(prim, d_h)
-    status, d0, inv_h, n = resample(kd, d_lo, d_hi, poly, direct)
+    status, d0, inv_h, n = resample(kd, d_lo, d_hi, poly, direct, n_refine)
     if status != OK:
         return status, int(np.argmin(prim[3]))
     for i in range(nx):
