@@ -6,7 +6,8 @@ Prints a table and writes ``benchmarks/results/bench_md.md`` and ``bench_md.png`
 * collisions per CPU second, N = 2000, n = 0.05, tau 0 -> 200, elastic and the seed's run
   (alpha = 0.7, Delta = 1e-4 v0(0)/sqrt 2), against ``edmd_peer.c`` (same algorithm with a binary
   heap; gcc -O3 -march=native -ffp-contract=off, at its best cell size) from the same initial
-  state, best of 3 interleaved repeats; the final temperatures show both ran the same trajectory;
+  state, best of 3 interleaved repeats; at one cell size both give the same final temperature
+  (the same trajectory, collision by collision);
 * cost per collision (elastic, n = 0.05) for N = 1e3 ... 1e6, and state memory per disk;
 * sampling overhead of the seed scene (samples every tau = 0.25, N = 2000, tau 0 -> 400);
 * wall time of ``python -m confgas.md seed`` (Figs. 5-8 and T from one run).
@@ -51,8 +52,8 @@ def peer_rate(exe, state, n, box, alpha, delta, collisions, cell):
     return int(out[0]) / float(out[1]), float(out[2])
 
 
-def confgas_rate(pos, vel, box, alpha, delta, collisions, chunk):
-    sim = EDMD(pos, vel, box, alpha=alpha, delta=delta)
+def confgas_rate(pos, vel, box, alpha, delta, collisions, chunk, cell=None):
+    sim = EDMD(pos, vel, box, alpha=alpha, delta=delta, cell_size=cell)
     t = time.process_time()
     for _ in range(collisions // chunk):
         sim.run(chunk)
@@ -91,6 +92,12 @@ def main():
         rows.append((f"{case}: N = 2000, n = 0.05, tau 0 -> {tau}",
                      f"confgas {ours:.3g} coll/s, C peer {peer:.3g} coll/s (cell {cell}), ratio {ours / peer:.2f} "
                      f"(T/T0 at the end {t_ours:.6g} / {t_peer:.6g})"))
+
+    # same cell size, same trajectory: the final temperatures agree to the last digit
+    cell = PEER_CELLS[1]
+    t_ours = confgas_rate(pos, vel, box, *CASES["seed run"], tau * n // 2, n // 4, cell)[1]
+    t_peer = max(best[("seed run", cell)])[1]
+    rows.append((f"seed run at cell size {cell} (both codes)", f"T/T0 at the end {t_ours:.10g} / {t_peer:.10g}"))
 
     sizes = [10**3, 10**4, 10**5] + ([] if args.quick else [10**6])
     costs = []

@@ -227,6 +227,6 @@ int main(int argc, char **argv) {
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t1);
     double e2 = 0.0;
     for (int p = 0; p < N; p++) e2 += D[p].vx * D[p].vx + D[p].vy * D[p].vy;
-    printf("%ld %.6f %.6e\n", done, (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec), e2 / (2.0 * N));
+    printf("%ld %.6f %.17g\n", done, (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec), e2 / (2.0 * N));
     return 0;
 }
