@@ -120,10 +120,9 @@ class EDMD:
         """All observables of the current state in one pass, as the flat vector of
         :func:`~confgas.md.observables.sample_flat` (:func:`~confgas.md.observables.unpack` gives
         the dict)."""
-        out = np.empty(observables.SIZE)
-        # contiguous copies of the columns: the pass then runs in SIMD lanes (~4x faster)
-        x, y, vx, vy, tloc = self._st[0][:, kernels.X:kernels.TLOC + 1].T.copy()  # columns X, Y, VX, VY, TLOC
-        observables.sample_flat(x, y, vx, vy, tloc, self._clock, self.box, out)
+        f, out = self._st[0], np.empty(observables.SIZE)
+        observables.sample_flat(f[:, kernels.X], f[:, kernels.Y], f[:, kernels.VX], f[:, kernels.VY],
+                                f[:, kernels.TLOC], self._clock, self.box, out)
         return out
 
     def _in_caller_order(self, rows):

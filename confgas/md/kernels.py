@@ -24,9 +24,10 @@ Scheme (one pending event per particle, O(N) memory):
   ``[cur, cur + nb)`` (slot ``b mod nb``); later events wait in an overflow list (slot ``nb``),
   filed again each time ``cur`` passes a multiple of ``nb``. The next event is the head of the
   current bucket. ``dt`` is set at every :func:`rebuild` from the median time to the next event
-  (~2 events per bucket); it sets only the cost, never the order of events. Measured at
-  N = 1e3 ... 1e6, a tournament tree and a lazy binary heap (the C peer's) cost 2-3x more per
-  event at 1e6 than at 1e3 (cache misses on log N levels); the calendar stays flat.
+  (~2 events per bucket); it sets only the cost, never the order of events. O(1) per event where
+  a tournament tree (this engine's earlier calendar) or the C peer's lazy binary heap are
+  O(log N); at N = 2000 the three cost about the same. The cost per collision still grows ~3x
+  from N = 1e3 to 1e6 (cache misses on the disks' rows, calendar lists and cells).
 
 Memory layout: per-particle data are rows of a float array ``f`` (8 columns, one 64-byte cache
 line) X, Y, VX, VY, TLOC, TC, TX, TEV and of an int32 array ``k`` (16 columns, one line) CELL,
