@@ -200,11 +200,11 @@ def run_file(outdir, alpha, seed, density=None) -> Path:
     return Path(outdir) / "transport_md" / name
 
 
-def write_run(path, alpha, seed, sec, res, keys=RUN_KEYS):
-    """One run file: attrs alpha, seed, scene (JSON); datasets T, a2, a3 (steady samples);
+def write_run(path, alpha, seed, sec, res, seconds, keys=RUN_KEYS):
+    """One run file: attrs alpha, seed, scene (JSON), seconds (its wall time); datasets T, a2, a3 (steady samples);
     groups h<harmonic>/ with attr k_star and datasets s, member."""
     with atomic_h5(path) as h5:
-        h5.attrs.update(alpha=alpha, seed=seed, scene=json.dumps({k: sec[k] for k in keys}))
+        h5.attrs.update(alpha=alpha, seed=seed, scene=json.dumps({k: sec[k] for k in keys}), seconds=seconds)
         for key in ("T", "a2", "a3"):
             h5[key] = res[key]
         for h, rec in res.get("harmonics", {}).items():
@@ -219,18 +219,21 @@ def run_scene(scene, outdir) -> Path:
     outdir = Path(outdir)
     jobs = [(a, s, None) for a in sec["alphas"] for s in range(sec["seeds"])]
     jobs += [(a, s, n) for a in sec["alphas"] for n in sec["steady_densities"] for s in range(sec["steady_seeds"])]
-    start = time.perf_counter()
+    run_time = 0.0
     for alpha, seed, density in tqdm(jobs, desc="transport_md", unit="run"):
         path = run_file(outdir, alpha, seed, density)
         keys = RUN_KEYS if density is None else STEADY_KEYS
-        if _done(path, sec, keys):
-            continue
-        if density is None:
-            write_run(path, alpha, seed, sec, steady_run(alpha, sec, seed))
-        else:
-            stats = equilibrate(alpha, sec["steady_N"], density, seed, sec["tau_equil"])[1]
-            write_run(path, alpha, seed, sec, dict(T=stats[:, 0], a2=stats[:, 1], a3=stats[:, 2]), STEADY_KEYS)
-    return write_summary(outdir, sec, time.perf_counter() - start)
+        if not _done(path, sec, keys):
+            start = time.perf_counter()
+            if density is None:
+                res = steady_run(alpha, sec, seed)
+            else:
+                stats = equilibrate(alpha, sec["steady_N"], density, seed, sec["tau_equil"])[1]
+                res = dict(T=stats[:, 0], a2=stats[:, 1], a3=stats[:, 2])
+            write_run(path, alpha, seed, sec, res, time.perf_counter() - start, keys)
+        with h5py.File(path, "r") as h5:
+            run_time += float(h5.attrs.get("seconds", np.nan))
+    return write_summary(outdir, sec, run_time)
 
 
 def _done(path, sec, keys) -> bool:
@@ -296,9 +299,10 @@ def _se(x):
     return float(x.std(ddof=1) / math.sqrt(len(x)))
 
 
-THEORY_ORDERS = (   # (label, homogeneous Sonine order K_hom, Chapman–Enskog terms; 0: no eta*)
-    ("first Sonine (seed)", 2, 1), ("a2; 3-term CE (table sonine=3)", 2, 3), ("a2, a3; 3-term CE", 3, 3),
-    ("a2..a4 (homogeneous only)", 4, 0))
+THEORY_ORDERS = (   # (label, homogeneous Sonine order K_hom, linearised, Chapman–Enskog terms; 0: no eta*)
+    ("first Sonine (seed)", 2, True, 1), ("a2; 3-term CE (table sonine=3)", 2, True, 3),
+    ("a2, a3; 3-term CE", 3, True, 3), ("a2..a5 (homogeneous only)", 5, True, 0),
+    ("a2..a5 not linearised (homogeneous only)", 5, False, 0))
 
 
 def theory_rows(alpha, delta):
@@ -307,22 +311,22 @@ def theory_rows(alpha, delta):
     from ..theory.sonine_transport import steady_eta
 
     rows = []
-    for label, K, terms in THEORY_ORDERS:
-        st = sonine.steady_state(alpha, K)
+    for label, K, linear, terms in THEORY_ORDERS:
+        st = sonine.steady_state(alpha, K, linear)
         eta = steady_eta(alpha, K, terms) if terms else float("nan")
         rows.append((label, st.a2, st.a3, delta**2 / (2 * st.delta_star**2), eta))
     return rows
 
 
 def write_summary(outdir, sec, run_time) -> Path:
-    """``transport_md.h5``: attrs run_time, scene; per alpha a group ``alpha<a>`` with datasets
+    """``transport_md.h5``: attrs run_time (MD seconds, summed over the run files), scene; per alpha a group ``alpha<a>`` with datasets
     k2, eta_k, eta_k_err (Enskog-corrected MD), attrs T_st, a2, a3, eta0 (each [mean, SE]) and
     ``theory`` (JSON rows: label, a2, a3, T_st, eta*); with ``steady_densities`` also datasets
     ``dilute_<T_st|a2|a3>`` (rows: density, mean, SE) and attrs of the same name (value at n = 0, SE)."""
     res = collect(outdir, sec)
     lines = [f"MD: N = {sec['N']}, n = {sec['density']}, {sec['seeds']} seeds, harmonics {sec['harmonics']}; "
-             f"eta* divided by the Enskog factor {enskog_viscosity_factor(sec['density']):.4f}; run time "
-             f"{run_time:.0f} s", "",
+             f"eta* divided by the Enskog factor {enskog_viscosity_factor(sec['density']):.4f}; MD run time "
+             f"{run_time:.0f} s (sum over the run files; nan if one has no record)", "",
              "| alpha | source | a2 | a3 | T_st | eta*_st |", "|---|---|---|---|---|---|"]
     path = Path(outdir) / "transport_md.h5"
     with atomic_h5(path) as h5:

@@ -61,3 +61,22 @@ def test_small_md_measurement():
     # (Burnett) shift at k l = 0.73 and the Sonine truncation
     assert abs(mean - theory.y[2]) < 3.5 * se + 0.05 * theory.y[2]
     assert se < 0.15 * theory.y[2]
+
+
+@pytest.mark.slow
+def test_scene_runs_and_resumes(tmp_path):
+    # end to end on a tiny case (the theory curves of the figure take about a minute)
+    import h5py
+
+    sec = dict(alphas=[0.9], N=400, density=0.05, harmonics=[1, 2], amplitude=0.3, seeds=2, tau_equil=10,
+               efolds=1.0, samples=12, steady_densities=[0.02], steady_N=400, steady_seeds=2)
+    path = tm.run_scene({"transport_md": sec}, tmp_path)
+    with h5py.File(path, "r") as h5:
+        g = h5["alpha0.9"]
+        assert g["eta_k"].shape == (2,) and g["dilute_T_st"].shape == (2, 3)
+        assert h5.attrs["run_time"] > 0
+    text = (tmp_path / "transport_md.md").read_text()
+    assert text.count("| 0.9 |") == len(tm.THEORY_ORDERS) + 2
+    stamp = tm.run_file(tmp_path, 0.9, 0).stat().st_mtime_ns
+    tm.run_scene({"transport_md": sec}, tmp_path)            # resumes: nothing recomputed
+    assert tm.run_file(tmp_path, 0.9, 0).stat().st_mtime_ns == stamp
