@@ -195,53 +195,57 @@ class ConfinedGasPDE(PDEBase):
             raise self.stage_failure("it propagated into the accepted step")
         cause = eq.CAUSES[status] if status != eq.OUT_OF_TABLE else \
             self.table_limit_message(self.delta_h(t) / math.sqrt(prim[3].flat[where]), self.delta_h(t),
-                                     prim[0].flat[where])
+                                     prim[0].flat[where], prim[0].max())
         raise UnphysicalStateError(cause, time=t, where=self.describe_cell(grid, where))
 
     @staticmethod
     def _coldest(u, where, d_h):
-        """(local Delta* = Delta*_H/sqrt(T~), N) of cell ``where`` of the state ``u`` (NaN if unknown)."""
+        """(local Delta* = Delta*_H/sqrt(T~), N there, largest N) of cell ``where`` of the state
+        ``u`` (NaN if unknown)."""
         if where < 0 or not math.isfinite(d_h):
-            return math.nan, math.nan
+            return math.nan, math.nan, math.nan
         n, m_x, m_y, e = (float(u[f].flat[where]) for f in range(4))
         t_cell = (2 * e - (m_x * m_x + m_y * m_y) / n) / n
-        return (d_h / math.sqrt(t_cell) if t_cell > 0 else math.inf), n
+        return (d_h / math.sqrt(t_cell) if t_cell > 0 else math.inf), n, float(u[0].max())
 
-    def table_limit_message(self, d_local, d_h, n_local, stage=None):
-        """The cause of a stop on the table limit: the local Delta* reached, the limit, what the
-        table leaves out there and what to do (docs/theory.md#heating-branch-and-the-d_far-convention);
-        ``n_local`` is N there (a dense cold cluster or a rarefied void); ``stage`` says in which
-        time-step stage, if not in an accepted step."""
+    def table_limit_message(self, d_local, d_h, n_local, n_max, stage=None):
+        """The cause of a stop on the table limit: the local Delta* reached (N = ``n_local`` there,
+        ``n_max`` the densest cell), the limit, what the table leaves out there, whether a
+        hydrodynamic cell can get that cold, and what to do
+        (docs/theory.md#beyond-d_far-the-delta-infinity-limit).  ``stage``: in which time-step
+        stage, if not in an accepted step."""
         lim = heating_tail.limits(self.alpha)
-        where = f" {stage}" if stage else ""
-        text = (f"{eq.CAUSES[eq.OUT_OF_TABLE]}{where}: local Delta* = {d_local:.4g} (Delta*_H = {d_h:.4g}, T/T_H = "
-                f"{(d_h / d_local) ** 2:.3g}, n/n_H = {n_local:.3g} in the coldest cell) is beyond the table's limit {self.d_max:g} "
-                f"(its d_far = {self.table.d_far:g}). Left out there: the Delta injection reheats such a cell within "
-                f"one collision, so it has no hydrodynamics (scale separation ends near Delta* = "
-                f"{lim.d_scale_separation:.2f}, the first-Sonine f0 turns negative above {lim.d_positive:.2f}); a "
-                f"larger d_far (pass table=TransportTable(alpha, delta_range=(0, d), d_far=d), d < "
-                f"{lim.d_antidamped:.3g}) only moves the limit")
+        # collisional cooling stops at Delta*_st (the gas heats above it) and adiabatic expansion
+        # cools as T ~ n in 2D: starting from the densest cell, a cell reaches at most this Delta*
+        reachable = max(self.table.steady.delta_star, d_h) * math.sqrt(n_max / n_local)
+        text = (f"{eq.CAUSES[eq.OUT_OF_TABLE]}{f' {stage}' if stage else ''}: local Delta* = {d_local:.4g} "
+                f"(Delta*_H = {d_h:.4g}; T/T_H = {(d_h / d_local) ** 2:.3g}, n/n_H = {n_local:.3g} in the coldest "
+                f"cell) is beyond the table's limit {self.d_max:g} (d_far = {self.table.d_far:g}). Left out there: "
+                f"the Delta injection reheats such a cell within one collision, so it has no hydrodynamics "
+                f"(scale separation ends near Delta* = {lim.d_scale_separation:.2f}, the first-Sonine f0 turns "
+                f"negative above {lim.d_positive:.2f}); a larger d_far (table=TransportTable(alpha, "
+                f"delta_range=(0, d), d_far=d), d < {lim.d_antidamped:.3g}) only moves the limit. Cooling stops at "
+                f"Delta*_st and expansion cools as T ~ n, so from the densest cell (n/n_H = {n_max:.3g}) a cell "
+                f"gets to Delta* <= {reachable:.3g}: ")
+        if d_local > reachable:
+            text += ("this temperature is a numerical undershoot (in fast flow T = 2E/n - |w|^2 is a small "
+                     "difference of large numbers), use the shock-capturing scheme 'fv', a finer grid or a "
+                     "smaller tolerance")
+        else:
+            text += "the cell may really be this cold (a near vacuum): compare with the MD"
         if stage and self.last_accepted is not None:
             s_ok, t_ok = self.last_accepted
-            text += f". The last accepted step (s = {s_ok:.6g}) had T/T_H >= {t_ok:.3g} everywhere"
-            if d_h / math.sqrt(t_ok) < 0.1 * self.d_max:   # far from the limit a step before
-                text += (", so this is an undershoot of a trial stage at a steep front or shock, not a cold "
-                         "cluster: use the shock-capturing scheme 'fv', a finer grid or a smaller tolerance")
-            else:
-                text += " (already near the limit: a cold region, check it on a finer grid)"
-        elif not stage:
-            text += ("; if it persists on a finer grid and with scheme 'fv', the run has reached a region only "
-                     "the MD describes")
+            text += f". The last accepted step (s = {s_ok:.6g}) had T/T_H >= {t_ok:.3g}"
         return text
 
     def stage_failure(self, context):
         """UnphysicalStateError for the first unphysical right-hand-side stage since the last
         accepted step (``context`` says how the run ended)."""
-        status, where, t, grid, (d_local, n_local) = self.last_rhs_failure
+        status, where, t, grid, (d_local, n_local, n_max) = self.last_rhs_failure
         stage = f"in a time-step stage ({context})"
         cause = f"{eq.CAUSES.get(status, 'Delta*_H beyond the reference trajectory')} {stage}"
         if status == eq.OUT_OF_TABLE and math.isfinite(d_local):
-            cause = self.table_limit_message(d_local, self.delta_h(t), n_local, stage)
+            cause = self.table_limit_message(d_local, self.delta_h(t), n_local, n_max, stage)
         return UnphysicalStateError(cause, time=t,
                                     where=self.describe_cell(grid, where) if where >= 0 else None)
 

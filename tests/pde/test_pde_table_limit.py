@@ -1,5 +1,5 @@
 """A run never ends on the transport table's limit without saying what it reached, the limit,
-what physics lies beyond and what to do (issue 9 item 3)."""
+what physics lies beyond, whether a hydrodynamic cell can get that cold, and what to do."""
 
 import numpy as np
 import pytest
@@ -7,38 +7,39 @@ import pytest
 from confgas.errors import UnphysicalStateError
 from confgas.pde import ConfinedGasPDE, initial, make_grid
 
-
 GRID = make_grid([10.0, 10.0], (8, 8))
 
 
-def one_cold_cell(t_cell):
-    """Conservative state at rest, uniform density, T~ = 1 except T~ = ``t_cell`` in cell (4, 4)."""
-    theta = np.zeros(GRID.shape)
-    theta[4, 4] = t_cell - 1
-    return initial.from_primitives(GRID, 0, 0, 0, theta).data
+def one_cold_cell(t_cell, n_cell=1.0):
+    """State at rest, N = T~ = 1 except N = ``n_cell``, T~ = ``t_cell`` in cell (4, 4)."""
+    rho, theta = np.zeros(GRID.shape), np.zeros(GRID.shape)
+    rho[4, 4], theta[4, 4] = n_cell - 1, t_cell - 1
+    return initial.from_primitives(GRID, rho, 0, 0, theta).data
 
 
-def test_accepted_state_names_local_delta_limit_and_physics():
+@pytest.mark.parametrize("n_cell, verdict", [(1.0, "numerical undershoot"), (0.004, "may really be this cold")])
+def test_accepted_state_names_local_delta_limit_and_physics(n_cell, verdict):
+    """Local Delta* = 0.15/sqrt(0.005) = 2.121 > 2.  Reachable from the densest cell (N = 1) by
+    cooling (to Delta*_st = 0.078 < Delta*_H = 0.15) and expansion (T ~ n): 0.15 sqrt(1/N), i.e.
+    0.15 at N = 1 (so the cold cell is numerical) and 2.37 at N = 0.004 (a near vacuum: physical)."""
     pde = ConfinedGasPDE(0.9, 0.15, scheme="fd")
     with pytest.raises(UnphysicalStateError) as err:
-        pde.check(one_cold_cell(0.005), 0.0, GRID)       # local Delta* = 0.15/sqrt(0.005) = 2.121 > 2
+        pde.check(one_cold_cell(0.005, n_cell), 0.0, GRID)
     text = str(err.value)
-    assert "local Delta* = 2.121" in text and "T/T_H = 0.005, n/n_H = 1 in" in text and "cell (4, 4)" in text
-    assert "limit 2 (its d_far = 2)" in text and "no hydrodynamics" in text
+    assert "local Delta* = 2.121" in text and f"T/T_H = 0.005, n/n_H = {n_cell:.3g} in" in text
+    assert "cell (4, 4)" in text
+    assert "limit 2 (d_far = 2)" in text and "no hydrodynamics" in text
     assert "d < 4.24" in text   # heating_tail.limits(0.9).d_antidamped = 4.2403
-    assert "only the MD describes" in text
+    assert f"Delta* <= {0.15 / np.sqrt(n_cell):.3g}" in text and verdict in text
+    assert ("'fv'" in text) == (n_cell == 1.0)
 
 
-@pytest.mark.parametrize("t_accepted, verdict", [(1.0, "undershoot of a trial stage"), (0.006, "already near")])
-def test_stage_failure_says_whether_the_last_accepted_state_was_cold(t_accepted, verdict):
-    """A trial stage with one cell at T~ = 0.005 (local Delta* = 2.121): after an accepted state
-    with T~ >= 1 (local Delta* 0.15, far below the limit 2) it is a numerical undershoot and the
-    message suggests 'fv'; after one already at T~ = 0.006 (Delta* 1.94) not."""
+def test_stage_failure_names_the_stage_and_the_last_accepted_state():
     pde = ConfinedGasPDE(0.9, 0.15, scheme="fd")
-    pde.check(one_cold_cell(t_accepted), 0.0, GRID)   # accepted
-    out = pde.make_rhs(GRID)(one_cold_cell(0.005), 0.0)
+    pde.check(one_cold_cell(0.5), 0.0, GRID)            # accepted
+    out = pde.make_rhs(GRID)(one_cold_cell(0.005), 0.0)  # a trial stage with local Delta* = 2.121
     assert np.all(np.isnan(out))
     text = str(pde.stage_failure("a test"))
     assert "in a time-step stage (a test): local Delta* = 2.121" in text and "limit 2" in text
-    assert f"had T/T_H >= {t_accepted:.3g} everywhere" in text and verdict in text
-    assert ("'fv'" in text) == (t_accepted == 1.0)
+    assert "numerical undershoot" in text and "'fv'" in text
+    assert "The last accepted step (s = 0) had T/T_H >= 0.5" in text
