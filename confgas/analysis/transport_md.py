@@ -385,8 +385,12 @@ def plot_summary(res, path):
     for key, color in (("a2", "C0"), ("a3", "C3")):
         bx.errorbar(alphas, [res[a][key][0] for a in alphas], yerr=[res[a][key][1] for a in alphas], fmt="o",
                     color=color, mec="k", capsize=3)
+        if all("dilute" in res[a] for a in alphas):
+            bx.errorbar(alphas + 0.008, [res[a]["dilute"][key]["zero"][0] for a in alphas],
+                        yerr=[res[a]["dilute"][key]["zero"][1] for a in alphas], fmt="s", mfc="none", color=color,
+                        capsize=3)
     bx.set_xlabel(r"$\alpha$")
-    bx.set_ylabel("steady Sonine coefficients (points: MD)")
+    bx.set_ylabel("steady a2, a3 (MD: filled, n -> 0: open)")
     bx.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
