@@ -212,7 +212,7 @@ class ConfinedGasPDE(PDEBase):
         """The cause of a stop on the table limit: the local Delta* reached (N = ``n_local`` there,
         ``n_max`` the densest cell), the limit, what the table leaves out there, whether a
         hydrodynamic cell can get that cold, and what to do
-        (docs/theory.md#beyond-d_far-the-delta-infinity-limit).  ``stage``: in which time-step
+        (docs/theory.md#beyond-d_far-large-delta).  ``stage``: in which time-step
         stage, if not in an accepted step."""
         lim = heating_tail.limits(self.alpha)
         # collisional cooling stops at Delta*_st (the gas heats above it) and adiabatic expansion
