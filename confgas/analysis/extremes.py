@@ -59,6 +59,28 @@ def _md(n, alpha, delta_star0, tau, **mode):
     return case
 
 
+def _md_started(seed, grid, t_end, **options):
+    """The PDE from the coarse-grained MD of ``compare_spontaneous`` (seed Sec. 4, alpha = 0.7) at
+    tau = 10 (the MD runs to tau = 10.5 only)."""
+    def case(outdir):
+        from ..pde import ConfinedGasPDE, initial, make_grid
+        from ..pde.run import run
+        from . import spontaneous as sp
+        from .md_data import read_md
+
+        outdir = Path(outdir)
+        sec = {**sp.DEFAULTS, "seed": seed, "tau_max": 10.5, "pde": {"grid": grid}}
+        md_path = sp.run_md(sec, 0.7, SEED_DELTA_STAR, outdir)
+        box_l = read_md(md_path).box * sec["density"]
+        fields, d_start = sp.start_fields(md_path, sec, box_l)
+        pde = ConfinedGasPDE(0.7, d_start, **options)
+        mesh = make_grid([box_l, box_l], grid)
+        _, _, info = run(pde, initial.from_primitives(mesh, *fields), t_end, outdir / "pde.h5", progress=False,
+                         solver="runge-kutta", tolerance=1e-7, sample_interval=t_end / 10)
+        return int(info["solver"]["steps"]), f"Delta*_H(0) = {d_start:.3g}"
+    return case
+
+
 def _pde_bad_initial(outdir):
     from ..pde.run import run_scene
 
@@ -76,6 +98,7 @@ def _md_overlap(_):
 
 # issue 9: a new user's cooling state at alpha = 0.7 whose shear flow turns hypersonic as T_H falls
 COLD_FRONT = [dict(k=[0.2, 0.0], rho=0.2, w_perp=0.2)]
+SEED_DELTA_STAR = 1e-4 / math.sqrt(2)   # Delta*(0) of the seed's MD (Sec. 4)
 
 
 def cases(quick=False):
@@ -93,11 +116,11 @@ def cases(quick=False):
         ("pde", "k=2, 32^2, IMEX, s<=20", _pde(0.9, 1e-3, 2.0, 20.0, amplitude=1e-5, grid=[32, 32], solver="imex",
                                                tolerance=1e-9)),
         ("pde", "seed MD run: alpha=0.7, Delta*(0)=7.07e-5, k=2 pi/200 l, s<=100",
-         _pde(0.7, 1e-4 / math.sqrt(2), 2 * math.pi / 10, 100.0, grid=[16, 16])),
+         _pde(0.7, SEED_DELTA_STAR, 2 * math.pi / 10, 100.0, grid=[16, 16])),
         ("pde", "large amplitude 0.5: supersonic, no shock capturing", _pde(0.9, 1e-3, 0.2, 50.0, amplitude=0.5)),
         ("pde", "bad initial state: rho = -1.5 somewhere", _pde_bad_initial),
         ("pde", "cold front: alpha=0.7 cooling state, rho and w_perp modes 0.2, k=0.2, 16^2 spectral RK45, s<=30",
-         _pde(0.7, 1e-4 / math.sqrt(2), 0.2, 30.0, modes=COLD_FRONT, grid=[16, 16], solver="runge-kutta",
+         _pde(0.7, SEED_DELTA_STAR, 0.2, 30.0, modes=COLD_FRONT, grid=[16, 16], solver="runge-kutta",
               tolerance=1e-7)),
         ("md", "N=2000, alpha=1 (elastic), tau<=20", _md(2000, 1.0, 0.0, 20.0)),
         ("md", "N=2000, alpha=0.3, Delta=0: towards inelastic collapse", _md(2000, 0.3, 0.0, 400.0)),
@@ -113,10 +136,12 @@ def cases(quick=False):
                 ("pde", "large amplitude 0.5, shock-capturing scheme fv (~100 s)",
                  _pde(0.9, 1e-3, 0.2, 50.0, amplitude=0.5, scheme="fv")),
                 ("pde", "cold front on 64^2 spectral RK45 (stops at s ~ 14: a trial stage undershoots T)",
-                 _pde(0.7, 1e-4 / math.sqrt(2), 0.2, 40.0, modes=COLD_FRONT, grid=[64, 64], solver="runge-kutta",
+                 _pde(0.7, SEED_DELTA_STAR, 0.2, 40.0, modes=COLD_FRONT, grid=[64, 64], solver="runge-kutta",
                       tolerance=1e-7)),
+                ("pde", "MD seed 2 at tau=10 (compare_spontaneous), 32^2 spectral RK45, s<=20 (stops near s = 9.3; "
+                 "~35 s)", _md_started(2, [32, 32], 20.0)),
                 ("pde", "cold front on 32^2 fv (runs to s = 40, local Delta* <= 0.1; ~25 s)",
-                 _pde(0.7, 1e-4 / math.sqrt(2), 0.2, 40.0, modes=COLD_FRONT, grid=[32, 32], scheme="fv",
+                 _pde(0.7, SEED_DELTA_STAR, 0.2, 40.0, modes=COLD_FRONT, grid=[32, 32], scheme="fv",
                       tolerance=1e-7))]
     return out
 
