@@ -167,7 +167,8 @@ def scale_section(quick):
     """The research-grid benchmark (module docstring); returns the Markdown lines."""
     import peer_spectral
     grids = [64, 128] if quick else [64, 128, 256, 512]
-    runs = [("imex", "ark4", [2e-6, 2e-7]), ("imex", "ars443", [2e-5, 2e-6]), ("runge-kutta", None, [2e-7])]
+    # (solver, tableau, tolerances, largest grid): tolerances that reach ~1e-6 of the amplitude
+    runs = [("imex", "ark4", [2e-6], 256), ("imex", "ars443", [6e-7], 512), ("runge-kutta", None, [2e-7], 64)]
     ref = scale_run(128, "imex", "ark4", 1e-11)[0]
     check = scale_run(96, "imex", "ark4", 1e-11)[0]
     a = SCALE["amplitude"]
@@ -176,13 +177,14 @@ def scale_section(quick):
              "each, s = 0 ... 20, spectral scheme.  Error: max over the fields of the modes k, k_y, 2k, (k, k), 3k "
              "at s = 20 against ARK4 at tolerance 1e-11 on 128^2, relative to the amplitude; the reference is "
              f"spatially converged (96^2 against 128^2: {np.abs(check - ref).max() / a:.1e}).  Memory: peak "
-             "Python allocations during the solve (tracemalloc).", "",
+             "Python allocations during the solve (tracemalloc).  Stepping: CPU seconds of the solver (py-pde's "
+             "profiler, process time), which other load on the machine does not inflate.", "",
              "| grid | solver | tolerance | steps | stepping [s] | s per step | error / amplitude | memory [MB] |",
              "|---|---|---|---|---|---|---|---|"]
     rows = []
     for n in grids:
-        for solver, tableau, tols in runs:
-            if solver == "runge-kutta" and n > 128:
+        for solver, tableau, tols, n_max in runs:
+            if n > n_max:
                 continue
             for tol in tols:
                 amps, seconds, steps, peak = scale_run(n, solver, tableau, tol)

@@ -50,7 +50,6 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from . import equations as eq
 from . import transport
 
 SOLVER_NAME = "confgas-imex"   # py-pde registry name (unique to this package)
