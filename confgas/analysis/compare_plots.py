@@ -1,13 +1,10 @@
 """Figures and tables of the mode-by-mode comparisons."""
 
-import matplotlib
+from matplotlib.figure import Figure
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .modes import FIELDS  # noqa: E402
-from .theory_plots import MODE_LABELS  # noqa: E402
+from .modes import FIELDS
+from .theory_plots import MODE_LABELS
 
 STYLE = {"linear": dict(color="k", lw=1.2), "pde": dict(color="C3", lw=1.2, ls="--")}
 
@@ -15,7 +12,8 @@ STYLE = {"linear": dict(color="k", lw=1.2), "pde": dict(color="C3", lw=1.2, ls="
 def plot_comparison(s, curves, md_se, path, title=""):
     """Real (top) and imaginary (bottom) parts of each field: MD mean +- standard error (band),
     PDE and linear theory (lines)."""
-    fig, axes = plt.subplots(2, 4, figsize=(15, 6), sharex=True)
+    fig = Figure(figsize=(15, 6))
+    axes = fig.subplots(2, 4, sharex=True)
     for j, f in enumerate(FIELDS):
         for row, part in enumerate((np.real, np.imag)):
             ax = axes[row, j]
@@ -34,7 +32,6 @@ def plot_comparison(s, curves, md_se, path, title=""):
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def table_markdown(rows, k, n_runs):
@@ -50,7 +47,8 @@ def table_markdown(rows, k, n_runs):
 
 def plot_spontaneous(s, tau, results, noise, path, title=""):
     """Re and Im of the four fields at k_min along x and y: MD, PDE, linear theory vs tau."""
-    fig, axes = plt.subplots(4, 4, figsize=(16, 11), sharex=True)
+    fig = Figure(figsize=(16, 11))
+    axes = fig.subplots(4, 4, sharex=True)
     for d, direction in enumerate("xy"):
         for part_i, part in enumerate((np.real, np.imag)):
             row = 2 * d + part_i
@@ -68,7 +66,6 @@ def plot_spontaneous(s, tau, results, noise, path, title=""):
     fig.suptitle(title + "  (grey band: twice the single-mode noise)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def departure_markdown(rows, noise):
@@ -86,7 +83,8 @@ def departure_markdown(rows, noise):
 def plot_snapshots(positions, box, density, tau_md, tau_pde, path):
     """MD particle positions (top) and the PDE density n/n_H (bottom) at about the same tau."""
     n = len(tau_md)
-    fig, axes = plt.subplots(2, n, figsize=(4.2 * n, 8.2), squeeze=False)
+    fig = Figure(figsize=(4.2 * n, 8.2))
+    axes = fig.subplots(2, n, squeeze=False)
     vmax = max(float(np.max(d)) for d in density)
     for i in range(n):
         top, bottom = axes[0, i], axes[1, i]
@@ -102,4 +100,3 @@ def plot_snapshots(positions, box, density, tau_md, tau_pde, path):
             ax.set_yticks([])
     fig.colorbar(im, ax=axes[1].tolist(), shrink=0.8)
     fig.savefig(path, dpi=110)
-    plt.close(fig)

@@ -16,14 +16,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-import matplotlib
 import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from ..io import package_versions  # noqa: E402
-from . import extremes, imposed  # noqa: E402
+from ..io import package_versions
+from . import extremes, imposed
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 PAGES = {"bench_theory.py": "theory", "bench_pde.py": "bench_pde", "bench_md.py": "bench_md"}
@@ -63,7 +60,8 @@ def md_error_vs_cost(outdir, ensemble_dir=None):
     for m in (1, 2, 4, 8):
         blocks = final[: len(final) // m * m].reshape(-1, m).mean(axis=1)
         rows.append((m, m * cpu, blocks.std(ddof=1)))
-    fig, ax = plt.subplots(figsize=(4.8, 3.6))
+    fig = Figure(figsize=(4.8, 3.6))
+    ax = fig.subplots()
     ax.loglog([r[1] for r in rows], [r[2] for r in rows], "o-", label="measured")
     ax.loglog([r[1] for r in rows], rows[0][2] * np.sqrt(rows[0][1] / np.array([r[1] for r in rows])), "k:",
               label=r"$\propto t^{-1/2}$")
@@ -73,7 +71,6 @@ def md_error_vs_cost(outdir, ensemble_dir=None):
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(outdir / "md_error.png", dpi=120)
-    plt.close(fig)
     lines = [f"Imposed w_perp mode (amplitude {sec['amplitude']}) at alpha = 0.9, Delta*(0) = 1e-3, N = {sec['N']}, "
              f"tau = {sec['tau_max']:g}; antithetic pairs, mean CPU time per pair {cpu:.2f} s. The error is "
              "the spread of the means of disjoint blocks of m members (16 members in all).", "",

@@ -18,15 +18,12 @@ import copy
 import json
 
 import h5py
-import matplotlib
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from ..io import write_text_atomic  # noqa: E402
-from .executor import EXECUTORS, Task, run_tasks  # noqa: E402
-from .modes import FIELDS  # noqa: E402
-from .tasks import scene_task  # noqa: E402
+from ..io import write_text_atomic
+from .executor import EXECUTORS, Task, run_tasks
+from .modes import FIELDS
+from .tasks import scene_task
 
 KEYS = {"parameter", "values", "executor", "scheduler", "workers"}
 
@@ -89,7 +86,8 @@ def _plot(parameter, points, path):
     if any("first_departure_pde_x" in p for p in points):
         return _plot_departures(parameter, points, path, title)
     ok = [p for p in points if any(k.startswith("rms_") for k in p)]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    fig = Figure(figsize=(10, 3.8))
+    axes = fig.subplots(1, 2)
     for j, f in enumerate(FIELDS):
         if ok:
             x = [p["value"] for p in ok]
@@ -113,14 +111,14 @@ def _plot(parameter, points, path):
                      transform=axes[0].transAxes)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def _plot_departures(parameter, points, path, title):
     """Spontaneous comparisons: first s at which PDE (squares) and linear theory (circles) leave
     the MD, per field and orientation, against the swept parameter."""
     ok = [p for p in points if "first_departure_pde_x" in p]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=True)
+    fig = Figure(figsize=(10, 3.8))
+    axes = fig.subplots(1, 2, sharey=True)
     for ax, d in zip(axes, "xy"):
         x = [p["value"] for p in ok]
         for j, f in enumerate(FIELDS):
@@ -133,4 +131,3 @@ def _plot_departures(parameter, points, path, title):
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)

@@ -1,9 +1,6 @@
 """Figures of theory results (seed Figs. 1–4)."""
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure
 
 LABELS = {"a2": r"$a_2$", "da2": r"$\partial a_2/\partial\Delta^*$", "zeta": r"$\zeta^*$", "eta": r"$\eta^*$",
           "kappa": r"$\kappa^*$", "mu": r"$\mu^*$", "psi": r"$\psi$", "zeta1": r"$\zeta_1$",
@@ -15,7 +12,8 @@ MODE_LABELS = {"rho": r"$\tilde\rho_k$", "w_par": r"$\tilde\omega_{k\parallel}$"
 def plot_coefficients(delta_star, values: dict, alpha, delta_st, path, title=None):
     """One panel per coefficient against Delta*, with Delta*_st marked (Figs. 1–2)."""
     n = len(values)
-    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.4), squeeze=False)
+    fig = Figure(figsize=(4.2 * n, 3.4))
+    axes = fig.subplots(1, n, squeeze=False)
     for ax, (name, y) in zip(axes[0], values.items()):
         ax.plot(delta_star, y, color="C0")
         ax.axvline(delta_st, color="0.5", ls="--", lw=1)
@@ -27,13 +25,13 @@ def plot_coefficients(delta_star, values: dict, alpha, delta_st, path, title=Non
     fig.suptitle(title or rf"$\alpha = {alpha}$", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
-    plt.close(fig)
 
 
 def plot_linear_modes(modes, delta_T_star, path, title=None):
     """The four linear fields against s (real parts solid, imaginary dashed) and Delta T*(s)
     on a second axis (Figs. 3–4)."""
-    fig, ax = plt.subplots(figsize=(7.5, 5.0))
+    fig = Figure(figsize=(7.5, 5.0))
+    ax = fig.subplots()
     for i, name in enumerate(("rho", "w_par", "w_perp", "theta")):
         z = getattr(modes, name)
         ax.plot(modes.s, z.real, color=f"C{i}", label=f"Re {MODE_LABELS[name]}")
@@ -52,12 +50,12 @@ def plot_linear_modes(modes, delta_T_star, path, title=None):
     ax.set_title(title or rf"$\alpha={modes.alpha}$, $k={modes.k}$", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
-    plt.close(fig)
 
 
 def plot_homogeneous(h, path, title=None):
     """T_H(s)/T_H(0), Delta*_H(s) and tau(s) of the homogeneous state."""
-    fig, axes = plt.subplots(1, 3, figsize=(11, 3.3))
+    fig = Figure(figsize=(11, 3.3))
+    axes = fig.subplots(1, 3)
     axes[0].semilogy(h.s, h.T_ratio)
     axes[0].set_ylabel(r"$T_H(s)/T_H(0)$")
     axes[1].plot(h.s, h.delta_star)
@@ -69,4 +67,3 @@ def plot_homogeneous(h, path, title=None):
     fig.suptitle(title or rf"homogeneous state, $\alpha={h.alpha}$", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
-    plt.close(fig)
