@@ -3,7 +3,7 @@
 Time axis, two mappings of a measured MD sample to the theory's time ``s``:
 
 * by collisions (default): the MD counts collisions per particle ``tau``; the dilute theory has
-  ``dtau/ds = sqrt(2 pi)(1 - a2/16)`` (EQ §2), and :func:`s_of_tau` gives the ``s`` at which the
+  ``dtau/ds = sqrt(2 pi)(1 - a2/16)`` (docs/theory.md#homogeneous-state), and :func:`s_of_tau` gives the ``s`` at which the
   homogeneous theory has had as many collisions.  At density ``n`` the Enskog factor ``chi(n)``
   (:func:`enskog_chi`, 1.065 at n = 0.05) raises the collision rate per unit of the seed's (2.15)
   time, so that time is ``s / chi``; cooling per collision is the same to Enskog order.
@@ -42,7 +42,7 @@ def s_of_tau(alpha, delta_star0, tau):
 
 
 def s_of_temperature(alpha, delta_star0, t_ratio, s_max=None):
-    """Theory time s with T_H(s)/T_H(0) = ``t_ratio`` (monotone inversion, EQ §2)."""
+    """Theory time s with T_H(s)/T_H(0) = ``t_ratio`` (monotone inversion, docs/theory.md#homogeneous-state)."""
     t_ratio = np.asarray(t_ratio, dtype=float)
     s_max = s_max or 50.0
     while True:

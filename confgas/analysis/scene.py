@@ -15,7 +15,7 @@ Schema (every table optional except ``[model]`` when a theory component is named
     w_par = 1e-3
     w_perp = 1e-4
     theta = -1e-3
-    w_par_reading = "literal"          # or "W": the given w_par is W = i omega_par (EQ §6)
+    w_par_reading = "literal"          # or "W": the given w_par is W = i omega_par (docs/hydrodynamics.md#linear-equations)
 
     [coefficients]                     # normal solutions vs Delta* (Figs. 1–2)
     delta_min = 1e-4

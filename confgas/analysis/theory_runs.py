@@ -18,7 +18,7 @@ COEFF_NAMES = ("a2", "da2", "zeta", "eta", "kappa", "mu", "psi", "zeta1", "nu_et
 def table_for(alpha, *deltas) -> TransportTable:
     """A table over just the Delta* range a run visits: from the given values to the steady
     state.  Only the branches touched are built (the heating branch still starts at d_far,
-    EQ §5; the cooling branch at the HCS)."""
+    docs/theory.md#normal-solutions; the cooling branch at the HCS)."""
     d_st = steady_state(alpha).delta_star
     lo, hi = min(*deltas, d_st), max(*deltas, d_st)
     return TransportTable(alpha, delta_range=(0.0 if lo < d_st or lo == hi else d_st, hi))
@@ -46,7 +46,7 @@ def run_coefficients(sec, alpha, h5, outdir, name):
 
 def mode_amplitudes(sec) -> dict:
     """Initial complex amplitudes; ``w_par_reading = "W"`` takes the given w_par as W = i w_par
-    (EQ §6: the seed's "omega_par = 1e-3" may mean W), the default "literal" as omega_par."""
+    (docs/hydrodynamics.md#linear-equations: the seed's "omega_par = 1e-3" may mean W), the default "literal" as omega_par."""
     amps = {f: complex_amplitude(f"initial.{f}", sec.get(f, 0.0)) for f in MODE_FIELDS}
     reading = sec.get("w_par_reading", "literal")
     if reading not in ("literal", "W"):

@@ -1,7 +1,7 @@
 """Shear viscosity measured from the MD: decay of an imposed transverse mode in the steady state.
 
 In the steady state (zeta* = 0) a transverse velocity mode obeys ``d omega_perp/ds = -eta* k^2
-omega_perp`` (EQ §6), so its decay rate per unit ``s = int v0 dt/l`` divided by ``k^2`` (k in
+omega_perp`` (docs/hydrodynamics.md#linear-equations), so its decay rate per unit ``s = int v0 dt/l`` divided by ``k^2`` (k in
 units 1/l) is eta*.  Per alpha and seed, one run:
 
 1. random disks at T = 1 with ``Delta = Delta*_st sqrt(2)`` (first Sonine), so ``T_st ~ 1``;

@@ -1,8 +1,8 @@
-"""Pointwise physics of the nonlinear Navier–Stokes equations (EQ §7) in the scaled variables.
+"""Pointwise physics of the nonlinear Navier–Stokes equations (docs/hydrodynamics.md#nonlinear-equations) in the scaled variables.
 
 State (conservative, per cell): ``N = n/n_H``, ``M = N omega`` (omega = u/v0_H, seed (2.13)),
 ``E = N T~/2 + N |omega|^2/2`` with ``T~ = T/T_H(s)``; length unit l = 1/(n_H sigma), time s
-(seed (2.15)–(2.16)).  Writing EQ §7 with the time-dependent reference n_H, T_H(s) gives
+(seed (2.15)–(2.16)).  Writing docs/hydrodynamics.md#nonlinear-equations with the time-dependent reference n_H, T_H(s) gives
 
     dN/ds = -div(N omega)
     dM/ds = -div(N omega omega + P) + (zeta*_H/2) M
@@ -12,7 +12,7 @@ with ``P = (N T~/2) I - sqrt(T~) eta*(D) [grad omega + grad omega^T - (div omega
 ``J = -(1/2)[sqrt(T~) kappa*(D) grad T~ + (T~^{3/2}/N) mu*(D) grad N]`` and the local
 ``D = Delta*_H(s)/sqrt(T~)``.  The terms ``zeta*_H M/2`` and ``zeta*_H E`` come from
 ``d v0_H/ds = -(zeta*_H/2) v0_H``; the homogeneous state ``(1, 0, 1/2)`` is an exact fixed point.
-Linearised, these equations are exactly (2.18)–(2.20) (EQ §6).
+Linearised, these equations are exactly (2.18)–(2.20) (docs/hydrodynamics.md#linear-equations).
 
 The kernels here are shared by the finite-volume (:mod:`.fd`, :mod:`.fv`) and
 spectral (:mod:`.spectral`) discretisations; they take the table's ``kernel_data`` tuple as an argument

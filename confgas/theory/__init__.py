@@ -1,5 +1,5 @@
 """Kinetic theory of the Delta model: closed forms, normal solutions, the Delta* table,
-homogeneous evolution and linear modes (seed Secs. 2–3 and Appendix; EQUATIONS.md).
+homogeneous evolution and linear modes (seed Secs. 2–3 and Appendix; docs/theory.md).
 
     from confgas.theory import TransportTable, homogeneous, linear_modes
     tab = TransportTable(alpha=0.8)          # tab.steady.delta_star, tab.steady.a2

@@ -2,7 +2,7 @@
 
 Every function is plain arithmetic in ``(alpha, d, a2[, p])`` with ``d = Delta*``: it works
 elementwise on numpy arrays, on Python floats, and inside Numba kernels (wrap with ``njit``).
-Equation references: seed appendix ``(ap.n)`` and ``EQUATIONS.md`` sections ("EQ §n").
+Equation references: seed appendix ``(ap.n)`` and the sections of ``docs/theory.md``.
 """
 
 import math
@@ -11,23 +11,23 @@ SQRT_2PI = math.sqrt(2.0 * math.pi)
 SQRT_PI_2 = math.sqrt(math.pi / 2.0)
 
 
-# --- cooling rate and its partial derivatives (ap.5) with the corrected prefactor, EQ §2 --------
+# --- cooling rate and its partial derivatives (ap.5) with the corrected prefactor, docs/theory.md#homogeneous-state --------
 def zeta(alpha, d, a2):
     """Reduced cooling rate zeta*(alpha, Delta*, a2), (ap.5) with prefactor sqrt(2 pi)."""
     return SQRT_2PI * ((1 - alpha**2) / 2 * (1 + 3 * a2 / 16) - SQRT_PI_2 * alpha * d - (1 - a2 / 16) * d**2)
 
 
 def zeta_d(alpha, d, a2):
-    """Partial derivative of zeta* with respect to Delta* at fixed a2 (EQ §3)."""
+    """Partial derivative of zeta* with respect to Delta* at fixed a2 (docs/theory.md#sonine-coefficient-a2)."""
     return -SQRT_2PI * (SQRT_PI_2 * alpha + 2 * (1 - a2 / 16) * d)
 
 
 def zeta_a(alpha, d):
-    """Partial derivative of zeta* with respect to a2 (EQ §3); also Z at a2 = 0."""
+    """Partial derivative of zeta* with respect to a2 (docs/theory.md#sonine-coefficient-a2); also Z at a2 = 0."""
     return SQRT_2PI * (3 * (1 - alpha**2) / 32 + d**2 / 16)
 
 
-# --- Sonine coefficient equation (ap.9)-(ap.13), EQ §3 ----------------------------------------
+# --- Sonine coefficient equation (ap.9)-(ap.13), docs/theory.md#sonine-coefficient-a2 ----------------------------------------
 def a0(alpha, d):
     """(ap.10)."""
     return 4 * ((1 - alpha**2) / 2 - SQRT_PI_2 * alpha * d - d**2)
@@ -51,7 +51,7 @@ def b1(alpha, d):
 
 
 def sonine_rate(alpha, d, a2):
-    """F = da2/ds, (ap.9) without the misprinted 1/Delta* (EQ §8 item 2)."""
+    """F = da2/ds, (ap.9) without the misprinted 1/Delta* (docs/corrections.md item 2)."""
     return SQRT_2PI / 8 * (b0(alpha, d) + 4 * a0(alpha, d) + (b1(alpha, d) + 4 * (a1(alpha, d) + a0(alpha, d))) * a2)
 
 
@@ -75,16 +75,16 @@ def a2_quasi_steady(alpha, d):
 
 
 def a2_hcs(alpha):
-    """Sonine coefficient of the homogeneous cooling state (Delta* = 0), EQ §3."""
+    """Sonine coefficient of the homogeneous cooling state (Delta* = 0), docs/theory.md#sonine-coefficient-a2."""
     return 16 * (1 - alpha) * (1 - 2 * alpha**2) / (57 - 25 * alpha + 30 * alpha**2 * (1 - alpha))
 
 
 def delta_st_gaussian(alpha):
-    """Steady Delta* with a2 = 0: root of zeta*(alpha, d, 0) = 0, EQ §2."""
+    """Steady Delta* with a2 = 0: root of zeta*(alpha, d, 0) = 0, docs/theory.md#homogeneous-state."""
     return (-SQRT_PI_2 * alpha + (math.pi * alpha**2 / 2 + 2 * (1 - alpha**2)) ** 0.5) / 2
 
 
-# --- collision frequencies, EQ §4.3 [derived] -------------------------------------------------
+# --- collision frequencies, docs/theory.md#collision-frequencies [derived] -------------------------------------------------
 def nu_eta(alpha, d, a2):
     """Shear-viscosity collision frequency nu_eta*."""
     return SQRT_2PI / 8 * ((7 - 3 * alpha) * (1 + alpha) * (1 - a2 / 32)
@@ -100,7 +100,7 @@ def nu_kappa(alpha, d, a2):
 nu_mu = nu_kappa
 
 
-# --- Euler coefficient zeta_1, EQ §4.4 ----------------------------------------------------------
+# --- Euler coefficient zeta_1, docs/theory.md#euler-coefficient-zeta1 ----------------------------------------------------------
 def z_coef(alpha, d, a2):
     """Z = int c^2 L*(phi_M S2); zeta_1 = Z * eps."""
     return SQRT_2PI / 1024 * (96 * (1 - alpha**2) + 64 * d**2 + a2 * (9 * (1 - alpha**2) + 30 * d**2))
@@ -127,5 +127,5 @@ def psi(alpha, d, a2, p):
 
 
 def collision_rate(a2):
-    """Collisions per particle per unit s, d tau/ds = sqrt(2 pi)(1 - a2/16), EQ §2."""
+    """Collisions per particle per unit s, d tau/ds = sqrt(2 pi)(1 - a2/16), docs/theory.md#homogeneous-state."""
     return SQRT_2PI * (1 - a2 / 16)

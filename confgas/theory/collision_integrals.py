@@ -1,6 +1,6 @@
 """Exact quadrature of the Delta-model collision integrals of polynomial test and trial functions.
 
-Reduced units (EQ §0): ``c = V/v0``, ``phi(c) = exp(-c^2)/pi``, ``d = Delta*``.  For
+Reduced units (docs/theory.md#notation-and-units): ``c = V/v0``, ``phi(c) = exp(-c^2)/pi``, ``d = Delta*``.  For
 distributions ``F_1 = phi h_1``, ``F_2 = phi h_2`` (``h`` polynomials in ``c``) and a polynomial
 test function ``psi``, the weak form of the reduced Boltzmann operator of the model (2.1)-(2.2) is
 

@@ -1,6 +1,6 @@
 """The heating branch far out: its Delta* -> infinity behaviour and where it stops meaning anything.
 
-On the heating branch the first-Sonine normal solutions are started at ``d_far`` (EQ §5,
+On the heating branch the first-Sonine normal solutions are started at ``d_far`` (docs/theory.md#normal-solutions,
 docs/theory.md#heating-branch-and-the-d_far-convention).  This module says what lies beyond.
 
 Large-Delta* expansion of the closed forms along ``F = 0`` (a2 slaved to Delta*: its relaxation
@@ -68,7 +68,7 @@ def slaved_state(alpha, d):
 
 
 def damping_rates(alpha, d):
-    """(r_eta, r_kappa, r_mu): damping rates of the eta*, kappa*, mu* equations (EQ §4.2) along
+    """(r_eta, r_kappa, r_mu): damping rates of the eta*, kappa*, mu* equations (docs/theory.md#transport-equations) along
     F = 0; the normal solutions are attracting (a pull-back start is forgotten) where all are > 0."""
     a2, p = slaved_state(alpha, d)
     z = cf.zeta(alpha, d, a2)

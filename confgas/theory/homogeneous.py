@@ -1,6 +1,6 @@
-"""Homogeneous hydrodynamics: Delta*_H(s), T_H(s), the MD clock tau(s) and real time t(s) (EQ §2).
+"""Homogeneous hydrodynamics: Delta*_H(s), T_H(s), the MD clock tau(s) and real time t(s) (docs/theory.md#homogeneous-state).
 
-The state is integrated together with the normal solutions (the augmented system of EQ §5),
+The state is integrated together with the normal solutions (the augmented system of docs/theory.md#normal-solutions),
 started from the table's values at Delta*(0):
 
     dDelta*/ds = zeta* Delta*/2                (2.11) in the collision time s (2.15)

@@ -1,7 +1,7 @@
 """Linear hydrodynamics about the time-dependent homogeneous state, (2.18)–(2.20), (2.26)–(2.27).
 
 Fourier convention (2.17), ``exp(-i k.l)`` so ``grad -> i k``; k along x, so
-``w_par = omega_x`` and ``w_perp = omega_y`` (EQ §6):
+``w_par = omega_x`` and ``w_perp = omega_y`` (docs/hydrodynamics.md#linear-equations):
 
     d rho/ds    = -i k w_par                                                    (2.18)
     d w_par/ds  = (zeta*/2 - eta* k^2) w_par - (i k/2)(theta + rho)             (2.27)

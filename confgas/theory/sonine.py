@@ -6,15 +6,15 @@ The scaled distribution is truncated after the K-th Sonine (Laguerre) polynomial
 
 (K = 2 is the seed's first Sonine approximation, K = 3 adds ``a3``).  The moments
 ``m_j = <x^j>`` obey ``dm_j/ds = -mu_j + j zeta* m_j`` with the collisional moments
-``mu_j = -int x^j J*[F, F] dc`` and ``zeta* = mu_1`` (EQ §2–3); inverting ``m(a)`` gives
+``mu_j = -int x^j J*[F, F] dc`` and ``zeta* = mu_1`` (docs/theory.md#homogeneous-state, docs/theory.md#sonine-coefficient-a2); inverting ``m(a)`` gives
 ``da/ds = F(Delta*, a)``.  The ``mu_j`` are quadratic in ``a``; their coefficients are exact
 quadratures (:mod:`confgas.theory.collision_integrals`).  ``linear=True`` (the default) drops
 every product of two Sonine coefficients (in ``mu_j`` and in ``zeta* m_j``), the seed's
 linearisation: K = 2 then reproduces (ap.5) and (ap.9) exactly.  ``linear=False`` keeps them.
 
-:func:`steady_state` solves ``zeta* = 0, F = 0`` (the steady state of EQ §2);
+:func:`steady_state` solves ``zeta* = 0, F = 0`` (the steady state of docs/theory.md#homogeneous-state);
 :func:`hcs` the homogeneous cooling state (Delta* = 0); :func:`normal_solution` a(Delta*) on
-either branch (the same convention as EQ §5).
+either branch (the same convention as docs/theory.md#normal-solutions).
 """
 
 import math
@@ -154,7 +154,7 @@ def hcs(alpha, K=K_DEFAULT, linear=True) -> SonineState:
 
 
 def steady_state(alpha, K=K_DEFAULT, linear=True) -> SonineState:
-    """Steady state: zeta*(Delta*, a) = 0 with a the root of F = 0 (EQ §2 generalised)."""
+    """Steady state: zeta*(Delta*, a) = 0 with a the root of F = 0 (docs/theory.md#homogeneous-state generalised)."""
     alpha, K = check_alpha(alpha), check_order(K)
     if alpha == 1.0:
         return SonineState(alpha, 0.0, np.zeros(K - 1), 0.0)
@@ -175,8 +175,8 @@ def normal_solution(alpha, delta_star, K=K_DEFAULT, linear=True, d_far=2.0, rtol
     all below or all above Delta*_st), shape (len, K-1).
 
     Cooling branch: integrated in s (dDelta*/ds = zeta* Delta*/2) from the HCS, started at
-    Delta* = 1e-8 (the error decays like a negative power of Delta*, EQ §5); heating branch:
-    from the quasi-steady a at ``d_far`` (EQ §5 convention).  Both use ln Delta* as the
+    Delta* = 1e-8 (the error decays like a negative power of Delta*, docs/theory.md#normal-solutions); heating branch:
+    from the quasi-steady a at ``d_far`` (docs/theory.md#normal-solutions convention).  Both use ln Delta* as the
     independent variable, so the steady point itself is reached only asymptotically: values
     within 1e-6 relative of Delta*_st are returned as the steady ones.
     """

@@ -1,6 +1,6 @@
 """Navier–Stokes coefficients from K-term Sonine solutions of the Chapman–Enskog equations.
 
-First order in gradients (EQ §4.1), in reduced form (``Phi`` the reduced f1 part, ``d/ds`` along
+First order in gradients (docs/theory.md#transport-equations), in reduced form (``Phi`` the reduced f1 part, ``d/ds`` along
 the homogeneous trajectory, ``F = phi h``, ``h = 1 + sum_j a_j L_j`` the homogeneous
 distribution, ``L*`` the linearised operator built on it):
 
@@ -16,9 +16,9 @@ gives linear ODEs ``G de/ds = s - zeta* N e - Lambda e (+ ...)`` in the coeffici
 
     eta* = -(1/4) sum_ij int D_ij C_ij,   kappa* = -(1/2) sum_i int x c_i A_i,   mu* = same with B.
 
-K = 1 reproduces the seed's (ap.6)–(ap.8) with the collision frequencies of EQ §4.3 (tested).
+K = 1 reproduces the seed's (ap.6)–(ap.8) with the collision frequencies of docs/theory.md#collision-frequencies (tested).
 ``L*`` and ``G, N`` are exact quadratures (:mod:`confgas.theory.collision_integrals`); ``Lambda``
-is linear in the a_j (as in EQ §4.3).  :class:`SonineCE` holds the projected matrices of one
+is linear in the a_j (as in docs/theory.md#collision-frequencies).  :class:`SonineCE` holds the projected matrices of one
 alpha as polynomials in Delta*.
 """
 
@@ -223,7 +223,7 @@ def steady_eta(alpha, K_hom=3, terms=3) -> float:
 
 
 class ExtendedNormalSolution:
-    """The normal-solution ODE of EQ §5 extended by the K-term coefficient vectors.
+    """The normal-solution ODE of docs/theory.md#normal-solutions extended by the K-term coefficient vectors.
 
     State: the six fields of :mod:`confgas.theory.normal_solutions` (a2, p, eta, kappa, mu, eps,
     whose eta, kappa, mu stay the first-Sonine ones) followed by ``e_eta, e_A, e_B`` (K each).

@@ -1,4 +1,4 @@
-"""A homogeneous run reproduces the theory's homogeneous evolution T_H(s) (EQ §2)."""
+"""A homogeneous run reproduces the theory's homogeneous evolution T_H(s) (docs/theory.md#homogeneous-state)."""
 
 import h5py
 import numpy as np

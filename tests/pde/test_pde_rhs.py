@@ -1,4 +1,4 @@
-"""The compiled right-hand sides against the plain-numpy reference (EQ §7), and conservation."""
+"""The compiled right-hand sides against the plain-numpy reference (docs/hydrodynamics.md#nonlinear-equations), and conservation."""
 
 import numpy as np
 import pytest
@@ -126,7 +126,7 @@ def test_fd_rhs_converges_at_second_order():
 def test_run_conserves_mass_and_scales_momentum(scheme):
     """Over a nonlinear run (random fields, rms 0.1, plus a uniform flow 0.05 so sum M != 0):
     every RK stage conserves sum N, so the run does to round-off (1e-13); sum M follows the
-    scalar ODE dM/ds = (zeta*_H/2) M, i.e. M(s)/M(0) = Delta*_H(s)/Delta*_H(0) (EQ §2), to the
+    scalar ODE dM/ds = (zeta*_H/2) M, i.e. M(s)/M(0) = Delta*_H(s)/Delta*_H(0) (docs/theory.md#homogeneous-state), to the
     step tolerance (1e-10 absolute; accepted 1e-8 relative)."""
     pde = ConfinedGasPDE(0.8, 0.01, scheme=scheme)
     grid = make_grid([20.0, 20.0], (16, 16))

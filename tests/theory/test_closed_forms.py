@@ -28,7 +28,7 @@ def test_b0_b1_match_the_printed_appendix():
 
 
 def test_lambda_is_minus_chi_of_ap17_with_fixes():
-    # (ap.17) with EQ §8 item 4 fixes: -4 D^2(32+15a2) -> -4 D^4(32+15a2) and the bracket
+    # (ap.17) with docs/corrections.md item 4 fixes: -4 D^2(32+15a2) -> -4 D^4(32+15a2) and the bracket
     a, d, x = ALPHA, D, A2
     chi = math.sqrt(math.pi) / 2**11 * (
         math.sqrt(2) * (30 * a**4 * (32 - x) - 5 * (544 + 7 * x) - 4 * d**4 * (32 + 15 * x)
@@ -40,7 +40,7 @@ def test_lambda_is_minus_chi_of_ap17_with_fixes():
 
 
 def test_z_coef_is_twice_seed_zeta1bar_prefactor_fixed():
-    # (ap.15) bracket with prefactor pi^(1/2)/2^(21/2) equals Z/2 (EQ §8 item 3)
+    # (ap.15) bracket with prefactor pi^(1/2)/2^(21/2) equals Z/2 (docs/corrections.md item 3)
     a, d, x = ALPHA, D, A2
     zeta1bar = math.sqrt(math.pi) / 2**10.5 * (96 + 9 * x - 3 * a**2 * (32 + 3 * x) + d**2 * (64 + 30 * x))
     np.testing.assert_allclose(cf.z_coef(a, d, x), 2 * zeta1bar, rtol=1e-12)
@@ -48,7 +48,7 @@ def test_z_coef_is_twice_seed_zeta1bar_prefactor_fixed():
 
 @pytest.mark.parametrize("alpha, d", [(0.8, 0.0), (0.7, 0.3), (0.5, 1.0), (1.0, 0.2)])
 def test_cooling_rate_from_the_collision_integral(alpha, d):
-    """zeta* at a2 = 0 from a direct quadrature of the energy change per collision (EQ §1)
+    """zeta* at a2 = 0 from a direct quadrature of the energy change per collision (docs/theory.md#the-delta-model)
     over the Maxwellian flux of normal relative speeds; units v0 = 1, l = 1.
 
     The pair flux density of approaching normal speeds g is (n^2 sigma/2) 2 pi g phi(g) with
@@ -84,7 +84,7 @@ def test_partial_derivatives_by_finite_differences():
 def test_exact_limits():
     alpha = np.linspace(0.1, 1.0, 10)
     np.testing.assert_allclose(cf.zeta(alpha, 0.0, 0.0), math.sqrt(2 * math.pi) * (1 - alpha**2) / 2, rtol=1e-12)
-    # a2_HCS is the fixed point of F at Delta* = 0 (EQ §3)
+    # a2_HCS is the fixed point of F at Delta* = 0 (docs/theory.md#sonine-coefficient-a2)
     np.testing.assert_allclose(cf.a2_hcs(alpha), cf.a2_quasi_steady(alpha, 0.0), rtol=1e-12, atol=1e-15)
     assert cf.lam_coef(1.0, 0.0, 0.0) == pytest.approx(math.sqrt(2 * math.pi), rel=1e-12)
     # Gaussian steady state zeroes zeta* at a2 = 0
@@ -95,7 +95,7 @@ def test_exact_limits():
 
 
 def test_sonine_relaxation_is_stable():
-    # F_a < 0 for all relevant (alpha, D) (EQ §3): a2 relaxes; -1.44 at alpha = 0.8, D = 0
+    # F_a < 0 for all relevant (alpha, D) (docs/theory.md#sonine-coefficient-a2): a2 relaxes; -1.44 at alpha = 0.8, D = 0
     assert cf.sonine_rate_a(0.8, 0.0) == pytest.approx(-1.44, abs=0.005)
     aa, dd = np.meshgrid(np.linspace(0.3, 1.0, 15), np.linspace(0.0, 1.0, 21))
     assert np.all(cf.sonine_rate_a(aa, dd) < 0)

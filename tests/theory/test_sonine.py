@@ -90,7 +90,7 @@ def test_normal_solution_tends_to_hcs_and_steady_state():
     np.testing.assert_allclose(cool[0], h.a, atol=2e-6)
     np.testing.assert_allclose(cool[2], st.a, atol=1e-5)
     np.testing.assert_allclose(heat[0], st.a, atol=1e-5)
-    # K = 2 reproduces the first-Sonine normal solution of the table at Delta*_st/2 (EQ §10: -0.0482806)
+    # K = 2 reproduces the first-Sonine normal solution of the table at Delta*_st/2 (docs/checkpoints.md: -0.0482806)
     assert so.normal_solution(alpha, [0.5 * steady_state(alpha).delta_star], K=2)[0, 0] == pytest.approx(
         -0.0482806, abs=2e-7)
 

@@ -12,12 +12,12 @@ from confgas.theory import collision_integrals as ci
 from confgas.theory import normal_solutions as ns
 from confgas.theory import sonine_transport as st
 
-ETA0, KAPPA0 = 1 / (2 * cf.SQRT_2PI), 2 / cf.SQRT_2PI   # elastic first-Sonine values (EQ §10)
+ETA0, KAPPA0 = 1 / (2 * cf.SQRT_2PI), 2 / cf.SQRT_2PI   # elastic first-Sonine values (docs/checkpoints.md)
 
 
 def test_one_term_reproduces_the_seed_equations():
     # K = 1: d eta*/ds, d kappa*/ds, d mu*/ds of the projected equations equal (ap.6)-(ap.8) with the
-    # collision frequencies of EQ §4.3 (derived independently, symbolically) at random states;
+    # collision frequencies of docs/theory.md#collision-frequencies (derived independently, symbolically) at random states;
     # both sides are exact arithmetic: rounding only
     rng = np.random.default_rng(3)
     for alpha, d, a2, p in zip(rng.uniform(0.4, 1, 12), rng.uniform(0, 1, 12), rng.uniform(-0.2, 0.2, 12),
@@ -72,10 +72,10 @@ def test_collision_matrices_against_monte_carlo(mc_collision_integral, sector, K
 
 
 def test_steady_eta_of_the_seed_and_beyond():
-    # terms = 1 on the first-Sonine homogeneous state (K_hom = 2) is EQ §4.6's eta_st = 1/(2 nu_eta)
+    # terms = 1 on the first-Sonine homogeneous state (K_hom = 2) is docs/theory.md#limiting-values's eta_st = 1/(2 nu_eta)
     ref = ns.steady_state(0.7)
     assert st.steady_eta(0.7, K_hom=2, terms=1) == pytest.approx(ref.y[2], rel=1e-10)
-    # more terms raise eta_st by 2-4 % (EQ §9: MD runs 2-3 % above the first-Sonine value)
+    # more terms raise eta_st by 2-4 % (docs/approximations.md: MD runs 2-3 % above the first-Sonine value)
     ratio = st.steady_eta(0.7, K_hom=3, terms=3) / ref.y[2]
     assert 1.01 < ratio < 1.05
 
