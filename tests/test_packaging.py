@@ -1,6 +1,7 @@
 """Every data file the package reads at run time is declared as package data, so a non-editable
 install (a wheel) has it too (editable installs, as in CI, would hide a missing one)."""
 
+import fnmatch
 import tomllib
 from pathlib import Path
 
@@ -12,5 +13,5 @@ def test_every_scene_file_is_package_data():
     package = ROOT / "confgas"
     scenes = sorted(p.relative_to(package) for p in package.rglob("*.toml"))
     assert scenes
-    missing = [p for p in scenes if not any(p.match(pattern) for pattern in patterns)]
+    missing = [p for p in scenes if not any(fnmatch.fnmatch(p.as_posix(), pattern) for pattern in patterns)]
     assert not missing, f"not in [tool.setuptools.package-data]: {missing}"
