@@ -44,19 +44,14 @@ def _integrate(kd, x0, h, n, x, r):
 
 @njit(cache=True)
 def delta_h(ref_x, ref_r, h, s):
-    """Delta*_H(s) from the tabulated ln Delta*_H (Hermite interpolation); NaN beyond the table."""
-    u = s / h
-    i = int(math.floor(u))
-    if i < 0 or i >= ref_x.shape[0] - 1:
-        if i == ref_x.shape[0] - 1 and u - i < 1e-9:
-            return math.exp(ref_x[i])
+    """Delta*_H(s) from the tabulated ln Delta*_H and its rates (cubic Hermite interpolation,
+    :func:`confgas.theory.lookup.hermite`); NaN beyond the table."""
+    n = ref_x.shape[0]
+    if not (0.0 <= s <= (n - 1) * h * (1.0 + 1e-12)):
         return math.nan
-    t = u - i
-    t2 = t * t
-    t3 = t2 * t
-    x = ((2 * t3 - 3 * t2 + 1) * ref_x[i] + (-2 * t3 + 3 * t2) * ref_x[i + 1]
-         + h * ((t3 - 2 * t2 + t) * ref_r[i] + (t3 - t2) * ref_r[i + 1]))
-    return math.exp(x)
+    out = np.empty(1)
+    lookup.hermite(s, 0.0, h, ref_x.reshape((n, 1)), ref_r.reshape((n, 1)), out)
+    return math.exp(out[0])
 
 
 class Reference:
