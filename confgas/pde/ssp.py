@@ -1,0 +1,130 @@
+"""Strong-stability-preserving Runge–Kutta solver ``"ssp-rk3"`` for the ``"weno"`` scheme.
+
+SSP-RK3 of Shu & Osher (J. Comput. Phys. 77, 439 (1988)), each stage a positivity-limited
+forward-Euler step E (:func:`confgas.pde.weno.positive_euler_step`):
+
+    u1 = E(u, s),   u2 = 3/4 u + 1/4 E(u1, s + dt),   u_new = 1/3 u + 2/3 E(u2, s + dt/2).
+
+Every stage is a convex combination of admissible states, so N > 0 and T~ > 0 after each step
+when every stage meets the time-step condition of :mod:`.weno` (its SSP coefficient is 1: the
+condition of one Euler step).  The step is ``cfl`` times the bound at the step's start
+(:func:`confgas.pde.weno.step_bound`: the positivity condition and diffusive stability); if a
+later stage violates the condition, the step is retried with half of it.  Third order in time.
+"""
+
+import functools
+
+import numpy as np
+
+from ..errors import UnphysicalStateError
+from . import equations as eq
+from . import weno
+
+SOLVER_NAME = "confgas-ssp-rk3"   # py-pde registry name (unique to this package)
+STAGES = ((0.0, 1.0, 0.0), (0.75, 0.25, 1.0), (1.0 / 3.0, 2.0 / 3.0, 0.5))   # (a, b, c): a u + b E(stage, s + c dt)
+
+
+@functools.cache
+def solver_class():
+    """The py-pde solver class ``"confgas-ssp-rk3"``.  Created on first use: py-pde registers every
+    solver class when it is defined, and importing confgas must not change py-pde's registry."""
+    from pde.solvers.base import SolverBase
+    from pde.tools.math import OnlineStatistics
+
+    class SSPRK3Solver(SolverBase):
+        """SSP-RK3 with positivity-limited stages (:mod:`confgas.pde.ssp`).
+
+        Args:
+            pde: a :class:`~confgas.pde.model.ConfinedGasPDE` with ``scheme="weno"``.
+            backend: only ``"numpy"`` (the kernels are compiled by themselves).
+            adaptive: step ``cfl`` x the bound of the time-step condition (True) or the fixed ``dt``.
+            cfl: fraction of the bound, in (0, 1].
+            tolerance: not used (the step follows from stability and positivity, not an error
+                estimate); accepted so that :func:`confgas.pde.run.run` can pass it.
+        """
+
+        name = SOLVER_NAME
+        dt_min = 1e-10
+
+        def __init__(self, pde, *, backend="numpy", adaptive=True, cfl=0.9, tolerance=None):
+            disc_class = getattr(pde, "scheme_class", None)
+            if disc_class is None or not hasattr(disc_class, "positive_euler_step"):
+                raise ValueError(f'solver "{SOLVER_NAME}" needs a confgas.pde.ConfinedGasPDE with '
+                                 'scheme = "weno" (its positivity-limited Euler step)')
+            if not 0.0 < cfl <= 1.0:
+                raise ValueError(f"cfl = {cfl!r} must lie in (0, 1]")
+            super().__init__(pde, backend="numpy")
+            self.adaptive, self.cfl = bool(adaptive), float(cfl)
+
+        def make_stepper(self, state, dt=None):
+            # adaptive steps need no initial dt (py-pde warns if none is given)
+            return super().make_stepper(state, dt=self.dt_default if dt is None and self.adaptive else dt)
+
+        def _make_inner_stepper(self, state):
+            pde, grid = self.pde, state.grid
+            disc = pde.discretisation(grid)
+            self.info["dt_adaptive"] = self.adaptive
+            self.info["dt_statistics"] = OnlineStatistics()
+            self.info.setdefault("rejected", 0)
+            stage, new = np.empty_like(state.data), np.empty_like(state.data)
+
+            def reference(t):
+                d_h = pde.delta_h(t)
+                return d_h, eq.reference_rate(d_h, pde.kernel_data)
+
+            def fail(status, where, t, u):
+                """The error of a stage whose input ``u`` is unphysical: :meth:`ConfinedGasPDE.check
+                <confgas.pde.model.ConfinedGasPDE.check>` names the cause and cell."""
+                pde.check(u, t, grid)
+                return UnphysicalStateError(f"{eq.CAUSES.get(status, 'unphysical state')} in an SSP-RK3 stage",
+                                            time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
+
+            def attempt(u, t, dt, dt_max):
+                """One SSP-RK3 step into ``new`` (``dt < 0``: |dt| x the bound at ``u``, at most
+                ``dt_max``); returns ``(status, where, time and input of the failed stage, dt)``."""
+                current = u
+                for a, b, c in STAGES:
+                    status, where, dt = disc.positive_euler_step(current, dt, *reference(t + c * dt), stage)
+                    if status == eq.OK and dt > dt_max:     # the last step of the interval
+                        dt = dt_max
+                        status, where, dt = disc.positive_euler_step(current, dt, *reference(t), stage)
+                    if status != eq.OK:
+                        return status, where, t + c * dt, current, dt
+                    new[...] = a * u + b * stage
+                    current = new
+                return eq.OK, -1, t, u, dt
+
+            def inner(state_data, t_start, t_end):
+                u = np.array(state_data)
+                t = t_start
+                while t_end - t > 1e-12 * max(1.0, abs(t_end)):
+                    dt = -self.cfl if self.adaptive else float(self.info["dt"])
+                    while True:
+                        status, where, t_fail, u_fail, dt = attempt(u, t, dt, t_end - t)
+                        if status == eq.OK:
+                            break
+                        if status != weno.STEP_TOO_LARGE:
+                            raise fail(status, where, t_fail, u_fail)
+                        if not self.adaptive:
+                            raise ValueError(f"dt = {dt:g} violates the positivity time-step condition of the "
+                                             f"weno scheme at s = {t_fail:g}; use a smaller dt or adaptive = True")
+                        self.info["rejected"] += 1
+                        dt *= 0.5
+                        if dt < self.dt_min:
+                            break
+                    if not (dt >= self.dt_min or (status == eq.OK and dt == t_end - t)):
+                        raise UnphysicalStateError(
+                            f"the time step {dt:g} fell below {self.dt_min:g} (positivity and stability bound)",
+                            time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
+                    u[...] = new
+                    t += dt
+                    self.info["steps"] += 1
+                    self.info["dt_statistics"].add(dt)
+                pde.check(u, t, grid)
+                state_data[...] = u
+                return t
+
+            return inner
+
+    return SSPRK3Solver
+
