@@ -163,10 +163,11 @@ def scale_run(n, solver, tableau, tol):
             info["solver"]["steps"], peak)
 
 
-def scale_section(quick):
-    """The research-grid benchmark (module docstring); returns the Markdown lines."""
+def scale_section(quick, peer_only=False):
+    """The research-grid benchmark (module docstring); returns the Markdown lines (only the peer
+    comparison with ``peer_only``)."""
     import peer_spectral
-    grids = [64, 128] if quick else [64, 128, 256, 512]
+    grids = [] if peer_only else [64, 128] if quick else [64, 128, 256, 512]
     # (solver, tableau, tolerances, largest grid): tolerances that reach ~1e-6 of the amplitude
     runs = [("imex", "ark4", [2e-6], 256), ("imex", "ars443", [6e-7], 512), ("runge-kutta", None, [2e-7], 64)]
     ref = scale_run(128, "imex", "ark4", 1e-11)[0]
@@ -208,7 +209,8 @@ def scale_section(quick):
               "|---|---|---|---|---|---|---|"]
     lines += [f"| {n}^2 | {ps:.2f} | {nf} | {pe:.1e} | {cs:.2f} | {ce:.1e} | {ps / cs:.1f}x |"
               for n, ps, nf, pe, cs, ce in peer_rows]
-    plot_scale(rows, peer_rows)
+    if rows:
+        plot_scale(rows, peer_rows)
     return lines
 
 
@@ -248,8 +250,12 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="fewer grids and tolerances")
     parser.add_argument("--only-scale", action="store_true", help="only the research-grid section")
+    parser.add_argument("--only-peer", action="store_true", help="only the peer comparison of that section")
     args = parser.parse_args()
     RESULTS.mkdir(exist_ok=True)
+    if args.only_peer:
+        print("\n".join(scale_section(args.quick, peer_only=True)))
+        return
     if args.only_scale:
         lines = ["# PDE benchmark: research grids (confgas.pde)", "", *lookup_section(), "", *scale_section(args.quick)]
         (RESULTS / "bench_pde_scale.md").write_text("\n".join(lines) + "\n")

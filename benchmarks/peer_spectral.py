@@ -39,6 +39,9 @@ def solve(alpha, delta_star0, u0, box, t_end, atol):
 
     def rhs(t, y):
         u = y.reshape(4, nx, ny)
+        temperature = 2 * u[3] / u[0] - (u[1] ** 2 + u[2] ** 2) / u[0] ** 2
+        if not (np.all(u[0] > 0) and np.all(temperature > 0)):
+            return np.full_like(y, 1e100)   # an unphysical trial stage: make DOP853 reject the step
         out = rhs_reference(u, grad, ref.delta_star(t), table)
         return sfft.irfft2(keep * sfft.rfft2(out), s=(nx, ny)).ravel()
 
