@@ -10,9 +10,12 @@ level or in the project scene's ``[model]`` and ``[initial]`` tables).  Amplitud
 ``box``             ``[Lx, Ly]``; or ``k0`` (L = 2 pi/k0 on both axes); default: L = 2 pi/|k|
                     of the first mode on both axes
 ``grid``            ``[nx, ny]`` cells (default ``[32, 32]``)
-``scheme``          ``"spectral"`` (default), ``"fd"`` (2nd-order finite volume, Rhie–Chow) or
-                    ``"fv"`` (shock-capturing finite volume, MUSCL/Rusanov; explicit solvers only)
-``solver``          ``"imex"`` (default for schemes with a linearisation: ``spectral``, ``fd``) or
+``scheme``          ``"spectral"`` (default), ``"fd"`` (2nd-order finite volume, Rhie–Chow),
+                    ``"fv"`` (shock-capturing finite volume, MUSCL/Rusanov; explicit solvers only) or
+                    ``"weno"`` (4th-order shock-capturing, WENO5-Z/HLLC, positivity-limited)
+``solver``          ``"imex"`` (default for schemes with a linearisation: ``spectral``, ``fd``),
+                    ``"ssp-rk3"`` (default and only positivity-preserving one for ``weno``, :mod:`.ssp`;
+                    step from its time-step condition, ``tolerance`` unused) or
                     ``"runge-kutta"`` (py-pde RK45; the only one for ``fv``);
                     ``imex_scheme``: a tableau of :data:`confgas.pde.imex.TABLEAUX`, default
                     :data:`~confgas.pde.imex.DEFAULT_TABLEAU`

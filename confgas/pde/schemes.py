@@ -17,7 +17,7 @@ from . import equations as eq
 
 WORKERS = os.cpu_count() or 1   # threads of scipy.fft
 SCHEMES = {}                    # name -> Discretisation subclass
-SOLVERS = ("imex", "runge-kutta")   # confgas.pde.imex, py-pde's RK45
+SOLVERS = ("imex", "runge-kutta", "ssp-rk3")   # confgas.pde.imex, py-pde's RK45, confgas.pde.ssp
 
 
 def register(cls):
@@ -36,15 +36,20 @@ def get(name):
 def solver_for(scheme, solver=None):
     """``solver`` checked against ``scheme`` (ValueError naming the allowed ones), or the default:
     ``"imex"`` for a scheme with a linearisation (steps set by accuracy, not by the grid),
-    ``"runge-kutta"`` otherwise (the implicit part of the IMEX solver is the linearisation)."""
+    ``"ssp-rk3"`` for a scheme with a positivity-limited Euler step (:mod:`.weno`), ``"runge-kutta"``
+    otherwise (the implicit part of the IMEX solver is the linearisation)."""
     linearised = get(scheme).linearised
+    positive = hasattr(get(scheme), "positive_euler_step")
     if solver is None:
-        return "imex" if linearised else "runge-kutta"
+        return "imex" if linearised else "ssp-rk3" if positive else "runge-kutta"
     if solver not in SOLVERS:
         raise ValueError(f"solver = {solver!r} must be one of {SOLVERS}")
     if solver == "imex" and not linearised:
         raise ValueError(f'solver "imex" needs the linearised scheme as its implicit part; scheme "{scheme}" has '
                          'none (its linearisation is state dependent): use solver "runge-kutta"')
+    if solver == "ssp-rk3" and not positive:
+        raise ValueError(f'solver "ssp-rk3" needs a positivity-limited Euler step; scheme "{scheme}" has none: '
+                         'use scheme "weno"')
     return solver
 
 
