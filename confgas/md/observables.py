@@ -80,7 +80,7 @@ def sample_flat(x_in, y_in, vx_in, vy_in, tloc_in, clock, box, out):
     for m, a in enumerate((a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15)):
         out[FIRST_MODE + m] = a
     out[0] = t
-    out[1] = s4 / (2.0 * n) - 1.0  # <S2(c^2)> = <c^4>/2 - 1, c = v / v0 (EQ §3)
+    out[1] = s4 / (2.0 * n) - 1.0  # <S2(c^2)> = <c^4>/2 - 1, c = v / v0 (docs/theory.md#sonine-coefficient-a2)
     out[2] = (n - 3.0 * s2 + 1.5 * s4 - s6 / 6.0) / n  # <S3(c^2)>, next Sonine (Laguerre) coefficient
 
 

@@ -50,7 +50,7 @@ def fig7(fig, h5, md):
 
 
 def temperature(fig, h5, md):
-    """T/T(0) against tau, with the theory's steady value (EQ §10) when alpha < 1 and Delta > 0."""
+    """T/T(0) against tau, with the theory's steady value (docs/checkpoints.md) when alpha < 1 and Delta > 0."""
     ax = fig.subplots()
     tau = h5["observables/collisions_per_particle/value"][()]
     t = h5["observables/temperature/value"][()]

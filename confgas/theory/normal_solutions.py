@@ -1,17 +1,17 @@
-"""Normal solutions: a2, da2/dDelta*, eta*, kappa*, mu*, eps as functions of Delta* (EQ §4–5).
+"""Normal solutions: a2, da2/dDelta*, eta*, kappa*, mu*, eps as functions of Delta* (docs/theory.md#transport-coefficients, docs/theory.md#normal-solutions).
 
 Each coefficient ``Y`` obeys ``dY/ds = G(Delta*, Y)`` along the homogeneous trajectory
 ``dDelta*/ds = zeta* Delta*/2``.  The state vector, in this order, is
 
     Y = (a2, p, eta, kappa, mu, eps),     p = da2/dDelta*,
 
-where ``p`` obeys the differentiated a2 equation (EQ §5) and ``eps`` is the scalar Chapman–Enskog
-amplitude with ``zeta_1 = Z eps`` (EQ §4.4).  The normal solution is
+where ``p`` obeys the differentiated a2 equation (docs/theory.md#normal-solutions) and ``eps`` is the scalar Chapman–Enskog
+amplitude with ``zeta_1 = Z eps`` (docs/theory.md#euler-coefficient-zeta1).  The normal solution is
 
 * on the cooling branch ``0 < Delta* < Delta*_st``: the solution regular at Delta* = 0 (the unstable
   manifold of the HCS saddle), integrated forward in time from Delta* = ``D_START``;
 * on the heating branch ``Delta* > Delta*_st``: the pull-back solution started at ``d_far``
-  (default 2, EQ §5 convention) from the roots of the right-hand sides, integrated forward in time
+  (default 2, docs/theory.md#normal-solutions convention) from the roots of the right-hand sides, integrated forward in time
   (decreasing Delta*).
 
 Time is reparametrised per branch by a variable ``x(Delta*)`` whose rate ``dx/ds`` stays finite
@@ -35,7 +35,7 @@ GAP = 1e-10       # |Delta* - Delta*_st| < GAP * Delta*_st is the steady state i
 
 
 def rhs_s(alpha, d, y):
-    """G(Delta*, Y) = dY/ds for the state ``y = (a2, p, eta, kappa, mu, eps)`` (EQ §4.2, §4.4, §5).
+    """G(Delta*, Y) = dY/ds for the state ``y = (a2, p, eta, kappa, mu, eps)`` (docs/theory.md#transport-equations, §4.4, §5).
 
     ``y`` may be a sequence of floats (returns a list: the fast scalar path of the ODE solvers)
     or an array with the fields along axis 0 (returns an array).
@@ -57,7 +57,7 @@ def rhs_s(alpha, d, y):
 
 
 def fixed_point(alpha, d, a2, p):
-    """(eta, kappa, mu, eps) that zero their right-hand sides at given (Delta*, a2, p), EQ §4.6."""
+    """(eta, kappa, mu, eps) that zero their right-hand sides at given (Delta*, a2, p), docs/theory.md#limiting-values."""
     z = cf.zeta(alpha, d, a2)
     zz = cf.z_coef(alpha, d, a2)
     eta = 1 / (2 * (cf.nu_eta(alpha, d, a2) - z / 2))
@@ -69,10 +69,10 @@ def fixed_point(alpha, d, a2, p):
 
 @dataclass(frozen=True)
 class SteadyState:
-    """The homogeneous steady state: joint root of zeta* = 0 and F = 0 (EQ §2–3).
+    """The homogeneous steady state: joint root of zeta* = 0 and F = 0 (docs/theory.md#homogeneous-state, docs/theory.md#sonine-coefficient-a2).
 
     ``delta_star = 0`` for elastic disks (alpha = 1): the gas heats for ever, T -> infinity.
-    ``y`` holds the normal-solution values (a2, p, eta, kappa, mu, eps) there (EQ §4.6).
+    ``y`` holds the normal-solution values (a2, p, eta, kappa, mu, eps) there (docs/theory.md#limiting-values).
     """
 
     alpha: float
@@ -90,13 +90,13 @@ class SteadyState:
 
 
 def steady_state(alpha: float) -> SteadyState:
-    """Solve zeta*(D, a2) = F(D, a2) = 0 and evaluate every coefficient there (EQ §3, §4.6)."""
+    """Solve zeta*(D, a2) = F(D, a2) = 0 and evaluate every coefficient there (docs/theory.md#sonine-coefficient-a2, §4.6)."""
     if alpha == 1.0:
         return SteadyState(alpha, 0.0, hcs_point(alpha))
     d = brentq(lambda d: cf.zeta(alpha, d, cf.a2_quasi_steady(alpha, d)), 0.0, 2 * cf.delta_st_gaussian(alpha) + 1,
                xtol=1e-16, rtol=4 * np.finfo(float).eps)
     a2 = cf.a2_quasi_steady(alpha, d)
-    # p_st: root of smaller modulus of (D zeta_a/2) p^2 + (D zeta_D/2 - F_a) p - F_D = 0 (EQ §3)
+    # p_st: root of smaller modulus of (D zeta_a/2) p^2 + (D zeta_D/2 - F_a) p - F_D = 0 (docs/theory.md#sonine-coefficient-a2)
     qa = d * cf.zeta_a(alpha, d) / 2
     qb = d * cf.zeta_d(alpha, d, a2) / 2 - cf.sonine_rate_a(alpha, d)
     qc = -cf.sonine_rate_d(alpha, d, a2)
@@ -105,7 +105,7 @@ def steady_state(alpha: float) -> SteadyState:
 
 
 def hcs_point(alpha: float) -> np.ndarray:
-    """Normal-solution values at Delta* -> 0 (EQ §4.6); for alpha = 1 the elastic values."""
+    """Normal-solution values at Delta* -> 0 (docs/theory.md#limiting-values); for alpha = 1 the elastic values."""
     a2 = cf.a2_hcs(alpha)
     z0 = cf.zeta(alpha, 0.0, a2)
     p = cf.sonine_rate_d(alpha, 0.0, a2) / (z0 / 2 - cf.sonine_rate_a(alpha, 0.0))
@@ -113,7 +113,7 @@ def hcs_point(alpha: float) -> np.ndarray:
 
 
 def hcs_slope(alpha: float, y0: np.ndarray, rhs=rhs_s) -> np.ndarray:
-    """Y1 = dY/dDelta* at Delta* = 0: Y1 = (zeta*_0/2 - J)^-1 dG/dDelta* (EQ §5).
+    """Y1 = dY/dDelta* at Delta* = 0: Y1 = (zeta*_0/2 - J)^-1 dG/dDelta* (docs/theory.md#normal-solutions).
 
     J and dG/dDelta* by central differences (step 1e-6: error ~1e-12, and Y1 only matters for
     Delta* < D_START where it contributes < 1e-12 anyway).  ``rhs`` is G (default :func:`rhs_s`;
@@ -142,7 +142,7 @@ class Branch:
 
     sign: int
     d_st: float
-    rhs: Callable = rhs_s   # G(alpha, Delta*, Y) of a state that starts with a2 (default: EQ §5's six fields)
+    rhs: Callable = rhs_s   # G(alpha, Delta*, Y) of a state that starts with a2 (default: docs/theory.md#normal-solutions's six fields)
 
     def delta(self, x):
         """Delta*(x)."""
@@ -183,5 +183,5 @@ def solve_branch(alpha, branch: Branch, y_start, x_start, x_values, rtol=1e-12, 
 
 def far_start(alpha, d_far):
     """Initial state at Delta* = d_far on the heating branch: F = 0, p = 0 and the roots of the
-    transport equations (EQ §5 convention)."""
+    transport equations (docs/theory.md#normal-solutions convention)."""
     return fixed_point(alpha, d_far, cf.a2_quasi_steady(alpha, d_far), 0.0)

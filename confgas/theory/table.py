@@ -1,4 +1,4 @@
-"""TransportTable: the normal solutions of one alpha, tabulated in Delta* (EQ §5).
+"""TransportTable: the normal solutions of one alpha, tabulated in Delta* (docs/theory.md#normal-solutions).
 
 Built once per (alpha, settings), kept in memory and cached on disk in HDF5 (one atomic file per
 key, so concurrent builders never corrupt each other; a file whose key or theory-source hash
@@ -76,7 +76,7 @@ class TransportTable:
         alpha: coefficient of normal restitution, 0 < alpha <= 1.
         delta_range: (lo, hi), the Delta* interval lookups need; only the branches it touches
             are built (lo = 0 means "down to the HCS").  hi <= d_far.
-        d_far: start of the heating branch (EQ §5 convention, default 2); below the Delta* where
+        d_far: start of the heating branch (docs/theory.md#normal-solutions convention, default 2); below the Delta* where
             its damping rates change sign (:func:`confgas.theory.heating_tail.limits`, 4.6 at
             alpha = 0.7), beyond which no normal solution exists.
         points: grid points per branch (uniform in the branch variable x).
@@ -155,7 +155,7 @@ class TransportTable:
 
     def normal_state(self, delta_star) -> np.ndarray:
         """The normal-solution state (a2, da2/dDelta*, eta*, kappa*, mu*, eps) at one Delta*
-        (:data:`confgas.theory.normal_solutions.FIELDS`), as the ODEs of EQ §5 carry it."""
+        (:data:`confgas.theory.normal_solutions.FIELDS`), as the ODEs of docs/theory.md#normal-solutions carry it."""
         d = float(check_positive("delta_star", delta_star))
         y = np.empty(ns.N_FIELDS)
         self._raise_for(np.array([lookup.normal_solution(*self.kernel_data, d, y)]), np.array([d]))

@@ -58,7 +58,7 @@ def test_haff_law_per_collision():
 
 def test_homogeneous_cooling_follows_theory():
     """T(tau) through the 1e7-fold cooling of the Delta model against the theory's homogeneous
-    state (EQ §2: dD/ds = zeta* D/2 with the normal-solution a2, tau(s) from the collision
+    state (docs/theory.md#homogeneous-state: dD/ds = zeta* D/2 with the normal-solution a2, tau(s) from the collision
     rate), in a dilute (n = 0.01) small box that keeps the shear mode stable (k_min l = 2.8 >
     k_perp). Mean of ln T over 8 runs; tolerance 3 standard errors + 2 %. (At n = 0.05 the MD
     lags behind by about 2 collisions per particle: T is 24 % high at tau = 25, 77 % at 50.)"""
@@ -93,7 +93,7 @@ def steady_run():
 
 
 def test_steady_temperature(steady_run):
-    """T_st/T(0) = (Delta*(0)/Delta*_st)^2 = 9.6884e-8 (EQ §10; the seed quotes 9.7e-8).
+    """T_st/T(0) = (Delta*(0)/Delta*_st)^2 = 9.6884e-8 (docs/checkpoints.md; the seed quotes 9.7e-8).
     Standard error about 0.4 %; tolerance 3 %. The a2 = 0 value 9.432e-8 is 2.7 % off."""
     _, samples = steady_run
     st = steady_state(0.7)
@@ -105,7 +105,7 @@ def test_steady_temperature(steady_run):
 
 
 def test_steady_a2(steady_run):
-    """a2_st = -0.0800855 in the first Sonine approximation (EQ §3, §10). MD gives -0.094 ... -0.103
+    """a2_st = -0.0800855 in the first Sonine approximation (docs/theory.md#sonine-coefficient-a2, §10). MD gives -0.094 ... -0.103
     (errors 0.001-0.004) for N = 500-2000 and n = 0.01-0.05, so it is not a density effect:
     the first-Sonine value is off by ~0.015, beyond the statistical error. The next coefficient is
     not small (a3 = -0.049(2) at n = 0.01), which is where the truncation error comes from.
@@ -121,7 +121,7 @@ def test_steady_a2(steady_run):
 def test_first_sonine_reference_by_monte_carlo():
     """The reference a2_st is the first-Sonine root of the fourth-moment balance. A direct Monte
     Carlo of the collision integrals with f0 = phi_M (1 + a2 S2), using the rule (2.1)-(2.2) in
-    reduced units, reproduces EQ §3's ratio B0/B1 at (alpha, Delta*_st) = (0.7, 0.22717): the
+    reduced units, reproduces docs/theory.md#sonine-coefficient-a2's ratio B0/B1 at (alpha, Delta*_st) = (0.7, 0.22717): the
     MD-theory gap of test_steady_a2 is the Sonine truncation, not a wrong coefficient.
     4e6 sampled collisions give an error of ~1e-3 on the ratio; tolerance 4e-3."""
     from confgas.theory import closed_forms as cf

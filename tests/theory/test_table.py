@@ -14,7 +14,7 @@ from confgas.theory import normal_solutions as ns
 
 
 def direct_solution(alpha, targets, branch):
-    """EQ §5's recommended algorithm, written independently of the table: integrate the augmented
+    """docs/theory.md#normal-solutions's recommended algorithm, written independently of the table: integrate the augmented
     system in s (Radau), stop with an event at each target Delta*, return Y there."""
     st = ns.steady_state(alpha)
     if branch == "cooling":
@@ -84,7 +84,7 @@ def test_extremes_finite_without_warnings(alpha):
     for name in ("a2", "da2", "zeta", "eta", "kappa", "mu", "zeta1", "psi", "nu_eta", "nu_kappa", "k_perp"):
         assert np.all(np.isfinite(getattr(c, name))), name
     assert np.all(c.eta > 0)
-    # total damping rates stay positive along the normal solution (EQ §4.3), up to D = 2
+    # total damping rates stay positive along the normal solution (docs/theory.md#collision-frequencies), up to D = 2
     assert np.all(c.nu_eta - c.zeta / 2 > 0)
 
 
