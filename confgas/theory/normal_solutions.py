@@ -35,7 +35,7 @@ GAP = 1e-10       # |Delta* - Delta*_st| < GAP * Delta*_st is the steady state i
 
 
 def rhs_s(alpha, d, y):
-    """G(Delta*, Y) = dY/ds for the state ``y = (a2, p, eta, kappa, mu, eps)`` (docs/theory.md#transport-equations, §4.4, §5).
+    """G(Delta*, Y) = dY/ds for the state ``y = (a2, p, eta, kappa, mu, eps)`` (docs/theory.md#transport-equations, docs/theory.md#euler-coefficient-zeta1, docs/theory.md#normal-solutions).
 
     ``y`` may be a sequence of floats (returns a list: the fast scalar path of the ODE solvers)
     or an array with the fields along axis 0 (returns an array).
@@ -90,7 +90,7 @@ class SteadyState:
 
 
 def steady_state(alpha: float) -> SteadyState:
-    """Solve zeta*(D, a2) = F(D, a2) = 0 and evaluate every coefficient there (docs/theory.md#sonine-coefficient-a2, §4.6)."""
+    """Solve zeta*(D, a2) = F(D, a2) = 0 and evaluate every coefficient there (docs/theory.md#sonine-coefficient-a2, docs/theory.md#limiting-values)."""
     if alpha == 1.0:
         return SteadyState(alpha, 0.0, hcs_point(alpha))
     d = brentq(lambda d: cf.zeta(alpha, d, cf.a2_quasi_steady(alpha, d)), 0.0, 2 * cf.delta_st_gaussian(alpha) + 1,

@@ -1,5 +1,5 @@
 """Kinetic-theory checks of the MD: Enskog collision rate, Haff's law, the Delta-model steady
-state (EQUATIONS.md §2-3, §10), and detection of inelastic collapse."""
+state (docs/theory.md#homogeneous-state, docs/theory.md#steady-state, docs/checkpoints.md), and detection of inelastic collapse."""
 
 import math
 
@@ -105,7 +105,7 @@ def test_steady_temperature(steady_run):
 
 
 def test_steady_a2(steady_run):
-    """a2_st = -0.0800855 in the first Sonine approximation (docs/theory.md#sonine-coefficient-a2, §10). MD gives -0.094 ... -0.103
+    """a2_st = -0.0800855 in the first Sonine approximation (docs/theory.md#sonine-coefficient-a2, docs/checkpoints.md). MD gives -0.094 ... -0.103
     (errors 0.001-0.004) for N = 500-2000 and n = 0.01-0.05, so it is not a density effect:
     the first-Sonine value is off by ~0.015, beyond the statistical error. The next coefficient is
     not small (a3 = -0.049(2) at n = 0.01), which is where the truncation error comes from.

@@ -1,4 +1,4 @@
-"""Every checkpoint of EQUATIONS.md §10, with the tolerances given there."""
+"""Every checkpoint of docs/checkpoints.md, with the tolerances given there."""
 
 import math
 

@@ -1,5 +1,5 @@
 """Closed forms against independent expressions: the seed's printed (ap.12), (ap.13), (ap.17)
-(with the EQUATIONS §8 fixes), a direct quadrature of the collision integral, and exact limits."""
+(with the fixes of docs/corrections.md), a direct quadrature of the collision integral, and exact limits."""
 
 import math
 
