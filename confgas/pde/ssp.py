@@ -7,9 +7,10 @@ forward-Euler step E (:func:`confgas.pde.weno.positive_euler_step`):
 
 Every stage is a convex combination of admissible states, so N > 0 and T~ > 0 after each step
 when every stage meets the time-step condition of :mod:`.weno` (its SSP coefficient is 1: the
-condition of one Euler step).  The step is ``cfl`` times the bound at the step's start
-(:func:`confgas.pde.weno.step_bound`: the positivity condition and diffusive stability); if a
-later stage violates the condition, the step is retried with half of it.  Third order in time.
+condition of one Euler step).  The step is ``cfl`` times the bound at the step's start (the
+positivity condition and diffusive stability; :func:`confgas.pde.weno.positive_euler_step` with
+dt < 0); if a later stage violates the condition, the step is retried with half of it.  Third
+order in time.
 """
 
 import functools

@@ -81,12 +81,15 @@ def test_limiter_theta_keeps_the_part_admissible():
     assert abs(theta - 0.5) < 1e-12
 
 
+K0 = 2 * np.pi / 40     # the smooth nonlinear state of test_pde_convergence (box 40 l, amplitudes up to 0.1)
+SMOOTH_MODES = [{"k": (K0, 0), "rho": 0.1, "w_perp": 0.08, "theta": 0.05j},
+                {"k": (K0, 2 * K0), "w_par": 0.06, "theta": -0.04}]
+
+
 def rhs_modes(scheme, n):
     """The smooth nonlinear state of test_pde_convergence (amplitudes up to 0.1) on n^2."""
     grid = make_grid([40.0, 40.0], (n, n))
-    k0 = 2 * np.pi / 40
-    modes = [dict(k=(k0, 0), rho=0.1, w_perp=0.08, theta=0.05j), dict(k=(k0, 2 * k0), w_par=0.06, theta=-0.04)]
-    u = initial.with_modes(grid, modes).data
+    u = initial.with_modes(grid, SMOOTH_MODES).data
     return ConfinedGasPDE(0.9, 1e-3, scheme=scheme).make_rhs(grid)(u, 0.0), u
 
 
@@ -137,12 +140,10 @@ def smooth_nonlinear_run(scheme, n, solver, s_end=10.0):
     """Mode amplitudes of the smooth nonlinear case of test_pde_convergence (amplitudes up to
     0.1, alpha = 0.9) at s_end on n^2 (tolerance 1e-12 for the adaptive RK45)."""
     pde = ConfinedGasPDE(0.9, 1e-3, scheme=scheme)
-    k0 = 2 * np.pi / 40
     grid = make_grid([40.0, 40.0], (n, n))
-    modes = [dict(k=(k0, 0), rho=0.1, w_perp=0.08, theta=0.05j), dict(k=(k0, 2 * k0), w_par=0.06, theta=-0.04)]
-    state = pde.project(initial.with_modes(grid, modes))
+    state = pde.project(initial.with_modes(grid, SMOOTH_MODES))
     out = pde.solve(state, s_end, tracker=None, solver=solver, adaptive=True, tolerance=1e-12)
-    return mode_amplitudes(out.data, grid, [(k0, 0), (k0, 2 * k0), (2 * k0, 0), (0, 2 * k0)])
+    return mode_amplitudes(out.data, grid, [(K0, 0), (K0, 2 * K0), (2 * K0, 0), (0, 2 * K0)])
 
 
 def test_weno_beats_fd_on_the_smooth_nonlinear_check():
@@ -164,8 +165,7 @@ def test_ssp_rk3_is_third_order_in_time():
     def final(solver, **kwargs):
         pde = ConfinedGasPDE(0.9, 1e-3, scheme="weno")
         grid = make_grid([40.0, 40.0], (16, 16))
-        k0 = 2 * np.pi / 40
-        state = initial.with_modes(grid, [dict(k=(k0, 0), rho=0.1, w_perp=0.08), dict(k=(0, k0), theta=0.05)])
+        state = initial.with_modes(grid, [{"k": (K0, 0), "rho": 0.1, "w_perp": 0.08}, {"k": (0, K0), "theta": 0.05}])
         return pde.solve(state, 4.0, tracker=None, solver=solver, **kwargs).data
 
     ref = final("runge-kutta", adaptive=True, tolerance=1e-13)
@@ -255,7 +255,7 @@ def test_weno_runs_the_cooling_clustering_case_spectral_cannot(tmp_path):
     pde = ConfinedGasPDE(0.7, 1e-3, scheme="spectral")
     grid = make_grid([20.0, 20.0], (64, 64))
     k = 2 * math.pi / 20
-    modes = [dict(k=(k, 0), rho=0.2), dict(k=(0, k), w_perp=0.2)]
+    modes = [{"k": (k, 0), "rho": 0.2}, {"k": (0, k), "w_perp": 0.2}]
     with pytest.raises(UnphysicalStateError):
         run(pde, pde.project(initial.with_modes(grid, modes)), 40.0, tmp_path / "spectral.h5", solver="runge-kutta",
             tolerance=1e-7, progress=False)
