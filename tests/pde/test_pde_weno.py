@@ -249,8 +249,10 @@ def test_weno_rejects_imex():
 def test_weno_runs_the_cooling_clustering_case_spectral_cannot(tmp_path):
     """alpha = 0.7, Delta*(0) = 1e-3 (cooling), box 20 l, 64^2, a density mode along x and a shear
     mode along y of amplitude 0.2: the spectral scheme stops at s ~ 12-14 (the step control gives
-    up on NaN stages: supersonic shear flow, local T~ undershoots); weno + SSP-RK3 runs to s = 40
-    with N > 0 and T~ > 0 (clusters with N up to ~20 form)."""
+    up on NaN stages: supersonic shear flow, |w| ~ 6, shocklets); weno + SSP-RK3 runs to s = 40
+    (measured: 19429 steps, 404 s on the shared 2-core machine, no rejected step).  Its min T~ stays
+    >= 0.78 and the local Delta* <= 0.22 throughout while clusters reach N = 19.9 at |w| = 18.5: the
+    spectral stop is numerical, not a cold cluster beyond the table."""
     from confgas.pde.run import run
     pde = ConfinedGasPDE(0.7, 1e-3, scheme="spectral")
     grid = make_grid([20.0, 20.0], (64, 64))
@@ -261,7 +263,7 @@ def test_weno_runs_the_cooling_clustering_case_spectral_cannot(tmp_path):
             tolerance=1e-7, progress=False)
     pde = ConfinedGasPDE(0.7, 1e-3, scheme="weno")
     out = pde.solve(initial.with_modes(grid, modes), 40.0, tracker=None, solver="ssp-rk3").data
-    assert out[0].min() > 0 and temperature(out).min() > 0
+    assert out[0].min() > 0 and temperature(out).min() > 0.5
     assert out[0].max() > 5
 
 
