@@ -13,7 +13,7 @@ import h5py
 
 from .storage import attr_value, snapshots_path
 
-TIME_UNITS = "s: collisions per particle of the homogeneous reference (seed (2.15))"
+TIME_UNITS = "s, with ds = (v0_H/l) dt (seed (2.15); about 2.51 collisions per particle per unit s)"
 LENGTH_UNITS = "l = 1/(n_H sigma)"
 
 

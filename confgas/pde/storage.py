@@ -30,7 +30,8 @@ from pde.trackers.base import TrackerBase
 from ..io import Series
 from .modes import MODE_FIELDS, check_wavevector, mode_amplitudes, primitive_fields
 
-UNITS = ("lengths in l = 1/(n_H sigma), wavevectors in 1/l, time s = collisions (seed (2.15)); "
+UNITS = ("lengths in l = 1/(n_H sigma), wavevectors in 1/l, time s with ds = (v0_H/l) dt (seed (2.15); "
+         "about 2.51 collisions per particle per unit s); "
          "fields scaled by the homogeneous reference: rho = n/n_H - 1, omega = u/v0_H(s), "
          "theta = T/T_H(s) - 1 (seed (2.12)-(2.14))")
 SNAPSHOT_FIELDS = {"rho": "n/n_H - 1", "w": "u/v0_H(s), components (w_x, w_y)", "theta": "T/T_H(s) - 1"}
