@@ -1,4 +1,4 @@
-"""Nonlinear 2D Navier–Stokes equations of the Delta model on py-pde (EQ §7).
+"""Nonlinear 2D Navier–Stokes equations of the Delta model on py-pde (docs/hydrodynamics.md#nonlinear-equations).
 
 Layout: :mod:`.equations` (pointwise physics), :mod:`.transport` (local transport prefactors),
 :mod:`.schemes` (registry of spatial discretisations: :mod:`.fd`, :mod:`.fv`, :mod:`.spectral`, :mod:`.weno`),

@@ -47,7 +47,7 @@ def test_fig4_on_128_grid_with_imex():
 
 
 def test_seed_md_run_cools_1e7_fold():
-    """The seed's MD scene: alpha = 0.7, Delta*(0) = 7.07e-5 (T_st/T(0) = 9.6884e-8, EQ §10),
+    """The seed's MD scene: alpha = 0.7, Delta*(0) = 7.07e-5 (T_st/T(0) = 9.6884e-8, docs/checkpoints.md),
     k = 2 pi l/L = 0.6283, to s = 100.  The scaled fields stay O(1) while T_H falls 1e7-fold;
     k < k_perp = 1.21, so the shear mode grows before the steady state; the nonlinear correction is
     5.6e-5 relative at amplitude 1e-4, 1.6e-6 at 1e-5 (measured, ∝ A^2); accepted 1e-5."""
