@@ -6,8 +6,9 @@ written for the conservative deviations, with the scheme's own Fourier symbols),
 wavevector, treated implicitly; the rest is explicit.  The state is held as the spectrum of
 u - u_H between tracker interrupts, so one stage costs one inverse transform of the state plus
 one evaluation of the scheme's spectral rate (17 transforms for ``spectral``, see
-:mod:`.spectral`), and the implicit stage solve is a 4x4 matrix-vector product per wavevector
-(the inverses of ``I - gamma dt L0`` are formed once per step attempt).
+:mod:`.spectral`), and the implicit stage solve is closed-form per wavevector: in the rotated basis
+(rho, w_L, w_T, theta) the block splits into a longitudinal 3x3 (Cramer's rule) and the transverse
+scalar (:func:`implicit_operator`).
 
 Stabilisation of the explicit remainder (add and subtract).  Where local transport
 coefficients differ from the homogeneous ones (dense or dilute, cold or hot regions), the
