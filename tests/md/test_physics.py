@@ -157,10 +157,19 @@ def test_inelastic_collapse_is_detected():
 
 
 def test_delta_prevents_collapse():
-    """The same gas with Delta > 0 keeps running: the kick 2 Delta always separates a pair."""
+    """The same gas with Delta > 0 keeps running: the kick 2 Delta always separates a pair, so
+    20 000 collisions (where Delta = 0 collapses within ~1 per particle) take a finite, growing
+    time and leave a positive temperature; no two disks overlap."""
     sim = EDMD.random(1000, 0.3, 1.0, seed=1, alpha=0.1, delta=1e-3)
-    sim.run(20_000)
-    assert sim.tau == 40
+    sim.run(10_000)
+    t_half = sim.time
+    sim.run(10_000)
+    assert 0 < t_half < sim.time < np.inf
+    assert 0 < np.mean(np.sum(sim.velocities ** 2, axis=1)) < np.inf
+    d = sim.positions[:, None, :] - sim.positions[None, :, :]
+    d -= sim.box * np.round(d / sim.box)
+    r2 = np.sum(d ** 2, axis=-1) + np.eye(len(d)) * 1e9
+    assert r2.min() > 1 - 1e-9   # sigma = 1; a pair that just collided sits at 1 up to round-off
 
 
 def test_seed_run_transverse_mode_grows_then_decays():

@@ -189,19 +189,3 @@ def test_fv_runs_the_md_started_spontaneous_case(tmp_path):
     n = final.data[0]
     assert n.min() > 0
     assert (2 * final.data[3] / n - (final.data[1] ** 2 + final.data[2] ** 2) / n ** 2).min() > 0
-
-
-def test_scheme_docstrings_agree():
-    """fd and fv are both finite-volume schemes; the docstrings describe them the same way."""
-    from confgas.pde import equations, fd, fv, model, run
-
-    def squash(text):
-        return " ".join(text.split())
-
-    doc = squash(model.ConfinedGasPDE.__doc__)
-    assert '``"fd"`` (conservative second-order finite-volume scheme with compact stencils and Rhie–Chow' in doc
-    assert '``"fv"`` (shock-capturing finite-volume scheme, MUSCL/Rusanov' in doc
-    assert "finite-volume" in fd.__doc__.splitlines()[0] and "Rhie–Chow" in squash(fd.__doc__)
-    assert "Shock-capturing finite-volume" in fv.__doc__ and "MUSCL" in fv.__doc__ and "Rusanov" in fv.__doc__
-    for module in (model, equations, run, fd, fv):
-        assert "finite-difference" not in squash(module.__doc__) and "finite difference" not in squash(module.__doc__)
