@@ -161,27 +161,10 @@ _register(_kennedy_carpenter(
 
 
 # ------------------------------------------------------------------ the implicit operator
-@njit(cache=True)
-def _primitive_block(gx, gy, lap, pc, c, a):
-    """L in the primitive basis (rho, w_x, w_y, theta) at one wavevector, (2.18)–(2.20) plus the
-    discretisation's pressure-coupling term ``pc (rho + theta)/2`` in d rho/ds (zero if
-    spectral, :func:`confgas.pde.fd.symbols`); ``c`` = (zeta, eta, kappa, mu, zeta1, psi)."""
-    z, eta, kap, mu, z1, psi = c[0], c[1], c[2], c[3], c[4], c[5]
-    a[:, :] = 0.0
-    a[0, 0] = a[0, 3] = 0.5 * pc
-    a[0, 1], a[0, 2] = -gx, -gy
-    a[1, 0] = a[1, 3] = -0.5 * gx
-    a[2, 0] = a[2, 3] = -0.5 * gy
-    a[1, 1] = a[2, 2] = 0.5 * z + eta * lap
-    a[3, 0] = mu * lap - z
-    a[3, 1], a[3, 2] = -(1 + z1) * gx, -(1 + z1) * gy
-    a[3, 3] = kap * lap - psi
-
-
 def operator_symbols(disc):
     """(gk, ex, ey, lap, pc, mask) of a discretisation: its first-derivative symbols are
     (gx, gy) = i gk (ex, ey) with (ex, ey) a real unit vector (the longitudinal direction; (1, 0)
-    where gk = 0); ``lap``, ``pc`` as in :func:`_primitive_block`."""
+    where gk = 0), the Laplacian ``lap`` and the pressure-coupling term ``pc`` (:func:`longitudinal_block`)."""
     gx, gy, lap, pc = disc.symbols()
     kx, ky = np.broadcast_arrays(np.imag(gx), np.imag(gy))
     gk = np.hypot(kx, ky)
@@ -192,9 +175,12 @@ def operator_symbols(disc):
 
 
 @njit(cache=True)
-def _longitudinal_block(gk, lap, pc, c, a):
-    """L restricted to (rho, w_L, theta), w_L = e.w: :func:`_primitive_block` in the rotated basis,
-    where the transverse w_T = e_perp.w decouples with rate zeta/2 + eta lap."""
+def longitudinal_block(gk, lap, pc, c, a):
+    """L on (rho, w_L, theta) at one wavevector, w_L = e.w the longitudinal velocity: (2.18)–(2.20)
+    with the discretisation's symbols (gradient i gk e, Laplacian ``lap``) plus its
+    pressure-coupling term ``pc (rho + theta)/2`` in d rho/ds (zero if spectral,
+    :func:`confgas.pde.fd.symbols`); ``c`` = (zeta, eta, kappa, mu, zeta1, psi).  The transverse
+    w_T = e_perp.w decouples with rate zeta/2 + eta lap."""
     z, eta, kap, mu, z1, psi = c[0], c[1], c[2], c[3], c[4], c[5]
     ig = 1j * gk
     a[0, 0], a[0, 1], a[0, 2] = 0.5 * pc, -ig, 0.5 * pc
@@ -214,7 +200,7 @@ def implicit_operator(gk, ex, ey, lap, pc, mask, c, h, x, out):
                 for p in range(4):
                     out[p, i, j] = x[p, i, j] if h > 0.0 else 0.0
                 continue
-            _longitudinal_block(gk[i, j], lap[i, j], pc[i, j], c, a)
+            longitudinal_block(gk[i, j], lap[i, j], pc[i, j], c, a)
             e0, e1 = ex[i, j], ey[i, j]
             rho, wx, wy = x[0, i, j], x[1, i, j], x[2, i, j]
             th = 2.0 * x[3, i, j] - rho

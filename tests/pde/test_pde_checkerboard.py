@@ -2,8 +2,8 @@
 
 At k_a h_a = pi the central gradient vanishes (sin(k h) = 0), so the velocity decouples from
 (rho, theta): the velocity checkerboard is damped by the compact viscous term, and (rho, theta)
-evolve by the 2x2 block of the linear operator (:func:`confgas.pde.imex._primitive_block` with
-:func:`confgas.pde.fd.symbols`).  Without the Rhie–Chow term (pc = 0) that block has the
+evolve by the 2x2 block of the linear operator (:func:`confgas.pde.imex.longitudinal_block` with
+the symbols of :func:`confgas.pde.fd.symbols`).  Without the Rhie–Chow term (pc = 0) that block has the
 eigenvalue 0 exactly: a density checkerboard at (nearly) uniform temperature, i.e. a pressure
 checkerboard, is neutral, and a constant-pressure (rho = -theta) checkerboard only loses its
 temperature part by conduction and leaves that neutral mode behind.  With pc < 0 both eigenvalues
@@ -29,11 +29,11 @@ EPS = 1e-3
 
 def rho_theta_block(pde, grid, index, *, coupling=True):
     """The (rho, theta) block of the linear operator at the rfft2 index of the checkerboard."""
-    gx, gy, lap, pc = (v[index] for v in pde.symbols(grid))
-    a = np.empty((4, 4), dtype=complex)
-    imex._primitive_block(gx, gy, lap, pc if coupling else 0.0, imex.operator_rates(pde, 0.0), a)
-    assert np.abs(a[np.ix_([1, 2], [0, 3])]).max() < 1e-14      # velocity decoupled at k h = pi
-    return a[np.ix_([0, 3], [0, 3])].real
+    gk, _, _, lap, pc, _ = (v[index] for v in imex.operator_symbols(pde.discretisation(grid)))
+    a = np.empty((3, 3), dtype=complex)
+    imex.longitudinal_block(gk, lap, pc if coupling else 0.0, imex.operator_rates(pde, 0.0), a)
+    assert np.abs(a[np.ix_([1], [0, 2])]).max() < 1e-14      # velocity decoupled at k h = pi
+    return a[np.ix_([0, 2], [0, 2])].real
 
 
 @pytest.mark.parametrize("axes, rho, theta", [
