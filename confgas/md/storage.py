@@ -2,7 +2,8 @@
 
 Run file (one per run; samples appended in blocks, see :class:`H5MDWriter`)::
 
-    h5md/                      attrs version = [1, 1]; author/ and creator/ with name (and version)
+    h5md/                      attrs version = [1, 1]; author/ and creator/ with name (and version),
+                               fixed-length strings as the specification requires
     parameters/                the scene (attributes) and package versions
     particles/all/box          attrs dimension = 2, boundary = [periodic, periodic]; edges = [L, L]
     particles/all/position     {step, time, value (n_snapshots, N, 2)}   only if snapshots were asked
@@ -117,9 +118,9 @@ class H5MDWriter:
 def _write_header(h5, sim, parameters):
     meta = h5.require_group("h5md")
     meta.attrs["version"] = np.array([1, 1])
-    meta.require_group("author").attrs["name"] = "confgas"
+    meta.require_group("author").attrs["name"] = np.bytes_("confgas")   # bytes: fixed-length strings (H5MD)
     creator = meta.require_group("creator")
-    creator.attrs["name"], creator.attrs["version"] = "confgas.md", __version__
+    creator.attrs["name"], creator.attrs["version"] = np.bytes_("confgas.md"), np.bytes_(__version__)
     write_parameters(h5, parameters)
     box = h5.require_group("particles/all/box")
     box.attrs["dimension"] = 2

@@ -72,7 +72,7 @@ def test_scene_writes_h5md(tmp_path):
     assert path == tmp_path / "md.h5" and not (tmp_path / "md.h5.part").exists()
     with h5py.File(path) as h5:
         assert list(h5["h5md"].attrs["version"]) == [1, 1]
-        assert h5["h5md/creator"].attrs["name"] == "confgas.md"
+        assert h5["h5md/creator"].attrs["name"] == b"confgas.md"   # fixed-length: read as bytes
         assert list(h5["particles/all/box/edges"]) == [pytest.approx(np.sqrt(200 / 0.05))] * 2
         np.testing.assert_allclose(h5["observables/collisions_per_particle/value"], np.arange(21.0))
         np.testing.assert_array_equal(h5["observables/temperature/step"], np.arange(21) * 100)
