@@ -3,8 +3,9 @@ gathered into one Markdown page with plots (``python -m confgas.analysis report`
 
 Sections:
 
-1. the benchmark pages of ``benchmarks/`` (Delta* table and linear solver, PDE, MD), re-run in
-   their ``--quick`` form when asked or missing;
+1. the benchmark pages of ``benchmarks/results/`` (Delta* table and linear solver, PDE, MD), re-run
+   in their ``--quick`` form when asked or missing, below ``<outdir>/benchmarks/`` (the committed
+   full results are never overwritten);
 2. MD statistical error against run length: the standard error of the imposed-mode ensemble
    (:mod:`confgas.analysis.imposed`) against the number of members and their CPU time;
 3. the stiff / extreme-case matrix (:mod:`confgas.analysis.extremes`).
@@ -27,18 +28,27 @@ PAGES = {"bench_theory.py": "theory", "bench_pde.py": "bench_pde", "bench_md.py"
 
 
 def benchmark_pages(outdir, rerun):
-    """Markdown of each benchmark page (running the script with --quick if asked or missing)."""
-    parts = []
+    """Markdown of each benchmark page: the committed full result in ``benchmarks/results/``, or,
+    if asked or missing, a ``--quick`` rerun.  Reruns run a copy of ``benchmarks/`` in
+    ``outdir/benchmarks/`` (the scripts write ``results/`` beside themselves), so they never
+    overwrite the committed full results."""
     if not BENCHMARKS.is_dir():
         return ["*benchmarks/ not found: the package is installed without its repository.*"]
+    quick = Path(outdir) / "benchmarks"
+    parts, copied = [], False
     for script, stem in PAGES.items():
         page = BENCHMARKS / "results" / f"{stem}.md"
         if rerun or not page.exists():
-            args = [sys.executable, str(BENCHMARKS / script)] + (["--quick"] if script != "bench_theory.py" else [])
+            if not copied:   # the current scripts, beside the quick results of an earlier report
+                shutil.copytree(BENCHMARKS, quick, ignore=shutil.ignore_patterns("results", "__pycache__"),
+                                dirs_exist_ok=True)
+                copied = True
+            args = [sys.executable, str(quick / script)] + (["--quick"] if script != "bench_theory.py" else [])
             res = subprocess.run(args, capture_output=True, text=True)
             if res.returncode != 0:
                 parts.append(f"*{script} failed:*\n\n```\n{res.stderr[-2000:]}\n```")
                 continue
+            page = quick / "results" / f"{stem}.md"
         text = page.read_text()
         png = page.with_suffix(".png")
         if png.exists():
