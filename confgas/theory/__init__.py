@@ -15,8 +15,8 @@ sonine=3)`` (eta*, kappa*, mu* from 3-term Chapman–Enskog solutions) and
 
 from .homogeneous import Homogeneous, homogeneous
 from .linear import LinearModes, k_perp, linear_modes, shear_mode
-from .normal_solutions import SteadyState, steady_state
+from .normal_solutions import D_FAR, SteadyState, steady_state
 from .table import Coefficients, TransportTable
 
-__all__ = ["Coefficients", "Homogeneous", "LinearModes", "SteadyState", "TransportTable", "homogeneous",
+__all__ = ["D_FAR", "Coefficients", "Homogeneous", "LinearModes", "SteadyState", "TransportTable", "homogeneous",
            "k_perp", "linear_modes", "shear_mode", "steady_state"]

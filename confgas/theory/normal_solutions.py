@@ -11,7 +11,7 @@ amplitude with ``zeta_1 = Z eps`` (docs/theory.md#euler-coefficient-zeta1).  The
 * on the cooling branch ``0 < Delta* < Delta*_st``: the solution regular at Delta* = 0 (the unstable
   manifold of the HCS saddle), integrated forward in time from Delta* = ``D_START``;
 * on the heating branch ``Delta* > Delta*_st``: the pull-back solution started at ``d_far``
-  (default 2, docs/theory.md#normal-solutions convention) from the roots of the right-hand sides, integrated forward in time
+  (default ``D_FAR`` = 2, docs/theory.md#normal-solutions convention) from the roots of the right-hand sides, integrated forward in time
   (decreasing Delta*).
 
 Time is reparametrised per branch by a variable ``x(Delta*)`` whose rate ``dx/ds`` stays finite
@@ -30,6 +30,7 @@ from . import closed_forms as cf
 
 FIELDS = ("a2", "p", "eta", "kappa", "mu", "eps")
 N_FIELDS = len(FIELDS)
+D_FAR = 2.0       # start of the heating branch, the seed's convention (docs/theory.md#normal-solutions)
 D_START = 1e-12   # start of the cooling branch; below it Y = Y_HCS + Delta* Y1 (error O(D_START^2))
 GAP = 1e-10       # |Delta* - Delta*_st| < GAP * Delta*_st is the steady state itself
 

@@ -29,6 +29,7 @@ from scipy.optimize import brentq, fsolve
 from ..params import check_alpha, check_int, check_range
 from . import closed_forms as cf
 from . import collision_integrals as ci
+from .normal_solutions import D_FAR
 
 K_MAX = 5
 K_DEFAULT = 3   # a2 and a3 (issue 12); K = 4, 5 show the convergence of the expansion
@@ -170,7 +171,7 @@ def steady_state(alpha, K=K_DEFAULT, linear=True) -> SonineState:
     return SonineState(alpha, float(d), a, cooling_rate(alpha, d, a, linear))
 
 
-def normal_solution(alpha, delta_star, K=K_DEFAULT, linear=True, d_far=2.0, rtol=1e-10):
+def normal_solution(alpha, delta_star, K=K_DEFAULT, linear=True, d_far=D_FAR, rtol=1e-10):
     """a_2..a_K on the normal solution at the Delta* values ``delta_star`` (one branch at a time:
     all below or all above Delta*_st), shape (len, K-1).
 

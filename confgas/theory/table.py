@@ -76,7 +76,7 @@ class TransportTable:
         alpha: coefficient of normal restitution, 0 < alpha <= 1.
         delta_range: (lo, hi), the Delta* interval lookups need; only the branches it touches
             are built (lo = 0 means "down to the HCS").  hi <= d_far.
-        d_far: start of the heating branch (docs/theory.md#normal-solutions convention, default 2); below the Delta* where
+        d_far: start of the heating branch (docs/theory.md#normal-solutions convention, default :data:`~confgas.theory.normal_solutions.D_FAR`); below the Delta* where
             its damping rates change sign (:func:`confgas.theory.heating_tail.limits`, 4.6 at
             alpha = 0.7), beyond which no normal solution exists.
         points: grid points per branch (uniform in the branch variable x).
@@ -92,7 +92,7 @@ class TransportTable:
     above ``hi`` or on a branch that was not built, a ``ValueError`` names the allowed range.
     """
 
-    def __init__(self, alpha, *, delta_range=(0.0, 2.0), d_far=2.0, points=4000, rtol=1e-12, cache=True,
+    def __init__(self, alpha, *, delta_range=(0.0, ns.D_FAR), d_far=ns.D_FAR, points=4000, rtol=1e-12, cache=True,
                  sonine=1):
         self.alpha = check_alpha(alpha)
         self.sonine = check_int("sonine", sonine, 1, SONINE_MAX)
