@@ -8,7 +8,7 @@ import h5py
 import numpy as np
 import pytest
 
-from confgas.analysis import tasks
+from confgas.analysis import executor, tasks
 from confgas.analysis.executor import Task, run_tasks
 
 
@@ -76,3 +76,30 @@ def test_bad_executor(tmp_path):
         run_tasks(sweep(tmp_path), executor="mpi")
     with pytest.raises(ValueError, match="unique"):
         run_tasks(sweep(tmp_path) * 2, executor="serial")
+
+
+def test_a_code_change_invalidates_the_output(tmp_path, monkeypatch):
+    module = tmp_path / "task_mod.py"
+    module.write_text("def task(outdir):\n    (outdir / 'out.txt').write_text('1')\n    return outdir / 'out.txt'\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import task_mod
+
+    def run():
+        return run_tasks([Task("t", task_mod.task, tmp_path / "t", expect="out.txt")], executor="serial")[0].status
+
+    assert run() == "ok"
+    assert run() == "skipped"
+    module.write_text(module.read_text().replace("'1'", "'2'"))   # same function, new code
+    assert run() == "ok"
+
+
+def test_the_package_sources_are_in_the_fingerprint(tmp_path, monkeypatch):
+    package = tmp_path / "package"
+    package.mkdir()
+    (package / "a.py").write_text("x = 1\n")
+    monkeypatch.setattr(executor, "PACKAGE", package)
+    task = Task("t", tasks.md_task, tmp_path / "t")
+    before = task.fingerprint()
+    assert task.fingerprint() == before
+    (package / "a.py").write_text("x = 22\n")
+    assert task.fingerprint() != before
