@@ -1,12 +1,8 @@
 """The shock-capturing finite-volume scheme ``"fv"`` (MUSCL/minmod + Rusanov, :mod:`confgas.pde.fv`)."""
 
-import math
-from pathlib import Path
-
 import h5py
 import numpy as np
 import pytest
-import test_pde_rhs as rhs_tests
 from pde import trackers
 from pde_helpers import CASES, linear_reference, relative_error, run_mode
 
@@ -38,18 +34,6 @@ def test_rusanov_flux_is_consistent_and_upwinds():
     got = fv.rusanov(1, 1.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.0, 1.0)
     c = np.sqrt(1.0)
     assert np.allclose(got, [-c / 2 * 1.0, 0.0, (0.5 + 1.0) / 2, -c / 2 * 0.5], rtol=1e-14)
-
-
-def test_fv_conserves_mass_and_momentum():
-    """sum dN/ds = 0 and sum dM/ds = (zeta*_H/2) sum M to round-off (1e-13 of the flux scale), the
-    check the other schemes pass (test_pde_rhs): the face fluxes telescope."""
-    rhs_tests.test_discretisation_conserves_mass_and_momentum("fv")
-
-
-def test_fv_run_conserves_mass_and_scales_momentum():
-    """Over a nonlinear run (test_pde_rhs): sum N to round-off (1e-13), sum M(s)/M(0) =
-    Delta*_H(s)/Delta*_H(0) to the step tolerance (1e-8)."""
-    rhs_tests.test_run_conserves_mass_and_scales_momentum("fv")
 
 
 @pytest.mark.parametrize("axes", [(0,), (0, 1)])
@@ -165,24 +149,20 @@ def test_spectral_fails_on_colliding_streams(tmp_path):
         run(pde, state, 20.0, tmp_path / "shock.h5", tolerance=1e-6, progress=False)
 
 
-MD_CASE = Path(__file__).parents[2] / "out" / "sweep_spontaneous_seeds" / "sweep" / "1_2"
-
-
 @pytest.mark.slow
 def test_fv_runs_the_md_started_spontaneous_case(tmp_path):
-    """The alpha = 0.7 spontaneous run started from MD fields (64^2, L = 10, tolerance 1e-7): the
-    spectral scheme stops at s ~ 11.4 (UnphysicalStateError, T~ -> 0 at shocklets; fd fails
-    too); fv runs to s = 40 with positive N and T~ (measured: 324 s wall time)."""
-    fields, md = MD_CASE / "pde" / "start_fields.npz", MD_CASE / "md" / "md.h5"
-    if not (fields.exists() and md.exists()):
-        pytest.skip(f"MD input not present in {MD_CASE}")
-    d = np.load(fields)
-    with h5py.File(md) as h:
-        vel = h["particles/all/velocity/value"][0]
-        delta = h["parameters"].attrs["delta"]
-    pde = ConfinedGasPDE(0.7, delta / math.sqrt(np.mean(np.sum(vel ** 2, 1))), scheme="fv")
+    """The alpha = 0.7 spontaneous run started from MD fields (scene sweep_spontaneous_seeds, seed 2:
+    64^2, L = 10, tolerance 1e-7): the spectral scheme stops at s ~ 11.4 (UnphysicalStateError,
+    T~ -> 0 at shocklets; fd fails too); fv runs to s = 40 with positive N and T~ (measured: 324 s
+    wall time).  The MD trajectory up to tau_start = 10 and its coarse-grained fields are made here."""
+    from confgas.analysis import spontaneous
+
+    sec = {**spontaneous.DEFAULTS, "seed": 2, "tau_max": 10.5, "sample_every": 0.5, "tau_start": 10.0}
+    md_path = spontaneous.run_md(sec, 0.7, 7.0710678118654756e-05, tmp_path)
+    (rho, w_x, w_y, theta), d_start = spontaneous.start_fields(md_path, sec, 10.0)
+    pde = ConfinedGasPDE(0.7, d_start, scheme="fv")
     grid = make_grid([10.0, 10.0], (64, 64))
-    state = initial.from_primitives(grid, d["rho"], d["w_x"], d["w_y"], d["theta"])
+    state = initial.from_primitives(grid, rho, w_x, w_y, theta)
     path, final, _ = run(pde, state, 40.0, tmp_path / "md_case.h5", tolerance=1e-7, progress=False)
     with h5py.File(path) as h:
         assert h["pde"].attrs["status"] == "complete"

@@ -90,7 +90,7 @@ def test_fd_rhs_equals_numpy_reference(alpha, d_h, amplitude):
     assert np.abs(got - ref).max() < 1e-9 * np.abs(ref).max()
 
 
-@pytest.mark.parametrize("scheme", ["fd", "spectral"])
+@pytest.mark.parametrize("scheme", ["fd", "spectral", "fv"])
 def test_discretisation_conserves_mass_and_momentum(scheme):
     """sum dN/ds = 0 and sum dM/ds = (zeta*_H/2) sum M to round-off (1e-13 of the flux scale):
     conservative fluxes telescope on the periodic grid."""
@@ -122,7 +122,7 @@ def test_fd_rhs_converges_at_second_order():
     assert np.all((orders > 1.8) & (orders < 2.2)), orders
 
 
-@pytest.mark.parametrize("scheme", ["fd", "spectral"])
+@pytest.mark.parametrize("scheme", ["fd", "spectral", "fv"])
 def test_run_conserves_mass_and_scales_momentum(scheme):
     """Over a nonlinear run (random fields, rms 0.1, plus a uniform flow 0.05 so sum M != 0):
     every RK stage conserves sum N, so the run does to round-off (1e-13); sum M follows the
