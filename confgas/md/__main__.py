@@ -1,51 +1,65 @@
-"""Command line: ``python -m confgas.md SCENE.toml|seed|fig5 [--out DIR] [--restart] [key=value ...]``.
+"""``python -m confgas.md``: run an MD scene (conventions: :mod:`confgas.cli`)."""
 
-``SCENE`` is a TOML file or the name of a packaged scene (seed: Figs. 5-8 from one run; fig5 ...
-fig8: the same trajectory, one figure each, drawn from an earlier run file of it when one sits in
-the output directory or a sibling); ``key=value``
-pairs override scene keys (values parsed as TOML, e.g. ``N=500 tau_max=50``).
-"""
-
-import argparse
 import sys
-import tomllib
-from importlib import resources
-from pathlib import Path
 
-from .scene import run_scene
+from .. import cli
+
+PROG = "python -m confgas.md"
+DESCRIPTION = """\
+Event-driven molecular dynamics of the Delta model (inelastic hard disks): run a scene into
+OUT/md.h5 (H5MD) with its figures.
+
+  python -m confgas.md seed                   the seed's Figs. 5-8 and T(tau) from one run, into out/seed/
+  python -m confgas.md fig6                   one of fig5 ... fig8 (same trajectory): drawn from a finished
+                                              run file of it in the output folder or a sibling, if there is one
+  python -m confgas.md my.toml --set N=500 --set tau_max=100 --out runs/a
+  python -m confgas.md my.toml --out runs/a --restart     continue an interrupted run from its checkpoint
+  python -m confgas.md list                   every packaged scene"""
 
 
-def load_scene(name):
-    """Parse a scene file, or a packaged scene given by name."""
-    path = Path(name)
-    if not path.exists():
-        path = resources.files("confgas.md") / "scenes" / f"{name}.toml"
-    if not path.is_file():
-        raise SystemExit(f"scene {name!r}: no such file or packaged scene")
-    return tomllib.loads(path.read_text())
-
-
-def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m confgas.md", description=__doc__.splitlines()[0])
-    parser.add_argument("scene", help="scene TOML file or packaged scene name")
-    parser.add_argument("overrides", nargs="*", help="key=value overrides of md keys ([md] table, else top level)")
-    parser.add_argument("--out", type=Path, default=None, help="output directory (default out/md/<scene>)")
+def build_parser():
+    parser = cli.Parser(prog=PROG, description=DESCRIPTION)
+    parser.add_argument("scene", metavar="SCENE", help="scene (packaged name or TOML file), or list")
+    cli.add_scene_options(parser)
     parser.add_argument("--restart", action="store_true",
-                        help="continue an interrupted run from its checkpoint (same scene; tau_max may change)")
+                        help="continue the interrupted run in the output folder from its checkpoint (same "
+                             "scene; tau_max may change); refused with exit status 2 when that run is "
+                             "finished or has no checkpoint")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.add_argument("--rerun", action="store_true",
                         help="run even if a finished run file of the same trajectory sits in the output "
-                             "directory or a sibling (by default its figures are drawn from that file)")
-    args = parser.parse_args(argv)
-    scene = load_scene(args.scene)
-    md = scene.get("md", scene)   # the [md] table, or the top level of a scene without one
-    for item in args.overrides:
-        key, _, value = item.partition("=")
-        md[key] = tomllib.loads(f"v = {value}")["v"]
-    out = args.out or Path("out") / "md" / Path(args.scene).stem
+                             "folder or a sibling (by default its figures are drawn from that file)")
+    return parser
+
+
+def check_restartable(out):
+    """Refuse ``--restart`` unless ``out`` holds an interrupted run with a checkpoint."""
+    part, checkpoint, final = out / "md.h5.part", out / "md_checkpoint.h5", out / "md.h5"
+    if part.exists() and checkpoint.exists():
+        return
+    if final.exists() and not part.exists():
+        raise ValueError(f"--restart: {final} is a finished run, there is nothing to continue (a finished run "
+                         "is not extended); drop --restart to reuse it, add --rerun to run it again")
+    raise ValueError(f"--restart: no interrupted run with a checkpoint in {out} (md.h5.part and "
+                     "md_checkpoint.h5); drop --restart to start the run")
+
+
+def run(args):
+    if args.scene == "list":
+        print(cli.listing())
+        return
+    scene, name = cli.read_scene(args.scene, "md/scenes", args.set, table="md")
+    out = cli.output_dir(args.out, name)
+    if args.restart:
+        check_restartable(out)
+    from .scene import run_scene
+
     reuse = [] if args.rerun else [out, *sorted(p for p in out.parent.glob("*") if p.is_dir() and p != out)]
-    path = run_scene(scene, out, restart=args.restart, progress=not args.quiet, reuse=reuse)
-    print(path)
+    print(run_scene(scene, out, restart=args.restart, progress=not args.quiet, reuse=reuse))
+
+
+def main(argv=None) -> int:
+    return cli.guarded(PROG, run, build_parser().parse_args(argv))
 
 
 if __name__ == "__main__":

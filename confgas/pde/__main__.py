@@ -1,48 +1,51 @@
-"""CLI: ``python -m confgas.pde [scene.toml] [--out DIR] [--set key=value ...]``.
+"""``python -m confgas.pde``: run a PDE scene (conventions: :mod:`confgas.cli`)."""
 
-A scene file holds the keys of :mod:`confgas.pde.run` (top level or a ``[pde]`` table); ``--set``
-overrides or adds keys (values parsed as TOML, e.g. ``--set grid=[64,64]``), so a run can be
-given entirely on the command line.
-"""
-
-import argparse
 import logging
 import sys
-import tomllib
 from pathlib import Path
 
-from ..errors import UnphysicalStateError
-from .run import run_scene
+from .. import cli
+
+PROG = "python -m confgas.pde"
+DESCRIPTION = """\
+Nonlinear 2D Navier-Stokes equations of the Delta model (on py-pde): run a scene into OUT/pde.h5
+with a plot of its mode amplitudes. The scene keys (top level or a [pde] table) are those of
+confgas.pde.run; a run can be given on the command line alone.
+
+  python -m confgas.pde fig4                  packaged scene (seed Fig. 4 on 32^2), into out/fig4/
+  python -m confgas.pde my.toml --set grid=[64,64] --out runs/a
+  python -m confgas.pde --set alpha=0.9 --set delta_star0=1e-3 --set t_end=100 \\
+      --set 'modes=[{k=0.2, rho=1e-3, w_perp=1e-4}]'      no scene file: into out/pde/
+  python -m confgas.pde list                  every packaged scene"""
 
 
 def parse_args(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m confgas.pde", description=__doc__.splitlines()[0])
-    parser.add_argument("scene", nargs="?", type=Path, help="scene file (TOML)")
-    parser.add_argument("--out", type=Path, default=Path("pde_out"), help="output directory (default pde_out)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="set a scene key (TOML value), e.g. --set alpha=0.9 --set 'modes=[{k=0.2, rho=1e-3}]'")
+    parser = cli.Parser(prog=PROG, description=DESCRIPTION)
+    parser.add_argument("scene", nargs="?", metavar="SCENE", help="scene (packaged name or TOML file), or list")
+    cli.add_scene_options(parser)
     return parser.parse_args(argv)
 
 
 def build_scene(args) -> dict:
-    scene = tomllib.loads(args.scene.read_text()) if args.scene else {}
-    pde = scene.get("pde", scene)   # overrides go where run.scene_config reads
-    for item in args.set:
-        key, _, value = item.partition("=")
-        pde.update(tomllib.loads(f"{key.strip()} = {value}"))
-    return scene
+    """The scene of the command line: its file (or none) with the ``--set`` overrides."""
+    scene = cli.read_scene(args.scene, "pde/scenes")[0] if args.scene else {}
+    return cli.apply_overrides(scene, args.set, table="pde")
+
+
+def run(args):
+    if args.scene == "list":
+        print(cli.listing())
+        return
+    from .run import run_scene
+
+    scene = build_scene(args)
+    name = cli.scene_name(scene, "pde", Path(args.scene).stem if args.scene else "pde")
+    print(run_scene(scene, cli.output_dir(args.out, name)))
 
 
 def main(argv=None) -> int:
     logging.basicConfig(level=logging.WARNING)
-    args = parse_args(argv)
-    try:
-        path = run_scene(build_scene(args), args.out)
-    except (ValueError, UnphysicalStateError, RuntimeError) as err:   # RuntimeError: py-pde's solver gave up
-        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
-        return 1
-    print(path)
-    return 0
+    return cli.guarded(PROG, run, parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -71,5 +71,5 @@ def test_movie_bad_input(spontaneous_run, tmp_path, monkeypatch):
 def test_cli_movie(spontaneous_run, tmp_path, capsys):
     assert main(["movie", str(spontaneous_run), "--out", str(tmp_path / "c.gif"), "--every", "50"]) == 0
     assert (tmp_path / "c.gif").stat().st_size > 1000 and "c.gif" in capsys.readouterr().out
-    assert main(["movie", str(tmp_path), "--out", str(tmp_path / "d.gif")]) == 1
+    assert main(["movie", str(tmp_path), "--out", str(tmp_path / "d.gif")]) == 2
     assert "snapshots" in capsys.readouterr().err

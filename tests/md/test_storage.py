@@ -115,7 +115,8 @@ def test_cli_runs_a_packaged_scene_with_overrides(tmp_path):
     import sys
 
     out = subprocess.run(
-        [sys.executable, "-m", "confgas.md", "fig5", "N=100", "tau_max=4", "snapshots=[]", "--out", str(tmp_path), "--quiet"],
+        [sys.executable, "-m", "confgas.md", "fig5", "--set", "N=100", "--set", "tau_max=4", "--set", "snapshots=[]",
+         "--out", str(tmp_path), "--quiet"],
         capture_output=True, text=True, check=True,
     )
     assert out.stdout.strip() == str(tmp_path / "md.h5")
@@ -131,7 +132,7 @@ def test_cli_scene_without_md_table(tmp_path):
 
     scene = tmp_path / "flat.toml"
     scene.write_text("N = 60\ndensity = 0.05\nalpha = 0.9\ntau_max = 2\nsample_every = 1\n")
-    main([str(scene), "N=50", "--out", str(tmp_path / "out"), "--quiet"])
+    main([str(scene), "--set", "N=50", "--out", str(tmp_path / "out"), "--quiet"])
     with h5py.File(tmp_path / "out" / "md.h5") as h5:
         assert h5["parameters"].attrs["N"] == 50 and h5["parameters"].attrs["alpha"] == 0.9
         assert h5["observables/collisions_per_particle/value"][-1] == 2.0

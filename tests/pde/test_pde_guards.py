@@ -99,10 +99,11 @@ def test_run_reraises_solver_errors_unchained(tmp_path, monkeypatch, exc):
 
 def test_cli_reports_a_runtime_error_in_one_line(tmp_path, monkeypatch, capsys):
     import confgas.pde.__main__ as cli
+    import confgas.pde.run
 
     def fail(scene, outdir):
         raise RuntimeError("the step size control\ngave up")
 
-    monkeypatch.setattr(cli, "run_scene", fail)
-    assert cli.main(["--out", str(tmp_path), "--set", "t_end=1"]) == 1
-    assert capsys.readouterr().err == "error: the step size control gave up\n"
+    monkeypatch.setattr(confgas.pde.run, "run_scene", fail)
+    assert cli.main(["--out", str(tmp_path), "--set", "t_end=1"]) == 2
+    assert capsys.readouterr().err == "python -m confgas.pde: error: the step size control gave up\n"

@@ -37,7 +37,7 @@ def test_cli_runs_a_packaged_scene_with_overrides(tmp_path, capsys):
                  "--set", "progress=false"])
     assert code == 0 and (tmp_path / "pde.h5").exists()
     assert main(["--out", str(tmp_path), "--set", "alpha=1.5", "--set", "delta_star0=1e-3",
-                 "--set", "t_end=1", "--set", "k0=0.2"]) == 1
+                 "--set", "t_end=1", "--set", "k0=0.2"]) == 2
     assert "alpha" in capsys.readouterr().err
 
 
