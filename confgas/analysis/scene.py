@@ -1,42 +1,11 @@
 """Scenes: TOML files that say what to compute, and the runner that computes only that.
 
-Schema (every table optional except ``[model]`` when a theory component is named)::
-
-    name = "fig4"                      # output folder name (default: the file's stem)
-    description = "..."
-
-    [model]
-    alpha = 0.9                        # 0 < alpha <= 1
-
-    [initial]                          # homogeneous state and imposed Fourier mode
-    delta_star0 = 1e-3                 # Delta*(0) in (0, 2]
-    k = 0.2                            # wavenumber (units 1/l), k along x
-    rho = 1e-3                         # complex amplitudes: a number or [re, im]
-    w_par = 1e-3
-    w_perp = 1e-4
-    theta = -1e-3
-    w_par_reading = "literal"          # or "W": the given w_par is W = i omega_par (docs/hydrodynamics.md#linear-equations)
-
-    [coefficients]                     # normal solutions vs Delta* (Figs. 1–2)
-    delta_min = 1e-4
-    delta_max = 0.5
-    points = 500
-    fields = ["a2"]                    # any of a2 da2 zeta eta kappa mu psi zeta1 nu_eta nu_kappa k_perp
-
-    [homogeneous]                      # T_H(s), Delta*_H(s), tau(s)
-    s_max = 100
-    samples = 501
-
-    [linear]                           # linear modes (Figs. 3–4)
-    s_max = 400
-    samples = 801
-    rtol = 1e-10
-
-    [imposed]                          # MD ensemble vs PDE vs linear theory: confgas.analysis.imposed
-    [spontaneous]                      # MD trajectory -> PDE and linear: confgas.analysis.spontaneous
-    [sweep]                            # one run per value of a key: confgas.analysis.sweep
-    [md]                               # event-driven MD: keys of confgas.md.scene
-    [pde]                              # nonlinear PDE: keys of confgas.pde.run
+A scene has ``name``, ``description``, the tables ``[model]`` and ``[initial]``, one table per
+component it wants computed (the :data:`~confgas.analysis.components.REGISTRY`: coefficients,
+homogeneous, linear, imposed, spontaneous, md, pde, transport_md) and optionally ``[sweep]``.
+Every table and key is validated at load (:func:`load_scene`), every sweep point included; the
+reference of all keys, docs/scenes.md, is generated from the schema by :func:`reference`
+(``write_reference()`` rewrites it).
 
 Output, in one folder per run: ``run.h5`` with ``parameters/`` (the scene as JSON, package
 versions), ``theory/<component>/`` datasets, and external links ``md`` and ``pde`` to the files
@@ -45,37 +14,37 @@ scene does not name are neither imported nor compiled; ``run.h5`` lists them und
 ``parameters.attrs["skipped"]``.
 """
 
-import importlib
+import copy
 import json
 import time
 import tomllib
+from functools import cache
 from importlib import resources
 from pathlib import Path
+from typing import Annotated, Literal
 
-import h5py
+from annotated_types import Ge, Interval
 
-from ..io import atomic_h5, write_parameters, write_text_atomic
-from ..params import check_alpha, check_int, check_nonnegative, check_positive, check_range
-from . import imposed, spontaneous, sweep, theory_runs
-from .pde_data import pde_options
+from ..io import atomic_h5, write_parameters
+from ..theory import D_FAR
+from . import schema, sweep
+from .components import REGISTRY, run_point, summarise
 
-THEORY = ("coefficients", "homogeneous", "linear")
-EXTERNAL = {"md": "confgas.md.scene", "pde": "confgas.pde.run",   # component -> module with run_scene
-            "transport_md": "confgas.analysis.transport_md"}
-COMPARISONS = ("imposed", "spontaneous")   # MD + PDE + linear theory from one initial state
-TOP_KEYS = {"name", "description", "model", "initial", "sweep", *THEORY, *EXTERNAL, *COMPARISONS}
-DEFAULTS = {
-    "coefficients": dict(delta_min=1e-4, delta_max=0.5, points=500, fields=["a2"], title=None),
-    "homogeneous": dict(s_max=100.0, samples=501, title=None),
-    "linear": dict(s_max=400.0, samples=801, rtol=1e-10, title=None),
+MODEL = {"alpha": (Annotated[float, Interval(gt=0, le=1)], None,
+                   "coefficient of normal restitution (required by the theory components)")}
+INITIAL = {
+    "delta_star0": (Annotated[float, Interval(gt=0, le=D_FAR)], None,
+                    "Delta*(0), up to d_far (below it for a PDE)"),
+    "k": (Annotated[float, Ge(0)], None, "wavenumber of the imposed mode (units 1/l), k along x"),
+    **{f: (complex, 0.0, f"initial amplitude of {f}") for f in ("rho", "w_par", "w_perp", "theta")},
+    "w_par_reading": (Literal["literal", "W"], "literal",
+                      "W: the given w_par is W = i omega_par (docs/hydrodynamics.md#linear-equations)"),
 }
-SECTION_KEYS = {
-    "model": {"alpha"},
-    "initial": {"delta_star0", "k", "rho", "w_par", "w_perp", "theta", "w_par_reading"},
-    **{comp: set(keys) for comp, keys in DEFAULTS.items()},
-    "imposed": set(imposed.DEFAULTS),
-    "spontaneous": set(spontaneous.DEFAULTS),
-}
+FIXED = {"model": ("The homogeneous state's parameter.", MODEL),
+         "initial": ("Homogeneous state and imposed Fourier mode at s = 0.", INITIAL),
+         "sweep": ("One full run of the scene per value of one key, each a task of its own "
+                   "(confgas.analysis.sweep).", sweep.KEYS)}
+PATHS = ("pde.fields",)   # keys holding a file name, resolved against the scene file's folder
 
 
 def packaged_scenes() -> list[str]:
@@ -84,10 +53,16 @@ def packaged_scenes() -> list[str]:
                   if p.name.endswith(".toml"))
 
 
-def load_scene(scene) -> dict:
-    """A scene from a path, a packaged name, or a dict; validated, with defaults filled in."""
+def load_scene(scene, overrides=()) -> dict:
+    """A scene from a path, a packaged name, or a dict; validated, with defaults filled in
+    (:class:`~confgas.analysis.schema.SceneError`, a ValueError, naming every bad key).
+
+    ``overrides`` (``["table.key=value", ...]`` with TOML values, or ``{"table.key": value}``)
+    are applied to the raw tables before validation; relative file names (``pde.fields``) are
+    resolved against the scene file's folder.
+    """
     if isinstance(scene, dict):
-        data = dict(scene)
+        data, folder = copy.deepcopy(scene), None
     else:
         path = Path(scene)
         if not path.exists():
@@ -96,112 +71,123 @@ def load_scene(scene) -> dict:
                 raise ValueError(f"scene {scene!r}: no such file and no packaged scene of that name; "
                                  f"packaged: {', '.join(packaged_scenes())}")
             path = Path(str(packaged))
-        data = tomllib.loads(path.read_text())
+        data, folder = tomllib.loads(path.read_text()), path.resolve().parent
         data.setdefault("name", path.stem)
-    return _validate(data)
+    for key, value in (overrides.items() if isinstance(overrides, dict) else map(parse_override, overrides)):
+        *tables, last = key.split(".")
+        target = data
+        for name in tables:
+            target = target.setdefault(name, {})
+        target[last] = value
+    if folder is not None:
+        for key in PATHS:
+            table, name = key.split(".")
+            if isinstance(data.get(table), dict) and isinstance(data[table].get(name), str):
+                data[table][name] = str(folder / data[table][name])   # an absolute name stays as it is
+    return validate(data)
 
 
-def _validate(data: dict) -> dict:
-    unknown = set(data) - TOP_KEYS
-    if unknown:
-        raise ValueError(f"scene: unknown keys {sorted(unknown)}; allowed {sorted(TOP_KEYS)}")
-    data.setdefault("name", "scene")
-    for sec, allowed in SECTION_KEYS.items():
-        unknown = set(data.get(sec, {})) - allowed
-        if unknown:
-            raise ValueError(f"scene: unknown keys {sorted(unknown)} in [{sec}]; allowed {sorted(allowed)}")
-    wanted = [c for c in (*THEORY, *COMPARISONS) if c in data]
-    if wanted:
-        if "alpha" not in data.get("model", {}):
-            raise ValueError("scene: [model] alpha is required by the theory components")
-        check_alpha(data["model"]["alpha"])
-    for comp in wanted:
-        data[comp] = {**DEFAULTS.get(comp, {}), **data[comp]}
-    if "coefficients" in data:
-        sec = data["coefficients"]
-        check_positive("coefficients.delta_min", sec["delta_min"])
-        check_range("coefficients.delta_max", sec["delta_max"], sec["delta_min"], 2.0, lo_open=True)
-        check_int("coefficients.points", sec["points"], 2)
-    for comp in ("homogeneous", "linear", *COMPARISONS):
-        if comp in data:
-            init = data.get("initial", {})
-            check_range("initial.delta_star0", init.get("delta_star0", float("nan")), 0.0, 2.0, lo_open=True)
-            if comp in DEFAULTS:
-                check_positive(f"{comp}.s_max", data[comp]["s_max"])
-                check_int(f"{comp}.samples", data[comp]["samples"], 2)
-    if "linear" in data:
-        check_nonnegative("initial.k", data.get("initial", {}).get("k", float("nan")))
-    for comp in COMPARISONS:
-        if comp in data:
-            pde_options(data[comp].get("pde", {}), comp)
-            # the PDE's reference needs Delta*(0) < d_far = 2 strictly
-            check_range("initial.delta_star0", data["initial"]["delta_star0"], 0.0, 2.0, lo_open=True, hi_open=True)
-    if "imposed" in data:
-        imposed.check(data["imposed"])
-    if "spontaneous" in data:
-        spontaneous.check(data["spontaneous"])
-    if "sweep" in data:
-        sweep.check(data["sweep"], data)
-    return data
+def parse_override(text: str) -> tuple[str, object]:
+    """``"table.key=value"`` -> ``("table.key", value)``, the value read as TOML (a bare word
+    that is no TOML value is a string)."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise ValueError(f"override {text!r}: expected key=value, e.g. pde.grid=[16, 16]")
+    try:
+        return key.strip(), tomllib.loads(f"v = {value}")["v"]
+    except tomllib.TOMLDecodeError:
+        return key.strip(), value.strip()
+
+
+def validate(data: dict) -> dict:
+    """The scene ``data`` checked against the schema: unknown tables and keys, types and ranges,
+    the keys each named component needs, each component's own check, every sweep point."""
+    top = ("name", "description", *FIXED, *REGISTRY)
+    problems = [f"unknown key {key!r} in the scene; {schema.hint(key, top)}" for key in data if key not in top]
+    if problems:
+        raise schema.SceneError("\n".join(problems))
+    named = tuple(c for c in REGISTRY if c in data)
+    scene = schema.validate(_scene_model(named), {"name": "scene", **data})
+    for comp in (REGISTRY[c] for c in named):
+        for key in comp.needs:
+            table, name = key.split(".")
+            if name not in scene.get(table, {}):
+                problems.append(f"{key}: required by [{comp.name}] ({FIXED[table][1][name][2]})")
+    if problems:
+        raise schema.SceneError("\n".join(problems))
+    for comp in (REGISTRY[c] for c in named if REGISTRY[c].check is not None):
+        try:
+            comp.check(scene)
+        except ValueError as err:
+            problems.append(f"[{comp.name}] {str(err).removeprefix('scene: ')}")
+    if "sweep" in scene:
+        problems += sweep.check(scene, _keys_of, validate)
+    if problems:
+        raise schema.SceneError("\n".join(problems))
+    return scene
+
+
+def _keys_of(table):
+    """The keys of a scene table, None if there is no such table."""
+    if table in FIXED:
+        return list(FIXED[table][1])
+    return list(REGISTRY[table].model.model_fields) if table in REGISTRY else None
+
+
+@cache
+def _fixed_model(table):
+    return schema.table(table, FIXED[table][1])
+
+
+@cache
+def _scene_model(named: tuple):
+    """The model of a scene naming the components ``named`` (the others' tables are not built,
+    so their modules are not imported)."""
+    keys = {"name": (str, ..., "output folder name (default: the file's stem)"),
+            "description": (str, None, "what the scene is for")}
+    fields = {t: (_fixed_model(t), None, "") for t in FIXED} | {c: (REGISTRY[c].model, None, "") for c in named}
+    return schema.table("scene", keys | fields)
 
 
 def run_scene(scene, outdir=None) -> Path:
-    """Run every component the scene names; return the folder with ``run.h5`` and figures.
-
-    ``outdir/summary.md`` (also in ``run.h5`` as ``parameters.attrs["summary"]``) says what was
-    computed, how long it took, and what was left out and why.
-    """
+    """Run every component the scene names (every point of its sweep); return the folder with
+    ``run.h5``, ``summary.md`` and the figures."""
     scene = load_scene(scene)
     outdir = Path(outdir or Path("out") / scene["name"])
+    if "sweep" not in scene:
+        return run_point(scene, outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    if "sweep" in scene:
-        start = time.perf_counter()
-        figures = sweep.run_sweep(scene, outdir)
-        with atomic_h5(outdir / "run.h5") as h5:
-            write_parameters(h5, {"scene": json.dumps(scene)})
-            _summarise(h5, outdir, [("sweep", time.perf_counter() - start, [f.name for f in figures])],
-                       [f"points: one full run each in sweep/ ({len(scene['sweep']['values'])} values)"])
-        return outdir
-    name, alpha = scene["name"], scene.get("model", {}).get("alpha")
-    init = scene.get("initial", {})
-    runners = {
-        "coefficients": lambda h5: theory_runs.run_coefficients(scene["coefficients"], alpha, h5, outdir, name),
-        "homogeneous": lambda h5: theory_runs.run_homogeneous(scene["homogeneous"], alpha, init, h5, outdir, name),
-        "linear": lambda h5: theory_runs.run_linear(scene["linear"], alpha, init, h5, outdir, name),
-        "imposed": lambda h5: imposed.run_imposed(scene["imposed"], alpha, init["delta_star0"], h5, outdir, name),
-        "spontaneous": lambda h5: spontaneous.run_spontaneous(scene["spontaneous"], alpha, init["delta_star0"], h5,
-                                                              outdir, name),
-    }
-    heavy = {"md", "pde", "imposed", "spontaneous"}     # the components that need MD or PDE kernels
-    done = []
-    left_out = [f"{c}: not named in the scene ({'no MD or PDE kernel imported or compiled' if c in heavy else 'not run'})"
-                for c in (*runners, *EXTERNAL) if c not in scene]
-    if not (scene.get("pde", {}).get("snapshot_every") or scene.get("spontaneous", {}).get("snapshots")):
-        left_out.append("PDE field snapshots: not requested (mode amplitudes only)")
+    start = time.perf_counter()
+    figures = sweep.run_sweep(scene, outdir, validate)
     with atomic_h5(outdir / "run.h5") as h5:
         write_parameters(h5, {"scene": json.dumps(scene)})
-        for comp, runner in runners.items():
-            if comp in scene:
-                start = time.perf_counter()
-                figures = runner(h5)
-                done.append((comp, time.perf_counter() - start, [f.name for f in figures]))
-        _summarise(h5, outdir, done, left_out)
-    for comp, module_name in EXTERNAL.items():
-        if comp in scene:
-            start = time.perf_counter()
-            module = importlib.import_module(module_name)   # imported (and compiled) only when named
-            path = module.run_scene(scene, outdir)
-            done.append((comp, time.perf_counter() - start, [Path(path).name]))
-            with h5py.File(outdir / "run.h5", "r+") as h5:
-                h5[comp] = h5py.ExternalLink(Path(path).name, "/")
-                _summarise(h5, outdir, done, left_out)
+        summarise(h5, outdir, [("sweep", time.perf_counter() - start, [f.name for f in figures])],
+                  [f"points: one full run each in sweep/ ({len(scene['sweep']['values'])} values)"])
     return outdir
 
 
-def _summarise(h5, outdir, done, left_out):
-    lines = ["computed:"] + [f"  {c}: {t:.2f} s -> {', '.join(files)}" for c, t, files in done]
-    lines += ["left out:"] + [f"  {reason}" for reason in left_out]
-    text = "\n".join(lines) + "\n"
-    h5["parameters"].attrs["summary"] = text
-    h5["parameters"].attrs["skipped"] = json.dumps([r.split(":")[0] for r in left_out if "not named" in r])
-    write_text_atomic(outdir / "summary.md", text)
+def write_reference(path=Path(__file__).resolve().parents[2] / "docs" / "scenes.md") -> Path:
+    """Write :func:`reference` to ``path`` (default: docs/scenes.md of the source tree)."""
+    Path(path).write_text(reference())
+    return Path(path)
+
+
+def reference() -> str:
+    """The scene reference (docs/scenes.md), generated from the schema."""
+    parts = ["# Scene reference\n\n",
+             "<!-- generated from the schema by confgas.analysis.scene.write_reference() "
+             "(confgas/analysis/scene.py, components.py, confgas/md/scene.py, confgas/pde/run.py); do not edit -->\n\n",
+             "A scene is a TOML file: `name` (output folder, default the file's stem), `description`, the tables "
+             "below, and one table per component to compute; only the components named are run (and imported). "
+             "Every key is checked at load, with every point of a `[sweep]`. Types are strict (`1` is a number, "
+             "`true` is not); *optional* keys are left out unless given; a number or `[re, im]` is a complex "
+             "amplitude. Overrides `table.key=value` (TOML values) apply before validation; `pde.fields` is "
+             "relative to the scene file.\n\n## Tables\n\n"]
+    parts += [schema.render_table(t, keys, doc) + "\n" for t, (doc, keys) in FIXED.items()]
+    parts.append("## Components\n\n")
+    for comp in REGISTRY.values():
+        needs = f" Needs {', '.join(f'`{k}`' for k in comp.needs)}." if comp.needs else ""
+        writes = f" Writes `{comp.writes}`, linked into `run.h5`." if comp.writes else ""
+        parts.append(schema.render_table(comp.name, comp.keys(), comp.doc + needs + writes) + "\n")
+    return "".join(parts).rstrip("\n") + "\n"
+

@@ -1,11 +1,7 @@
 """Sweeps: one scene run per value of a parameter, through the executor.
 
-Scene table ``[sweep]``::
-
-    parameter = "imposed.amplitude"    dotted path of the scene key to vary ("model.alpha",
-                                       "initial.delta_star0", "imposed.N", "linear.s_max", ...)
-    values = [0.02, 0.05, 0.1]
-    executor = "local"                 or "serial", "dask" (scheduler = "tcp://..." optional)
+Scene table ``[sweep]``: :data:`KEYS` (docs/scenes.md).  The parameter must name a key of a
+table the scene has, and every point is validated at load, before anything runs.
 
 Each point runs the whole scene (without its ``[sweep]``) in ``outdir/sweep/<i>_<value>/`` as its
 own task, so a crashed point is reported and rerun alone.  Inside a point, MD ensembles run
@@ -16,30 +12,45 @@ the discrepancies the point's comparison wrote (``rms_*`` and ``z2_*`` datasets 
 
 import copy
 import json
+from typing import Annotated, Any, Literal
 
 import h5py
+from annotated_types import Ge, MinLen
 from matplotlib.figure import Figure
 
 from ..io import write_text_atomic
+from .components import run_point
 from .executor import EXECUTORS, Task, run_tasks
 from .modes import FIELDS
-from .tasks import scene_task
+from .schema import SceneError, hint
 
-KEYS = {"parameter", "values", "executor", "scheduler", "workers"}
+KEYS = {
+    "parameter": (str, ..., 'dotted key of the scene to vary, "table.key" ("model.alpha", "imposed.amplitude", ...)'),
+    "values": (Annotated[list[Any], MinLen(1)], ..., "one full scene run per value"),
+    "executor": (Literal[EXECUTORS], "local", "where the points run"),
+    "scheduler": (str, None, "address of a running Dask scheduler (executor dask)"),
+    "workers": (Annotated[int, Ge(1)], None, "worker processes (default: one per core)"),
+}
 
 
-def check(sec, scene):
-    """Validate a ``[sweep]`` table against the scene it varies."""
-    unknown = set(sec) - KEYS
-    if unknown:
-        raise ValueError(f"scene: unknown keys {sorted(unknown)} in [sweep]; allowed {sorted(KEYS)}")
-    if "parameter" not in sec or not sec.get("values"):
-        raise ValueError("[sweep] needs parameter = 'table.key' and a non-empty values list")
-    table, _, key = sec["parameter"].partition(".")
-    if not key or table not in scene or not isinstance(scene[table], dict):
-        raise ValueError(f"sweep.parameter = {sec['parameter']!r}: the scene has no table [{table}] to vary")
-    if sec.get("executor", "local") not in EXECUTORS:
-        raise ValueError(f"sweep.executor = {sec['executor']!r}; allowed {EXECUTORS}")
+def check(scene, keys_of, validate) -> list[str]:
+    """Problems of the scene's ``[sweep]``: a parameter that names no key of a table the scene has
+    (``keys_of(table)``: its keys, or None for no such table), or a value whose point scene
+    ``validate`` refuses."""
+    parameter = scene["sweep"]["parameter"]
+    table, _, key = parameter.partition(".")
+    keys = keys_of(table)
+    if not key or keys is None or table not in scene:
+        return [f"sweep.parameter = {parameter!r}: the scene has no table [{table}] to vary"]
+    if key not in keys:
+        return [f"sweep.parameter = {parameter!r}: [{table}] has no key {key!r}; {hint(key, keys)}"]
+    problems = []
+    for i, value in enumerate(scene["sweep"]["values"]):
+        try:
+            validate(point_scene(scene, parameter, value))
+        except SceneError as err:
+            problems += [f"sweep.values[{i}] = {value!r}: {line}" for line in str(err).splitlines()]
+    return problems
 
 
 def point_scene(scene, parameter, value):
@@ -53,11 +64,18 @@ def point_scene(scene, parameter, value):
     return sub
 
 
-def run_sweep(scene, outdir):
-    """Run every point; write ``outdir/sweep/tasks.json``, ``sweep.json`` and a summary figure."""
+def point_task(outdir, *, scene):
+    """One point of a sweep, a validated scene (a task for
+    :func:`~confgas.analysis.executor.run_tasks`) -> ``outdir/run.h5``."""
+    return run_point(scene, outdir) / "run.h5"
+
+
+def run_sweep(scene, outdir, validate):
+    """Run every point (its scene checked by ``validate``); write ``outdir/sweep/tasks.json``,
+    ``sweep.json`` and a summary figure."""
     sec = scene["sweep"]
-    tasks = [Task(f"{i}_{v}", scene_task, outdir / "sweep" / f"{i}_{v}",
-                  dict(scene=point_scene(scene, sec["parameter"], v)), expect="run.h5")
+    tasks = [Task(f"{i}_{v}", point_task, outdir / "sweep" / f"{i}_{v}",
+                  dict(scene=validate(point_scene(scene, sec["parameter"], v))), expect="run.h5")
              for i, v in enumerate(sec["values"])]
     outcomes = run_tasks(tasks, executor=sec.get("executor", "local"), scheduler=sec.get("scheduler"),
                          workers=sec.get("workers"), report=outdir / "sweep" / "tasks.json")

@@ -1,6 +1,7 @@
 """Task functions for :func:`confgas.analysis.executor.run_tasks` (top level, so they pickle).
 
-Each writes its own file below ``outdir`` and returns its path.
+Each writes its own file below ``outdir`` and returns its path.  (A sweep point's task is
+:func:`confgas.analysis.sweep.point_task`.)
 """
 
 
@@ -9,10 +10,3 @@ def md_task(outdir, *, scene):
     from ..md.scene import run_scene
 
     return run_scene(scene, outdir, progress=False)
-
-
-def scene_task(outdir, *, scene):
-    """One full scene run (e.g. one point of a sweep) -> ``outdir/run.h5``."""
-    from .scene import run_scene
-
-    return run_scene(scene, outdir) / "run.h5"

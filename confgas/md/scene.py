@@ -1,29 +1,7 @@
 """Run an MD scene (a parsed TOML dict) into ``outdir/md.h5`` plus PNG figures.
 
-Scene keys (in a ``[md]`` table, or at the top level of the dict):
-
-=================  ==========================================================================
-``N``              number of disks (>= 2)
-``density``        number density n (sigma = 1), <= 0.5
-``T0``             initial temperature (default 1)
-``alpha``          restitution coefficient, 0 < alpha <= 1
-``delta_star0``    Delta / v0(0), v0(0) = sqrt(2 T0) (the seed's runs: 1e-4/sqrt 2); or
-``delta``          Delta itself (give one of the two; default 0)
-``seed``           RNG seed of the initial state (default 0)
-``tau_max``        run length in collisions per particle
-``sample_every``   tau between samples of the observables (default 0.5)
-``snapshots``      list of tau at which positions and velocities are stored (default none)
-``checkpoint_every`` tau between checkpoints ``outdir/md_checkpoint.h5`` (default 50; 0: none)
-``flush_every``    samples buffered between writes to disk (default 256): a run killed hard loses
-                   at most this many samples (none on a Python exception); resumable from the
-                   last checkpoint either way
-``cell_size``      minimal cell side, in [1, L/4] (default 1/sqrt(n) clamped to that range)
-``plots``          figures to draw: ``fig5`` (u_x modes), ``fig6`` (density modes), ``fig7``
-                   (first snapshot), ``fig8`` (u_y modes), ``temperature`` (T/T0 with T_st)
-``[md.mode]``      optional imposed mode ``amplitude * cos(k.r)``: ``field`` (rho; w_par along
-                   k; w_perp along z x k; theta), ``amplitude`` (velocities in units of v0(0)),
-                   ``direction`` of k (x, y), ``harmonic`` (k = harmonic 2 pi / L, default 1)
-=================  ==========================================================================
+Scene keys (in a ``[md]`` table, or at the top level of the dict): :data:`KEYS`, rendered with
+their types, ranges and defaults in docs/scenes.md.
 
 The samples are taken on the tau schedule (collision counts ``round(tau N / 2)``), never on time.
 
@@ -34,10 +12,14 @@ directories to ``reuse`` (the CLI passes the output directory and its siblings, 
 there only draws its figures from that file.
 """
 
+import copy
 import hashlib
 import json
 import math
 from pathlib import Path
+from typing import Annotated, Literal
+
+from annotated_types import Ge, Gt, Interval
 
 import numpy as np
 import h5py
@@ -47,28 +29,55 @@ from ..io import open_run_file
 from ..params import check_nonnegative, check_positive, check_range
 from . import plots
 from .engine import EDMD
-from .initial import ImposedMode
+from .initial import FIELDS, MAX_DENSITY, ImposedMode
 from .storage import H5MDWriter, checkpoint_scene, read_checkpoint, write_checkpoint
 
-KNOWN_KEYS = {"N", "density", "T0", "alpha", "delta", "delta_star0", "seed", "tau_max", "sample_every",
-              "snapshots", "checkpoint_every", "cell_size", "plots", "mode", "name", "description", "flush_every"}
+POSITIVE = Annotated[float, Gt(0)]
+# The [md] table: key -> (type, default, meaning); default ... = required, None = optional (absent
+# unless given).  confgas.analysis builds the scene schema and docs/scenes.md from it.
+KEYS = {
+    "N": (Annotated[int, Ge(2)], ..., "number of disks"),
+    "density": (Annotated[float, Interval(gt=0, le=MAX_DENSITY)], ..., "number density n (sigma = 1)"),
+    "T0": (POSITIVE, 1.0, "initial temperature"),
+    "alpha": (Annotated[float, Interval(gt=0, le=1)], ..., "restitution coefficient"),
+    "delta_star0": (Annotated[float, Ge(0)], None,
+                    "Delta / v0(0), v0(0) = sqrt(2 T0) (the seed's runs: 1e-4/sqrt 2); or `delta`"),
+    "delta": (Annotated[float, Ge(0)], None, "Delta itself (give one of the two; default 0)"),
+    "seed": (Annotated[int, Ge(0)], 0, "RNG seed of the initial state"),
+    "tau_max": (POSITIVE, ..., "run length in collisions per particle"),
+    "sample_every": (POSITIVE, 0.5, "tau between samples of the observables"),
+    "snapshots": (list[Annotated[float, Ge(0)]], [], "tau at which positions and velocities are stored"),
+    "checkpoint_every": (Annotated[float, Ge(0)], 50.0,
+                         "tau between checkpoints `outdir/md_checkpoint.h5` (0: none)"),
+    "flush_every": (Annotated[int, Ge(1)], 256,
+                    "samples buffered between writes to disk: a run killed hard loses at most this many "
+                    "samples (none on a Python exception); resumable from the last checkpoint either way"),
+    "cell_size": (Annotated[float, Ge(1)], None, "minimal cell side, in [1, L/4] (default 1/sqrt(n) clamped "
+                                                 "to that range)"),
+    "plots": (list[Literal[tuple(plots.FIGURES)]], [],
+              "figures: fig5 (u_x modes), fig6 (density modes), fig7 (first snapshot), fig8 (u_y modes), "
+              "temperature (T/T0 with T_st)"),
+    "mode": ({"field": (Literal[FIELDS], ..., "rho; w_par along k; w_perp along z x k; theta"),
+              "amplitude": (float, ..., "velocities in units of v0(0); rho, theta relative, |.| < 1"),
+              "direction": (Literal["x", "y"], "x", "direction of k"),
+              "harmonic": (Annotated[int, Ge(1)], 1, "k = harmonic 2 pi / L")},
+             None, "imposed mode `amplitude * cos(k.r)` at t = 0"),
+    "name": (str, None, "name of the run"),
+    "description": (str, None, "what the run is for"),
+}
 
 
 def md_section(scene):
     """The MD part of a scene dict, with defaults filled in and unknown keys refused."""
     md = dict(scene.get("md", scene))
-    unknown = set(md) - KNOWN_KEYS
+    unknown = set(md) - set(KEYS)
     if unknown:
-        raise ValueError(f"scene: unknown md keys {sorted(unknown)}; allowed {sorted(KNOWN_KEYS)}")
+        raise ValueError(f"scene: unknown md keys {sorted(unknown)}; allowed {sorted(KEYS)}")
     if "delta" in md and "delta_star0" in md:
         raise ValueError("scene: give either delta or delta_star0, not both")
-    md.setdefault("T0", 1.0)
-    md.setdefault("seed", 0)
-    md.setdefault("sample_every", 0.5)
-    md.setdefault("checkpoint_every", 50.0)
-    md.setdefault("flush_every", 256)
-    md.setdefault("snapshots", [])
-    md.setdefault("plots", [])
+    for key, (_, default, _) in KEYS.items():
+        if default is not ... and default is not None:
+            md.setdefault(key, copy.deepcopy(default))
     if "delta_star0" in md:
         md["delta"] = md["delta_star0"] * math.sqrt(2 * check_positive("T0", md["T0"]))
     md.setdefault("delta", 0.0)
@@ -82,6 +91,8 @@ def md_section(scene):
         raise ValueError(f"scene: unknown plots {sorted(bad)}; allowed {sorted(plots.FIGURES)}")
     if "fig7" in md["plots"] and not md["snapshots"]:
         raise ValueError("scene: plot fig7 needs snapshots = [tau, ...]")
+    if "mode" in md:
+        ImposedMode(**md["mode"])
     return md
 
 

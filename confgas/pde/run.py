@@ -1,41 +1,17 @@
 """Running the PDE: :func:`run` (objects in, HDF5 file out) and :func:`run_scene` (a scene dict).
 
 Scene keys (the ``[pde]`` table of a scene; ``alpha`` and ``delta_star0`` may also sit at the top
-level or in the project scene's ``[model]`` and ``[initial]`` tables).  Amplitudes are a number or ``[re, im]``; lengths in l = 1/(n_H sigma), time in s.
-
-=================  =========================================================================
-``alpha``           restitution coefficient, 0 < alpha <= 1 (required)
-``delta_star0``     Delta*_H(0) (required)
-``t_end``           final time s (required)
-``box``             ``[Lx, Ly]``; or ``k0`` (L = 2 pi/k0 on both axes); default: L = 2 pi/|k|
-                    of the first mode on both axes
-``grid``            ``[nx, ny]`` cells (default ``[32, 32]``)
-``scheme``          ``"spectral"`` (default), ``"fd"`` (2nd-order finite volume, Rhie–Chow),
-                    ``"fv"`` (shock-capturing finite volume, MUSCL/Rusanov; explicit solvers only) or
-                    ``"weno"`` (4th-order shock-capturing, WENO5-Z/HLLC, positivity-limited)
-``solver``          ``"imex"`` (default for schemes with a linearisation: ``spectral``, ``fd``),
-                    ``"ssp-rk3"`` (default and only positivity-preserving one for ``weno``, :mod:`.ssp`;
-                    step from its time-step condition, ``tolerance`` unused) or
-                    ``"runge-kutta"`` (py-pde RK45; the only one for ``fv``);
-                    ``imex_scheme``: a tableau of :data:`confgas.pde.imex.TABLEAUX`, default
-                    :data:`~confgas.pde.imex.DEFAULT_TABLEAU`
-``tolerance``       absolute error per step of adaptive stepping (default 1e-8; the fields are
-                    O(1), so use ~1e-6 x the perturbation amplitude for 1e-6 relative error)
-``adaptive``        adaptive steps (default true); ``dt``: initial or fixed step
-``modes``           list of ``{k = [kx, ky] | kx, rho, w_par, w_perp, theta}``; with ``spectral``
-                    these and ``track`` must lie in the dealiased band |k_a| < (2/3) k_Nyquist
-``random``          ``{amplitude, k_max, seed}``: smooth random fields added to the modes
-``fields``          ``.npz`` file with arrays ``rho, w_x, w_y, theta`` (not with modes/random)
-``track``           wavevectors to record (default: those of ``modes``, else ``[2 pi/Lx, 0]``)
-``sample_interval`` s between samples (default 1)
-``snapshot_every``  store the fields every n-th sample in ``pde_fields.h5`` (default 0: never)
-``progress``        show a progress bar (default true)
-=================  =========================================================================
+level or in the project scene's ``[model]`` and ``[initial]`` tables): :data:`SCENE_KEYS`, rendered
+with their types, ranges and defaults in docs/scenes.md.  Lengths in l = 1/(n_H sigma), time in s.
 """
 
+import copy
 import logging
 import math
 from pathlib import Path
+from typing import Annotated, Literal
+
+from annotated_types import Ge, Gt, Interval, Len
 
 import numpy as np
 from pde import trackers
@@ -48,9 +24,46 @@ from . import initial, schemes
 from .model import ConfinedGasPDE, make_grid
 from .storage import UNITS, H5Tracker, snapshots_path
 
-SCENE_KEYS = {"alpha", "delta_star0", "t_end", "box", "k0", "grid", "scheme", "solver", "imex_scheme",
-              "tolerance", "adaptive", "dt", "modes", "random", "fields", "track", "sample_interval",
-              "snapshot_every", "progress"}
+POSITIVE = Annotated[float, Gt(0)]
+PAIR = Annotated[list[float], Len(2, 2)]
+WAVEVECTOR = (float | PAIR, ..., "wavevector [kx, ky], or kx")
+# The [pde] table: key -> (type, default, meaning); default ... = required, None = optional (absent
+# unless given); a dict is a sub-table, [dict] a list of them; ``complex`` is a complex amplitude, a
+# number or [re, im].  confgas.analysis builds the scene schema and docs/scenes.md from it.
+SCENE_KEYS = {
+    "alpha": (Annotated[float, Interval(gt=0, le=1)], None, "restitution coefficient (required, here or in [model])"),
+    "delta_star0": (POSITIVE, None, "Delta*_H(0) (required, here or in [initial])"),
+    "t_end": (POSITIVE, ..., "final time s"),
+    "box": (Annotated[list[POSITIVE], Len(2, 2)], None,
+            "[Lx, Ly]; or `k0` (L = 2 pi/k0 on both axes); default: L = 2 pi/|k| of the first mode on both axes"),
+    "k0": (POSITIVE, None, "fundamental wavenumber: L = 2 pi/k0 on both axes"),
+    "grid": (Annotated[list[Annotated[int, Ge(1)]], Len(2, 2)], [32, 32], "[nx, ny] cells"),
+    "scheme": (str, "spectral",
+               "spectral; fd (2nd-order finite volume, Rhie-Chow); fv (shock-capturing finite volume, "
+               "MUSCL/Rusanov; explicit solvers only); weno (4th-order shock-capturing, WENO5-Z/HLLC, "
+               "positivity-limited)"),
+    "solver": (Literal[schemes.SOLVERS], None,
+               "imex (default for schemes with a linearisation: spectral, fd); ssp-rk3 (default and only "
+               "positivity-preserving one for weno; step from its time-step condition, tolerance unused); "
+               "runge-kutta (py-pde RK45; the only one for fv)"),
+    "imex_scheme": (str, None, "tableau of confgas.pde.imex.TABLEAUX (default: DEFAULT_TABLEAU)"),
+    "tolerance": (POSITIVE, 1e-8, "absolute error per step of adaptive stepping (the fields are O(1): use ~1e-6 "
+                                  "x the perturbation amplitude for 1e-6 relative error)"),
+    "adaptive": (bool, True, "adaptive steps"),
+    "dt": (POSITIVE, None, "initial or fixed step"),
+    "modes": ([{"k": WAVEVECTOR, **{f: (complex, None, f"amplitude of {f}") for f in MODE_FIELDS}}], [],
+              "initial Fourier modes; with spectral these and `track` must lie in the dealiased band "
+              "|k_a| < (2/3) k_Nyquist"),
+    "random": ({"amplitude": (POSITIVE, ..., "amplitude"), "k_max": (POSITIVE, ..., "largest |k|"),
+                "seed": (Annotated[int, Ge(0)], 0, "RNG seed")}, None,
+               "smooth random fields added to the modes"),
+    "fields": (str, None, ".npz file with arrays rho, w_x, w_y, theta (not with modes or random); "
+                          "relative to the scene file"),
+    "track": (list[PAIR], None, "wavevectors to record (default: those of `modes`, else [2 pi/Lx, 0])"),
+    "sample_interval": (POSITIVE, 1.0, "s between samples"),
+    "snapshot_every": (Annotated[int, Ge(0)], 0, "store the fields every n-th sample in pde_fields.h5 (0: never)"),
+    "progress": (bool, True, "show a progress bar"),
+}
 
 
 def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8, adaptive=True,
@@ -129,12 +142,16 @@ def scene_config(scene: dict) -> dict:
         for source in (scene, scene.get(table, {})):
             if key not in cfg and key in source:
                 cfg[key] = source[key]
-    unknown = set(cfg) - SCENE_KEYS
+    unknown = set(cfg) - set(SCENE_KEYS)
     if unknown:
         raise ValueError(f"unknown PDE scene keys {sorted(unknown)}; allowed: {sorted(SCENE_KEYS)}")
     for key in ("alpha", "delta_star0", "t_end"):
         if key not in cfg:
             raise ValueError(f"the PDE scene needs '{key}'")
+    both = [key for key in ("modes", "random") if cfg.get(key)]
+    if "fields" in cfg and both:
+        raise ValueError(f"the PDE scene gives 'fields' together with {both}: "
+                         "the fields file is the whole initial state, so leave out modes and random")
     return cfg
 
 
@@ -142,13 +159,13 @@ def run_scene(scene: dict, outdir) -> Path:
     """Run the PDE part of a parsed scene (keys: module docstring); write ``outdir/pde.h5`` and
     ``outdir/pde_modes.png``; return the HDF5 path."""
     cfg = scene_config(scene)
-    if "fields" in cfg and ({"modes", "random"} & set(cfg)):
-        raise ValueError(f"the PDE scene gives 'fields' together with {sorted({'modes', 'random'} & set(cfg))}: "
-                         "the fields file is the whole initial state, so leave out modes and random")
+    for key, (_, default, _) in SCENE_KEYS.items():
+        if default is not ... and default is not None and key not in cfg:
+            cfg[key] = copy.deepcopy(default)
     modes = [{**m, **{f: complex_amplitude(f"modes.{f}", m[f]) for f in MODE_FIELDS if f in m}}
-             for m in cfg.get("modes", [])]
-    grid = make_grid(_scene_box(cfg, modes), cfg.get("grid", [32, 32]))
-    pde = ConfinedGasPDE(cfg["alpha"], cfg["delta_star0"], scheme=cfg.get("scheme", "spectral"))
+             for m in cfg["modes"]]
+    grid = make_grid(_scene_box(cfg, modes), cfg["grid"])
+    pde = ConfinedGasPDE(cfg["alpha"], cfg["delta_star0"], scheme=cfg["scheme"])
     for mode in modes:
         pde.check_resolved(grid, mode["k"], "mode")
     if "fields" in cfg:
@@ -164,10 +181,9 @@ def run_scene(scene: dict, outdir) -> Path:
     track = cfg.get("track") or [m["k"] for m in modes] or None
     outdir = Path(outdir)
     path, _, _ = run(pde, state, cfg["t_end"], outdir / "pde.h5", solver=cfg.get("solver"),
-                     tolerance=cfg.get("tolerance", 1e-8), adaptive=cfg.get("adaptive", True), dt=cfg.get("dt"),
-                     imex_scheme=cfg.get("imex_scheme"), track=track,
-                     sample_interval=cfg.get("sample_interval", 1.0), snapshot_every=cfg.get("snapshot_every", 0),
-                     progress=cfg.get("progress", True), parameters={"pde": cfg})
+                     tolerance=cfg["tolerance"], adaptive=cfg["adaptive"], dt=cfg.get("dt"),
+                     imex_scheme=cfg.get("imex_scheme"), track=track, sample_interval=cfg["sample_interval"],
+                     snapshot_every=cfg["snapshot_every"], progress=cfg["progress"], parameters={"pde": cfg})
     from .plots import plot_modes
     plot_modes(path, outdir / "pde_modes.png")
     logging.getLogger(__name__).info("PDE run written to %s", path)

@@ -8,7 +8,7 @@ import h5py
 import numpy as np
 import pytest
 
-from confgas.analysis import executor, tasks
+from confgas.analysis import executor, load_scene, sweep as sweep_module, tasks
 from confgas.analysis.executor import Task, run_tasks
 
 
@@ -23,13 +23,13 @@ def dying_task(outdir):
 
 
 def point(k, s_max=20.0):
-    return dict(scene=dict(name="p", model=dict(alpha=0.9),
-                           initial=dict(delta_star0=1e-3, k=k, rho=1e-3, w_perp=[0, 1e-4]),
-                           linear=dict(s_max=s_max, samples=5)))
+    return dict(scene=load_scene(dict(name="p", model=dict(alpha=0.9),
+                                      initial=dict(delta_star0=1e-3, k=k, rho=1e-3, w_perp=[0, 1e-4]),
+                                      linear=dict(s_max=s_max, samples=5))))
 
 
 def sweep(root):
-    return [Task(f"k{k}", tasks.scene_task, root / f"k{k}", point(k), expect="run.h5") for k in (0.1, 0.3)]
+    return [Task(f"k{k}", sweep_module.point_task, root / f"k{k}", point(k), expect="run.h5") for k in (0.1, 0.3)]
 
 
 def read(path):
@@ -51,7 +51,7 @@ def test_local_and_serial_agree_and_failures_are_reported(tmp_path):
     again = run_tasks(tasks_, executor="serial")
     assert [o.status for o in again] == ["skipped", "skipped", "failed"]
     # ... unless a task is asked with other arguments: then its old output is not reused
-    changed = [Task("k0.1", tasks.scene_task, tmp_path / "local" / "k0.1", point(0.1, s_max=30.0), expect="run.h5")]
+    changed = [Task("k0.1", sweep_module.point_task, tmp_path / "local" / "k0.1", point(0.1, s_max=30.0), expect="run.h5")]
     assert run_tasks(changed, executor="serial")[0].status == "ok"
 
 

@@ -48,13 +48,13 @@ def test_imposed_mode_full(tmp_path):
 
 
 def test_unknown_pde_option_is_refused_before_anything_runs(tmp_path):
-    with pytest.raises(ValueError, match=r"imposed.pde: unknown keys \['grdi'\]"):
+    with pytest.raises(ValueError, match=r"unknown key 'grdi' in \[imposed\.pde\]; did you mean 'grid'\?"):
         run_scene(scene(N=200, seeds=1, tau_max=1, executor="serial", pde={"grdi": [8, 8]}), tmp_path)
     assert not (tmp_path / "md").exists()
 
 
 @pytest.mark.parametrize("patch, match", [
-    (dict(harmonic=2), "unknown keys"),             # the MD records its modes at k_min only
+    (dict(harmonic=2), "unknown key 'harmonic'"),   # the MD records its modes at k_min only
     (dict(field="velocity"), "imposed.field"),
     (dict(time_axis="wall"), "time_axis"),
     (dict(pde={"scheme": "spectrall"}), "scheme"),

@@ -49,8 +49,8 @@ def test_coefficient_scene(tmp_path):
 
 
 @pytest.mark.parametrize("patch, match", [
-    ({"bogus": 1}, "unknown keys"),
-    ({"linear": {"smax": 3}}, r"unknown keys \['smax'\] in \[linear\]"),
+    ({"bogus": 1}, "unknown key 'bogus' in the scene"),
+    ({"linear": {"smax": 3}}, r"unknown key 'smax' in \[linear\]; did you mean 's_max'\?"),
     ({"model": {"alpha": 1.5}}, "alpha"),
     ({"initial": {"delta_star0": -1.0, "k": 0.2}}, "delta_star0"),
     ({"initial": {"delta_star0": 1e-3, "k": -0.2}}, "initial.k"),

@@ -26,9 +26,9 @@ def test_theory_sweep_sets_the_parameter_per_point(tmp_path):
 
 @pytest.mark.parametrize("sweep, match", [
     ({"parameter": "nosuch.k", "values": [1]}, r"no table \[nosuch\]"),
-    ({"parameter": "initial.k"}, "non-empty values"),
+    ({"parameter": "initial.k"}, r"sweep\.values: required"),
     ({"parameter": "initial.k", "values": [1], "executor": "mpi"}, "executor"),
-    ({"parameter": "initial.k", "values": [1], "bogus": 2}, "unknown keys"),
+    ({"parameter": "initial.k", "values": [1], "bogus": 2}, r"unknown key 'bogus' in \[sweep\]"),
 ])
 def test_bad_sweeps(sweep, match):
     scene = load_scene("fig4")

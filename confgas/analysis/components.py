@@ -1,0 +1,311 @@
+"""The analysis components a scene may name, each registered once with :func:`component`.
+
+A component declares its table (a key spec, :mod:`confgas.analysis.schema`), the keys of other
+tables it needs, a check of its table against the whole scene, and its runner.  A component that
+``writes`` its own file (``md.h5``, ``pde.h5``, ...) gets that file linked into ``run.h5``; the
+others write into ``run.h5`` directly.  Tables and runners of the MD and PDE components live in
+their modules, imported only when a scene names them (``keys`` is a function for that reason),
+so components a scene does not name are neither imported nor compiled.
+"""
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+from typing import Annotated, Literal
+
+import h5py
+from annotated_types import Ge, Gt, Interval
+
+from ..io import atomic_h5, write_parameters, write_text_atomic
+from ..theory import D_FAR
+from . import imposed, spontaneous, theory_runs
+from .executor import EXECUTORS
+from .modes import FIELDS
+from .pde_data import OPTIONS, pde_options
+from .schema import table
+
+POSITIVE = Annotated[float, Gt(0)]
+COUNT = Annotated[int, Ge(2)]
+TITLE = (str, "", "figure title (empty: one made of the parameters)")
+
+
+@dataclass(frozen=True)
+class Component:
+    """One analysis component (see the module docstring)."""
+
+    name: str
+    doc: str
+    keys: Callable[[], dict]        # its table's key spec
+    run: Callable                   # run(scene, outdir, h5) -> figures, or with ``writes``: run(scene, outdir) -> file
+    needs: tuple = ()               # dotted keys of other tables it needs ("initial.k")
+    check: Callable | None = None   # check(scene): ValueError if the table does not fit the scene
+    writes: str | None = None       # the file it writes (linked into run.h5), if any
+    heavy: bool = False             # needs the MD or PDE kernels
+
+    @property
+    def model(self):
+        """The pydantic model of its table (made on first use)."""
+        return _model(self.name)
+
+
+REGISTRY: dict[str, Component] = {}
+
+
+def component(name, *, doc, keys, needs=(), check=None, writes=None, heavy=False):
+    """Register the decorated runner as the component ``name`` (fields: :class:`Component`)."""
+    def register(run):
+        if name in REGISTRY:
+            raise ValueError(f"component {name!r} is registered twice")
+        REGISTRY[name] = Component(name, doc, keys, run, tuple(needs), check, writes, heavy)
+        return run
+    return register
+
+
+@cache
+def _model(name):
+    return table(name, REGISTRY[name].keys())
+
+
+def _with_defaults(defaults: dict, **typed) -> dict:
+    """Key spec from ``typed`` ({key: (type, meaning)}) and the module's ``defaults``."""
+    assert set(typed) == set(defaults), sorted(set(typed) ^ set(defaults))
+    return {key: (kind, defaults[key], meaning) for key, (kind, meaning) in typed.items()}
+
+
+def _comparison_pde(defaults: dict) -> dict:
+    """The ``pde = {...}`` sub-table of a comparison: the PDE's own keys, the comparison's defaults."""
+    from ..pde.run import SCENE_KEYS   # comparisons run the PDE anyway
+
+    return {key: (SCENE_KEYS[key][0], defaults.get(key), SCENE_KEYS[key][2]) for key in sorted(OPTIONS)}
+
+
+def _below_d_far(scene, name):
+    """A PDE's reference state needs Delta*(0) < d_far strictly (docs/theory.md#normal-solutions)."""
+    d0 = scene["initial"]["delta_star0"]
+    if not d0 < D_FAR:
+        raise ValueError(f"initial.delta_star0 = {d0!r} must be below d_far = {D_FAR:g} for the PDE of [{name}]")
+
+
+# --- theory ------------------------------------------------------------------------------------
+
+def _check_coefficients(scene):
+    sec = scene["coefficients"]
+    if not sec["delta_max"] > sec["delta_min"]:
+        raise ValueError(f"coefficients.delta_max = {sec['delta_max']!r} must exceed delta_min = {sec['delta_min']!r}")
+
+
+@component("coefficients", doc="Normal-solution coefficients against Delta* (Figs. 1-2).", needs=("model.alpha",),
+           check=_check_coefficients, keys=lambda: dict(
+               delta_min=(POSITIVE, 1e-4, "smallest Delta*"),
+               delta_max=(Annotated[float, Interval(gt=0, le=D_FAR)], 0.5, "largest Delta* (up to d_far)"),
+               points=(COUNT, 500, "points of the Delta* grid"),
+               fields=(list[Literal[theory_runs.COEFF_NAMES]], ["a2"], "coefficients to plot (all are stored)"),
+               title=TITLE))
+def _coefficients(scene, outdir, h5):
+    return theory_runs.run_coefficients(scene["coefficients"], scene["model"]["alpha"], h5, outdir, scene["name"])
+
+
+@component("homogeneous", doc="Homogeneous evolution T_H(s), Delta*_H(s), tau(s).",
+           needs=("model.alpha", "initial.delta_star0"), keys=lambda: dict(
+               s_max=(POSITIVE, 100.0, "final time s"), samples=(COUNT, 501, "samples in [0, s_max]"), title=TITLE))
+def _homogeneous(scene, outdir, h5):
+    return theory_runs.run_homogeneous(scene["homogeneous"], scene["model"]["alpha"], scene["initial"], h5, outdir,
+                                       scene["name"])
+
+
+@component("linear", doc="Linear modes (2.18)-(2.20) from the `[initial]` mode (Figs. 3-4).",
+           needs=("model.alpha", "initial.delta_star0", "initial.k"), keys=lambda: dict(
+               s_max=(POSITIVE, 400.0, "final time s"), samples=(COUNT, 801, "samples in [0, s_max]"),
+               rtol=(POSITIVE, 1e-10, "relative tolerance of the mode ODE"), title=TITLE))
+def _linear(scene, outdir, h5):
+    return theory_runs.run_linear(scene["linear"], scene["model"]["alpha"], scene["initial"], h5, outdir,
+                                  scene["name"])
+
+
+# --- comparisons -------------------------------------------------------------------------------
+
+def _check_imposed(scene):
+    from ..md.scene import md_section   # the ensemble's MD scene, checked by the MD itself
+
+    sec = scene["imposed"]
+    imposed.check(sec)
+    pde_options(sec["pde"], "imposed")
+    _below_d_far(scene, "imposed")
+    md_section(imposed.md_scene(sec, scene["model"]["alpha"], scene["initial"]["delta_star0"], 0))
+
+
+@component("imposed", doc="MD ensemble vs nonlinear PDE vs linear theory from one imposed mode "
+                          "(confgas.analysis.imposed).", needs=("model.alpha", "initial.delta_star0"),
+           check=_check_imposed, heavy=True, keys=lambda: _with_defaults(
+               imposed.DEFAULTS,
+               N=(Annotated[int, Ge(2)], "disks per MD run"), density=(POSITIVE, "number density of the MD"),
+               field=(Literal[FIELDS], "the imposed mode, amplitude * cos(k.r)"),
+               amplitude=(float, "velocity in units v0(0); rho, theta relative; |.| < 1"),
+               direction=(Literal["x", "y"], "k along x or y; k = 2 pi l/L = k_min, where the MD records its modes"),
+               seeds=(Annotated[int, Ge(1)], "MD ensemble size (seeds 0 .. seeds-1)"),
+               antithetic=(bool, "each seed runs with +amplitude and -amplitude from the same thermal state; the "
+                                 "member is (run+ - run-)/2"),
+               time_axis=(Literal["collisions", "temperature"],
+                          "map MD samples to s by collision count or by the measured T(tau)/T(0)"),
+               tau_max=(POSITIVE, "MD run length, collisions per particle"),
+               sample_every=(POSITIVE, "tau between MD samples"),
+               executor=(Literal[EXECUTORS], "where the ensemble runs"),
+               scheduler=(str, "address of a running Dask scheduler (executor dask)"),
+               workers=(Annotated[int, Ge(1)], "worker processes (default: one per core)"),
+               pde=(_comparison_pde(imposed.DEFAULTS["pde"]), "the PDE's options")))
+def _imposed(scene, outdir, h5):
+    return imposed.run_imposed(scene["imposed"], scene["model"]["alpha"], scene["initial"]["delta_star0"], h5,
+                               outdir, scene["name"])
+
+
+def _check_spontaneous(scene):
+    spontaneous.check(scene["spontaneous"])
+    pde_options(scene["spontaneous"]["pde"], "spontaneous")
+    _below_d_far(scene, "spontaneous")
+
+
+@component("spontaneous", doc="One MD trajectory; PDE and linear theory started from its coarse-grained fields "
+                              "(confgas.analysis.spontaneous).", needs=("model.alpha", "initial.delta_star0"),
+           check=_check_spontaneous, heavy=True, keys=lambda: _with_defaults(
+               spontaneous.DEFAULTS,
+               N=(Annotated[int, Ge(2)], "disks"), density=(POSITIVE, "number density"),
+               seed=(Annotated[int, Ge(0)], "RNG seed of the MD"),
+               tau_max=(POSITIVE, "MD run length, collisions per particle"),
+               sample_every=(POSITIVE, "tau between MD samples"),
+               tau_start=(Annotated[float, Ge(0)], "where the PDE and the linear theory start (a multiple of "
+                                                   "sample_every, below tau_max)"),
+               harmonics=(Annotated[int, Ge(1)], "coarse-graining keeps |k| <= harmonics * k_min"),
+               snapshots=(list[float], "tau of side-by-side MD particles / PDE density maps (in (tau_start, tau_max])"),
+               pde=(_comparison_pde(spontaneous.DEFAULTS["pde"]), "the PDE's options")))
+def _spontaneous(scene, outdir, h5):
+    return spontaneous.run_spontaneous(scene["spontaneous"], scene["model"]["alpha"], scene["initial"]["delta_star0"],
+                                       h5, outdir, scene["name"])
+
+
+# --- components with their own file --------------------------------------------------------------
+
+def _md_keys():
+    from ..md.scene import KEYS
+
+    return KEYS
+
+
+def _check_md(scene):
+    from ..md.scene import md_section
+
+    md_section(scene)
+
+
+@component("md", doc="Event-driven MD (confgas.md.scene).", keys=_md_keys, check=_check_md, writes="md.h5", heavy=True)
+def _md(scene, outdir):
+    from ..md.scene import run_scene
+
+    return run_scene(scene, outdir)
+
+
+def _pde_keys():
+    from ..pde.run import SCENE_KEYS
+
+    return SCENE_KEYS
+
+
+def _check_pde(scene):
+    from ..pde import imex, schemes
+    from ..pde.run import scene_config
+
+    cfg = scene_config(scene)
+    schemes.solver_for(cfg["scheme"], cfg.get("solver"))
+    if cfg.get("imex_scheme") is not None and cfg["imex_scheme"] not in imex.TABLEAUX:
+        raise ValueError(f"pde.imex_scheme = {cfg['imex_scheme']!r}; allowed {sorted(imex.TABLEAUX)}")
+    if not cfg["delta_star0"] < D_FAR:
+        raise ValueError(f"delta_star0 = {cfg['delta_star0']!r} must be below d_far = {D_FAR:g}")
+    if "fields" in cfg and not Path(cfg["fields"]).is_file():
+        raise ValueError(f"pde.fields = {cfg['fields']!r}: no such file")
+
+
+@component("pde", doc="Nonlinear PDE (confgas.pde.run); `alpha` and `delta_star0` default to `[model]` and "
+                      "`[initial]`.", keys=_pde_keys, check=_check_pde, writes="pde.h5", heavy=True)
+def _pde(scene, outdir):
+    from ..pde.run import run_scene
+
+    return run_scene(scene, outdir)
+
+
+def _transport_keys():
+    from . import transport_md as tm
+
+    return _with_defaults(
+        tm.DEFAULTS,
+        alphas=(list[Annotated[float, Interval(gt=0, lt=1)]], "restitution coefficients"),
+        N=(Annotated[int, Ge(16)], "disks per decay run"),
+        density=(Annotated[float, Interval(gt=0, le=0.2)], "number density"),
+        harmonics=(list[Annotated[int, Ge(1)]], "harmonics h of the imposed modes, k = 2 pi h/L"),
+        amplitude=(Annotated[float, Interval(gt=0, le=0.5)], "imposed v_x amplitude, units v0"),
+        seeds=(Annotated[int, Ge(2)], "seeds per alpha"),
+        tau_equil=(POSITIVE, "collisions per particle to reach the steady state"),
+        efolds=(POSITIVE, "run length in first-Sonine decay times of the lowest harmonic"),
+        samples=(Annotated[int, Ge(4)], "samples per decay run"),
+        steady_densities=(list[Annotated[float, Interval(gt=0, le=0.2)]],
+                          "lower densities of steady-only runs, extrapolated to n -> 0"),
+        steady_N=(Annotated[int, Ge(16)], "disks per steady-only run"),
+        steady_seeds=(Annotated[int, Ge(2)], "seeds per steady-only density"))
+
+
+def _check_transport(scene):
+    from . import transport_md
+
+    transport_md.check(scene["transport_md"])
+
+
+@component("transport_md", doc="Shear viscosity from the MD, transverse-mode decay (confgas.analysis.transport_md).",
+           keys=_transport_keys, check=_check_transport, writes="transport_md.h5", heavy=True)
+def _transport_md(scene, outdir):
+    from . import transport_md
+
+    return transport_md.run_scene(scene, outdir)
+
+
+# --- running -------------------------------------------------------------------------------------
+
+def run_point(scene: dict, outdir) -> Path:
+    """Run every component a validated scene without ``[sweep]`` names; ``outdir/run.h5`` holds
+    the scene, the in-process components' results and links to the files of the others;
+    ``outdir/summary.md`` says what was computed, in how long, and what was left out and why."""
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    done = []
+    left_out = [f"{c.name}: not named in the scene "
+                f"({'no MD or PDE kernel imported or compiled' if c.heavy else 'not run'})"
+                for c in REGISTRY.values() if c.name not in scene]
+    if not (scene.get("pde", {}).get("snapshot_every") or scene.get("spontaneous", {}).get("snapshots")):
+        left_out.append("PDE field snapshots: not requested (mode amplitudes only)")
+    named = [c for c in REGISTRY.values() if c.name in scene]
+    with atomic_h5(outdir / "run.h5") as h5:
+        write_parameters(h5, {"scene": json.dumps(scene)})
+        for comp in (c for c in named if c.writes is None):
+            start = time.perf_counter()
+            figures = comp.run(scene, outdir, h5)
+            done.append((comp.name, time.perf_counter() - start, [f.name for f in figures]))
+        summarise(h5, outdir, done, left_out)
+    for comp in (c for c in named if c.writes is not None):
+        start = time.perf_counter()
+        path = Path(comp.run(scene, outdir))
+        done.append((comp.name, time.perf_counter() - start, [path.name]))
+        with h5py.File(outdir / "run.h5", "r+") as h5:
+            h5[comp.name] = h5py.ExternalLink(path.name, "/")
+            summarise(h5, outdir, done, left_out)
+    return outdir
+
+
+def summarise(h5, outdir, done, left_out):
+    """Write the summary (``done``: (component, seconds, files); ``left_out``: reasons) into the
+    ``parameters`` of ``h5`` and ``outdir/summary.md``."""
+    lines = ["computed:"] + [f"  {c}: {t:.2f} s -> {', '.join(files)}" for c, t, files in done]
+    lines += ["left out:"] + [f"  {reason}" for reason in left_out]
+    text = "\n".join(lines) + "\n"
+    h5["parameters"].attrs["summary"] = text
+    h5["parameters"].attrs["skipped"] = json.dumps([r.split(":")[0] for r in left_out if "not named" in r])
+    write_text_atomic(outdir / "summary.md", text)
