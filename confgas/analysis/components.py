@@ -77,7 +77,7 @@ def _with_defaults(defaults: dict, **typed) -> dict:
 
 def _comparison_pde(defaults: dict) -> dict:
     """The ``pde = {...}`` sub-table of a comparison: the PDE's own keys, the comparison's defaults."""
-    from ..pde.run import SCENE_KEYS   # comparisons run the PDE anyway
+    from ..pde.run import SCENE_KEYS  # comparisons run the PDE anyway
 
     return {key: (SCENE_KEYS[key][0], defaults.get(key), SCENE_KEYS[key][2]) for key in sorted(OPTIONS)}
 
@@ -128,7 +128,7 @@ def _linear(scene, outdir, h5):
 # --- comparisons -------------------------------------------------------------------------------
 
 def _check_imposed(scene):
-    from ..md.scene import md_section   # the ensemble's MD scene, checked by the MD itself
+    from ..md.scene import md_section  # the ensemble's MD scene, checked by the MD itself
 
     sec = scene["imposed"]
     imposed.check(sec)

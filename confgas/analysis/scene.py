@@ -25,6 +25,7 @@ from typing import Annotated, Literal
 
 from annotated_types import Ge, Interval
 
+from ..cli import apply_overrides
 from ..io import atomic_h5, write_parameters
 from ..theory import D_FAR
 from . import schema, sweep
@@ -57,9 +58,9 @@ def load_scene(scene, overrides=()) -> dict:
     """A scene from a path, a packaged name, or a dict; validated, with defaults filled in
     (:class:`~confgas.analysis.schema.SceneError`, a ValueError, naming every bad key).
 
-    ``overrides`` (``["table.key=value", ...]`` with TOML values, or ``{"table.key": value}``)
-    are applied to the raw tables before validation; relative file names (``pde.fields``) are
-    resolved against the scene file's folder.
+    ``overrides`` (``["table.key=value", ...]``, TOML values: the CLIs' ``--set``,
+    :func:`confgas.cli.apply_overrides`) are applied to the raw tables before validation; relative
+    file names (``pde.fields``) are resolved against the scene file's folder.
     """
     if isinstance(scene, dict):
         data, folder = copy.deepcopy(scene), None
@@ -73,30 +74,13 @@ def load_scene(scene, overrides=()) -> dict:
             path = Path(str(packaged))
         data, folder = tomllib.loads(path.read_text()), path.resolve().parent
         data.setdefault("name", path.stem)
-    for key, value in (overrides.items() if isinstance(overrides, dict) else map(parse_override, overrides)):
-        *tables, last = key.split(".")
-        target = data
-        for name in tables:
-            target = target.setdefault(name, {})
-        target[last] = value
+    apply_overrides(data, overrides)
     if folder is not None:
         for key in PATHS:
             table, name = key.split(".")
             if isinstance(data.get(table), dict) and isinstance(data[table].get(name), str):
                 data[table][name] = str(folder / data[table][name])   # an absolute name stays as it is
     return validate(data)
-
-
-def parse_override(text: str) -> tuple[str, object]:
-    """``"table.key=value"`` -> ``("table.key", value)``, the value read as TOML (a bare word
-    that is no TOML value is a string)."""
-    key, sep, value = text.partition("=")
-    if not sep or not key.strip():
-        raise ValueError(f"override {text!r}: expected key=value, e.g. pde.grid=[16, 16]")
-    try:
-        return key.strip(), tomllib.loads(f"v = {value}")["v"]
-    except tomllib.TOMLDecodeError:
-        return key.strip(), value.strip()
 
 
 def validate(data: dict) -> dict:
@@ -149,10 +133,10 @@ def _scene_model(named: tuple):
     return schema.table("scene", keys | fields)
 
 
-def run_scene(scene, outdir=None) -> Path:
-    """Run every component the scene names (every point of its sweep); return the folder with
-    ``run.h5``, ``summary.md`` and the figures."""
-    scene = load_scene(scene)
+def run_scene(scene, outdir=None, overrides=()) -> Path:
+    """Run every component the scene (:func:`load_scene` with ``overrides``) names, every point of
+    its sweep; return the folder with ``run.h5``, ``summary.md`` and the figures."""
+    scene = load_scene(scene, overrides)
     outdir = Path(outdir or Path("out") / scene["name"])
     if "sweep" not in scene:
         return run_point(scene, outdir)
@@ -166,10 +150,11 @@ def run_scene(scene, outdir=None) -> Path:
     return outdir
 
 
-def write_reference(path=Path(__file__).resolve().parents[2] / "docs" / "scenes.md") -> Path:
+def write_reference(path=None) -> Path:
     """Write :func:`reference` to ``path`` (default: docs/scenes.md of the source tree)."""
-    Path(path).write_text(reference())
-    return Path(path)
+    path = Path(path or Path(__file__).resolve().parents[2] / "docs" / "scenes.md")
+    path.write_text(reference())
+    return path
 
 
 def reference() -> str:

@@ -25,8 +25,16 @@ import typing
 from typing import Annotated, Any, Literal
 
 import annotated_types as at
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, create_model, \
-    model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    create_model,
+    model_validator,
+)
 from pydantic_core import PydanticCustomError
 
 from ..params import complex_amplitude
@@ -196,7 +204,8 @@ def render_table(name: str, keys: dict, doc: str) -> str:
             kind = describe(annotation)
         shown = "required" if default is ... else "optional" if default is None else f"`{_toml(default)}`"
         rows.append(f"| `{key}` | {_cell(kind)} | {_cell(shown)} | {_cell(meaning)} |")
-    text = f"### `[{name}]`\n\n{doc}\n\n| key | type | default | meaning |\n|---|---|---|---|\n" + "\n".join(rows) + "\n"
+    header = f"### `[{name}]`\n\n{doc}\n\n| key | type | default | meaning |\n|---|---|---|---|\n"
+    text = header + "\n".join(rows) + "\n"
     for sub, spec in subs:
         text += "\n" + render_table(sub, spec, f"`{sub.rpartition('.')[2]}` in `[{name}]`.")
     return text

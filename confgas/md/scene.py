@@ -19,10 +19,9 @@ import math
 from pathlib import Path
 from typing import Annotated, Literal
 
-from annotated_types import Ge, Gt, Interval
-
-import numpy as np
 import h5py
+import numpy as np
+from annotated_types import Ge, Gt, Interval
 from tqdm import tqdm
 
 from ..io import open_run_file

@@ -11,9 +11,8 @@ import math
 from pathlib import Path
 from typing import Annotated, Literal
 
-from annotated_types import Ge, Gt, Interval, Len
-
 import numpy as np
+from annotated_types import Ge, Gt, Interval, Len
 from pde import trackers
 
 from ..errors import UnphysicalStateError

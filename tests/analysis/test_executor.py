@@ -8,7 +8,8 @@ import h5py
 import numpy as np
 import pytest
 
-from confgas.analysis import executor, load_scene, sweep as sweep_module, tasks
+from confgas.analysis import executor, load_scene, tasks
+from confgas.analysis import sweep as sweep_module
 from confgas.analysis.executor import Task, run_tasks
 
 
@@ -51,7 +52,8 @@ def test_local_and_serial_agree_and_failures_are_reported(tmp_path):
     again = run_tasks(tasks_, executor="serial")
     assert [o.status for o in again] == ["skipped", "skipped", "failed"]
     # ... unless a task is asked with other arguments: then its old output is not reused
-    changed = [Task("k0.1", sweep_module.point_task, tmp_path / "local" / "k0.1", point(0.1, s_max=30.0), expect="run.h5")]
+    changed = [Task("k0.1", sweep_module.point_task, tmp_path / "local" / "k0.1", point(0.1, s_max=30.0),
+                    expect="run.h5")]
     assert run_tasks(changed, executor="serial")[0].status == "ok"
 
 

@@ -96,10 +96,9 @@ def test_defaults_are_filled_and_absent_keys_stay_absent():
 def test_overrides_apply_before_validation():
     sc = load_scene("fig4", overrides=["linear.s_max=10", "initial.w_perp=[0, 1e-4]", 'linear.title="x"'])
     assert sc["linear"]["s_max"] == 10 and sc["initial"]["w_perp"] == [0, 1e-4] and sc["linear"]["title"] == "x"
-    assert load_scene("fig4", overrides={"initial.k": 0.3})["initial"]["k"] == 0.3
     with pytest.raises(ValueError, match=r"unknown key 'smax' in \[linear\]; did you mean 's_max'\?"):
         load_scene("fig4", overrides=["linear.smax=10"])
-    with pytest.raises(ValueError, match=r"override 'linear\.s_max': expected key=value"):
+    with pytest.raises(ValueError, match=r"linear\.s_max.*expected KEY=VALUE"):
         load_scene("fig4", overrides=["linear.s_max"])
 
 
@@ -157,7 +156,7 @@ def test_analysis_modules_import_no_cycle():
 
 
 def test_validating_an_md_scene_imports_no_pde():
-    code = ("import sys; from confgas.analysis import load_scene; load_scene({'md': %r}); "
-            "print(sorted(m for m in sys.modules if m.startswith('confgas.pde')))" % MD)
+    code = (f"import sys; from confgas.analysis import load_scene; load_scene({{'md': {MD!r}}}); "
+            "print(sorted(m for m in sys.modules if m.startswith('confgas.pde')))")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert res.stdout.strip() == "[]"
