@@ -1,7 +1,8 @@
-"""Strong-stability-preserving Runge–Kutta solver ``"ssp-rk3"`` for the ``"weno"`` scheme.
+"""Strong-stability-preserving solvers for the ``"weno"`` scheme: ``"ssp-rk3"`` and its
+operator-split variant with super-time-stepped dissipation.
 
-SSP-RK3 of Shu & Osher (J. Comput. Phys. 77, 439 (1988)), each stage a positivity-limited
-forward-Euler step E (:func:`confgas.pde.weno.positive_euler_step`):
+``confgas-ssp-rk3``: SSP-RK3 of Shu & Osher (J. Comput. Phys. 77, 439 (1988)), each stage a
+positivity-limited forward-Euler step E (:func:`confgas.pde.weno.positive_euler_step`):
 
     u1 = E(u, s),   u2 = 3/4 u + 1/4 E(u1, s + dt),   u_new = 1/3 u + 2/3 E(u2, s + dt/2).
 
@@ -11,6 +12,18 @@ condition of one Euler step).  The step is ``cfl`` times the bound at the step's
 positivity condition and diffusive stability; :func:`confgas.pde.weno.positive_euler_step` with
 dt < 0); if a later stage violates the condition, the step is retried with half of it.  Third
 order in time.
+
+``confgas-ssp-rk3-rkl2``: Strang splitting of du/ds = H(u) + P(u), H the Euler fluxes and the
+sources, P the dissipative (stress, heat, Dufour) fluxes (:data:`confgas.pde.weno.EULER`,
+:data:`~confgas.pde.weno.DISSIPATIVE`):
+
+    u_new = P(dt/2) o H(dt) o P(dt/2) u,
+
+H by the SSP-RK3 above on the Euler part alone (step: ``cfl`` x its time-step condition, which
+no longer contains the diffusive limit), P by RKL2 super-time-stepping (:mod:`.rkl`) with as
+many stages as its stability needs (forward-Euler limit :data:`FE_DIFFUSION_NUMBER` h^2/max(nu,
+chi)); a P stage that is unphysical halves the step.  Second order in time; the diffusive limit
+~h^2 is replaced by the advective one ~h at the cost of ~sqrt(limit ratio) cheap P stages.
 """
 
 import functools
@@ -19,113 +32,172 @@ import numpy as np
 
 from ..errors import UnphysicalStateError
 from . import equations as eq
-from . import weno
+from . import rkl, weno
 
-SOLVER_NAME = "confgas-ssp-rk3"   # py-pde registry name (unique to this package)
+SOLVER_NAME = "confgas-ssp-rk3"             # py-pde registry names (unique to this package)
+SPLIT_SOLVER_NAME = "confgas-ssp-rk3-rkl2"
 STAGES = ((0.0, 1.0, 0.0), (0.75, 0.25, 1.0), (1.0 / 3.0, 2.0 / 3.0, 0.5))   # (a, b, c): a u + b E(stage, s + c dt)
+FE_DIFFUSION_NUMBER = 0.12   # forward-Euler limit of P: dt <= 0.12 h^2/max(nu, chi); its largest eigenvalue is
+                             # ~12.7 nu/h^2 (weno.DIFFUSION_NUMBER), 2/12.7 = 0.157, with the same 0.76 margin
+
+
+class _SSPSolver:
+    """SSP-RK3 with positivity-limited stages, or its split variant (:mod:`confgas.pde.ssp`); the
+    py-pde solver classes of :func:`solver_class` mix it with ``pde.solvers.base.SolverBase``.
+
+    Args:
+        pde: a :class:`~confgas.pde.model.ConfinedGasPDE` with ``scheme="weno"``.
+        backend: only ``"numpy"`` (the kernels are compiled by themselves).
+        adaptive: step ``cfl`` x the bound of the time-step condition (True) or the fixed ``dt``.
+        cfl: fraction of the bound, in (0, 1].
+        tolerance: not used (the step follows from stability and positivity, not an error
+            estimate); accepted so that :func:`confgas.pde.run.run` can pass it.
+    """
+
+    split = False
+    dt_min = 1e-10
+
+    def __init__(self, pde, *, backend="numpy", adaptive=True, cfl=0.9, tolerance=None):
+        disc_class = getattr(pde, "scheme_class", None)
+        if disc_class is None or not hasattr(disc_class, "positive_euler_step"):
+            raise ValueError(f'solver "{self.name}" needs a confgas.pde.ConfinedGasPDE with '
+                             'scheme = "weno" (its positivity-limited Euler step)')
+        if not 0.0 < cfl <= 1.0:
+            raise ValueError(f"cfl = {cfl!r} must lie in (0, 1]")
+        super().__init__(pde, backend="numpy")
+        self.adaptive, self.cfl = bool(adaptive), float(cfl)
+
+    def make_stepper(self, state, dt=None):
+        # adaptive steps need no initial dt (py-pde warns if none is given)
+        return super().make_stepper(state, dt=self.dt_default if dt is None and self.adaptive else dt)
+
+    def _make_inner_stepper(self, state):
+        from pde.tools.math import OnlineStatistics
+
+        pde, grid = self.pde, state.grid
+        disc = pde.discretisation(grid)
+        self.info["dt_adaptive"] = self.adaptive
+        self.info["dt_statistics"] = OnlineStatistics()
+        self.info.setdefault("rejected", 0)
+        if self.split:
+            self.info["rkl_stages"] = OnlineStatistics()
+        stage, new = np.empty_like(state.data), np.empty_like(state.data)
+        half, mid = np.empty_like(state.data), np.empty_like(state.data)
+        parts = weno.EULER if self.split else weno.ALL
+
+        def reference(t):
+            d_h = pde.delta_h(t)
+            return d_h, eq.reference_rate(d_h, pde.kernel_data)
+
+        def fail(status, where, t, u):
+            """The error of a stage whose input ``u`` is unphysical: :meth:`ConfinedGasPDE.check
+            <confgas.pde.model.ConfinedGasPDE.check>` names the cause and cell."""
+            pde.check(u, t, grid)
+            return UnphysicalStateError(f"{eq.CAUSES.get(status, 'unphysical state')} in an SSP-RK3 stage",
+                                        time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
+
+        def ssp_rk3(u, t, dt, dt_max, out):
+            """One SSP-RK3 step of ``parts`` into ``out`` (``dt < 0``: |dt| x the bound at ``u``,
+            at most ``dt_max``); returns ``(status, where, time and input of the failed stage, dt)``."""
+            current = u
+            for a, b, c in STAGES:
+                status, where, dt = disc.positive_euler_step(current, dt, *reference(t + c * dt), stage, parts)
+                if status == eq.OK and dt > dt_max:     # the last step of the interval
+                    dt = dt_max
+                    status, where, dt = disc.positive_euler_step(current, dt, *reference(t), stage, parts)
+                if status != eq.OK:
+                    return status, where, t + c * dt, current, dt
+                out[...] = a * u + b * stage
+                current = out
+            return eq.OK, -1, t, u, dt
+
+        def dissipate(u, t, tau, out):
+            """P(tau) by RKL2 from ``u`` into ``out``; ``(status, where)``."""
+            status, where, _, diffusive = disc.step_bounds(u, *reference(t))
+            if status != eq.OK:
+                return status, where
+            s = rkl.stages(tau, FE_DIFFUSION_NUMBER * diffusive)
+            self.info["rkl_stages"].add(s)
+            bad = []
+
+            def rate(y, time, dy):
+                code, cell = disc.dissipative_rate(y, dy, pde.delta_h(time))
+                if code != eq.OK:
+                    bad.append(cell)
+                return code
+
+            status = rkl.step(rate, u, t, tau, s, out)
+            if status == eq.OK:
+                status, where = eq.primitives(out, stage)
+            return status, (bad[0] if bad else where if status != eq.OK else -1)
+
+        def strang(u, t, dt, dt_max, out):
+            """``P(dt/2) H(dt) P(dt/2)`` into ``out`` (``dt < 0``: |dt| x the bound of H at
+            ``u``), as :func:`ssp_rk3`; an unphysical P stage counts as a too large step."""
+            if dt < 0.0:
+                status, where, bound, _ = disc.step_bounds(u, *reference(t))
+                if status != eq.OK:
+                    return status, where, t, u, dt
+                dt = -dt * bound
+            dt = min(dt, dt_max)
+            status, where = dissipate(u, t, 0.5 * dt, half)
+            if status != eq.OK:
+                return weno.STEP_TOO_LARGE, where, t, u, dt
+            status, where, t_fail, u_fail, _ = ssp_rk3(half, t, dt, dt, mid)
+            if status != eq.OK:
+                return status, where, t_fail, u_fail, dt
+            status, where = dissipate(mid, t + 0.5 * dt, 0.5 * dt, out)
+            if status != eq.OK:
+                return weno.STEP_TOO_LARGE, where, t + 0.5 * dt, mid, dt
+            return eq.OK, -1, t, u, dt
+
+        attempt = strang if self.split else ssp_rk3
+
+        def inner(state_data, t_start, t_end):
+            u = np.array(state_data)
+            t = t_start
+            while t_end - t > 1e-12 * max(1.0, abs(t_end)):
+                dt = -self.cfl if self.adaptive else float(self.info["dt"])
+                while True:
+                    status, where, t_fail, u_fail, dt = attempt(u, t, dt, t_end - t, new)
+                    if status == eq.OK:
+                        break
+                    if status != weno.STEP_TOO_LARGE:
+                        raise fail(status, where, t_fail, u_fail)
+                    if not self.adaptive:
+                        raise ValueError(f"dt = {dt:g} violates the positivity time-step condition of the "
+                                         f"weno scheme at s = {t_fail:g}; use a smaller dt or adaptive = True")
+                    self.info["rejected"] += 1
+                    dt *= 0.5
+                    if dt < self.dt_min:
+                        break
+                if not (dt >= self.dt_min or (status == eq.OK and dt == t_end - t)):
+                    raise UnphysicalStateError(
+                        f"the time step {dt:g} fell below {self.dt_min:g} (positivity and stability bound)",
+                        time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
+                u[...] = new
+                t += dt
+                self.info["steps"] += 1
+                self.info["dt_statistics"].add(dt)
+            pde.check(u, t, grid)
+            state_data[...] = u
+            return t
+
+        return inner
 
 
 @functools.cache
-def solver_class():
-    """The py-pde solver class ``"confgas-ssp-rk3"``.  Created on first use: py-pde registers every
-    solver class when it is defined, and importing confgas must not change py-pde's registry."""
+def solver_class(split=False):
+    """The py-pde solver class ``"confgas-ssp-rk3"`` (``split``: ``"confgas-ssp-rk3-rkl2"``).
+    Created on first use: py-pde registers every solver class when it is defined, and importing
+    confgas must not change py-pde's registry."""
     from pde.solvers.base import SolverBase
-    from pde.tools.math import OnlineStatistics
 
-    class SSPRK3Solver(SolverBase):
-        """SSP-RK3 with positivity-limited stages (:mod:`confgas.pde.ssp`).
+    if split:
+        class SSPRK3RKL2Solver(_SSPSolver, SolverBase):
+            name, split = SPLIT_SOLVER_NAME, True
+        return SSPRK3RKL2Solver
 
-        Args:
-            pde: a :class:`~confgas.pde.model.ConfinedGasPDE` with ``scheme="weno"``.
-            backend: only ``"numpy"`` (the kernels are compiled by themselves).
-            adaptive: step ``cfl`` x the bound of the time-step condition (True) or the fixed ``dt``.
-            cfl: fraction of the bound, in (0, 1].
-            tolerance: not used (the step follows from stability and positivity, not an error
-                estimate); accepted so that :func:`confgas.pde.run.run` can pass it.
-        """
-
+    class SSPRK3Solver(_SSPSolver, SolverBase):
         name = SOLVER_NAME
-        dt_min = 1e-10
-
-        def __init__(self, pde, *, backend="numpy", adaptive=True, cfl=0.9, tolerance=None):
-            disc_class = getattr(pde, "scheme_class", None)
-            if disc_class is None or not hasattr(disc_class, "positive_euler_step"):
-                raise ValueError(f'solver "{SOLVER_NAME}" needs a confgas.pde.ConfinedGasPDE with '
-                                 'scheme = "weno" (its positivity-limited Euler step)')
-            if not 0.0 < cfl <= 1.0:
-                raise ValueError(f"cfl = {cfl!r} must lie in (0, 1]")
-            super().__init__(pde, backend="numpy")
-            self.adaptive, self.cfl = bool(adaptive), float(cfl)
-
-        def make_stepper(self, state, dt=None):
-            # adaptive steps need no initial dt (py-pde warns if none is given)
-            return super().make_stepper(state, dt=self.dt_default if dt is None and self.adaptive else dt)
-
-        def _make_inner_stepper(self, state):
-            pde, grid = self.pde, state.grid
-            disc = pde.discretisation(grid)
-            self.info["dt_adaptive"] = self.adaptive
-            self.info["dt_statistics"] = OnlineStatistics()
-            self.info.setdefault("rejected", 0)
-            stage, new = np.empty_like(state.data), np.empty_like(state.data)
-
-            def reference(t):
-                d_h = pde.delta_h(t)
-                return d_h, eq.reference_rate(d_h, pde.kernel_data)
-
-            def fail(status, where, t, u):
-                """The error of a stage whose input ``u`` is unphysical: :meth:`ConfinedGasPDE.check
-                <confgas.pde.model.ConfinedGasPDE.check>` names the cause and cell."""
-                pde.check(u, t, grid)
-                return UnphysicalStateError(f"{eq.CAUSES.get(status, 'unphysical state')} in an SSP-RK3 stage",
-                                            time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
-
-            def attempt(u, t, dt, dt_max):
-                """One SSP-RK3 step into ``new`` (``dt < 0``: |dt| x the bound at ``u``, at most
-                ``dt_max``); returns ``(status, where, time and input of the failed stage, dt)``."""
-                current = u
-                for a, b, c in STAGES:
-                    status, where, dt = disc.positive_euler_step(current, dt, *reference(t + c * dt), stage)
-                    if status == eq.OK and dt > dt_max:     # the last step of the interval
-                        dt = dt_max
-                        status, where, dt = disc.positive_euler_step(current, dt, *reference(t), stage)
-                    if status != eq.OK:
-                        return status, where, t + c * dt, current, dt
-                    new[...] = a * u + b * stage
-                    current = new
-                return eq.OK, -1, t, u, dt
-
-            def inner(state_data, t_start, t_end):
-                u = np.array(state_data)
-                t = t_start
-                while t_end - t > 1e-12 * max(1.0, abs(t_end)):
-                    dt = -self.cfl if self.adaptive else float(self.info["dt"])
-                    while True:
-                        status, where, t_fail, u_fail, dt = attempt(u, t, dt, t_end - t)
-                        if status == eq.OK:
-                            break
-                        if status != weno.STEP_TOO_LARGE:
-                            raise fail(status, where, t_fail, u_fail)
-                        if not self.adaptive:
-                            raise ValueError(f"dt = {dt:g} violates the positivity time-step condition of the "
-                                             f"weno scheme at s = {t_fail:g}; use a smaller dt or adaptive = True")
-                        self.info["rejected"] += 1
-                        dt *= 0.5
-                        if dt < self.dt_min:
-                            break
-                    if not (dt >= self.dt_min or (status == eq.OK and dt == t_end - t)):
-                        raise UnphysicalStateError(
-                            f"the time step {dt:g} fell below {self.dt_min:g} (positivity and stability bound)",
-                            time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
-                    u[...] = new
-                    t += dt
-                    self.info["steps"] += 1
-                    self.info["dt_statistics"].add(dt)
-                pde.check(u, t, grid)
-                state_data[...] = u
-                return t
-
-            return inner
-
     return SSPRK3Solver
-

@@ -34,19 +34,25 @@ the forward-Euler step ``u + dt du/ds`` with every face flux replaced by
 ``G_L + theta (G - G_L)``, ``G_L`` the first-order Rusanov flux of the two cell states
 (:func:`confgas.pde.fv.rusanov`), theta in [0, 1] the largest that keeps N and the internal energy
 ``E - |M|^2/(2N)`` above ``EPS`` (or above their values at theta = 0 if smaller) in both cells'
-parts of the convex splitting
+parts of the convex splitting (per cell; the weights may differ between cells)
 
-    u + dt du/ds = sum_faces W_FACE [u -+ (dt/(W_FACE h_a)) G_face] + W_SOURCE [u + (dt/W_SOURCE) S],
+    u + dt du/ds = sum_{x faces} W_x [u -+ (dt/(W_x h_x)) G_face] + sum_{y faces} W_y [...]
+                   + W_S [u + (dt/W_S) S],      2 W_x + 2 W_y + W_S = 1.
 
-with ``4 W_FACE + W_SOURCE = 1``.  Time-step condition: in every cell
+A part is admissible at theta = 0 if ``dt s_face/h_a <= W_a`` (``s_face`` the Rusanov speed
+max(|omega_a| + sqrt(T~)) of the face's two cells): it is then a convex combination of ``u`` and
+``u -+ F(u)/s_face``, which are admissible; the source part is if ``dt/W_S <= source_step``
+(:func:`source_step`: the root of a concave quadratic in dt).  So with ``r_x`` the largest
+``s_face/h_x`` of the cell's two x faces, ``r_y`` likewise and ``r_S = 1/source_step``, weights
+``W = dt r + (1 - dt R)/5`` exist when the time-step condition
 
-    dt (|omega_a| + sqrt(T~))/h_a <= W_FACE  (a = x, y)   and   u + (dt/W_SOURCE) S  admissible
+    dt R <= 1,     R = 2 r_x + 2 r_y + r_S     (in every cell)
 
-(the second is a concave quadratic in dt, solved per cell by :func:`source_step`).  Under it each
-Rusanov part is a convex combination of ``u`` and ``u -+ F(u)/s`` with s >= |omega_a| + c, which are
-admissible, so theta = 0 is, the limited parts are, and so is their convex combination: N > 0
-and T~ > 0 after the step.  The SSP Runge–Kutta solver of :mod:`.ssp` is a convex combination of
-such steps, so its steps keep the property under the same condition.
+holds (Zhang & Shu, J. Comput. Phys. 229, 8918 (2010), with local weights; fixed weights 1/5
+would ask for dt max(r_x, r_y, r_S) <= 1/5 instead, up to 2.5x less for a flow along one
+axis).  The limited parts are then admissible, and so is their convex combination: N > 0 and
+T~ > 0 after the step.  The SSP Runge–Kutta solvers of :mod:`.ssp` are convex combinations of
+such steps, so their steps keep the property under the same condition.
 """
 
 import math
@@ -60,14 +66,13 @@ from .schemes import Discretisation, register
 
 EPS_WENO = 1e-40     # WENO-Z epsilon (Borges et al.)
 FACE_FLOOR = 0.1     # face N, T~ kept >= this fraction of the upwind cell's
-W_FACE = 0.2         # weight of each of the four faces in the convex splitting (module docstring)
-W_SOURCE = 1.0 - 4 * W_FACE
 EPS = 1e-13          # floor of N and of the internal energy kept by the flux limiter
-DIFFUSION_NUMBER = 0.15   # dt <= DIFFUSION_NUMBER h^2 / max(nu, chi): the fourth-order viscous
-                          # operator's largest eigenvalue is ~12.7 nu/h^2 (2D), SSP-RK3 is stable
+DIFFUSION_NUMBER = 0.15   # dt <= DIFFUSION_NUMBER h^2 / max(nu, chi) (diffusive_time): the fourth-order
+                          # viscous operator's largest eigenvalue is ~12.7 nu/h^2 (2D), SSP-RK3 is stable
                           # to 2.51 on the negative axis: 2.51/12.7 = 0.2, with a margin
 STEP_TOO_LARGE = -2  # status of positive_euler_step when dt violates the time-step condition
 BISECTIONS = 50      # of the limiter's theta (the admissible set is convex: an interval [0, theta*])
+ALL, EULER, DISSIPATIVE = 0, 1, 2   # parts of du/ds: all; Euler fluxes and sources; dissipative fluxes
 
 
 @njit(cache=True)
@@ -188,20 +193,26 @@ def _dissipative_flux(prim, coef, dw, a, i, j, dx, dy):
 
 
 @njit(cache=True)
-def _axis_fluxes(prim, coef, dw, a, dx, dy, g):
-    """``g[:, i, j]``: the face flux G (module docstring) through the upper face along ``a``."""
+def _axis_fluxes(prim, coef, dw, a, dx, dy, parts, g):
+    """``g[:, i, j]``: the face flux G (module docstring) of ``parts`` (ALL, EULER or DISSIPATIVE)
+    through the upper face along ``a``."""
     nx, ny = prim.shape[1], prim.shape[2]
     di, dj = (1, 0) if a == 0 else (0, 1)
     ql, qr = np.empty(4), np.empty(4)
-    f = np.empty((4, nx, ny))
+    f = np.zeros((4, nx, ny))
     for i in range(nx):
         for j in range(ny):
-            k, l = (i + di) % nx, (j + dj) % ny
-            _face_state(prim, i, j, di, dj, 1, ql)
-            _face_state(prim, k, l, di, dj, -1, qr)
-            fn, fmx, fmy, fe = hllc(a, ql[0], ql[1], ql[2], ql[3], qr[0], qr[1], qr[2], qr[3])
-            gmx, gmy, ge = _dissipative_flux(prim, coef, dw, a, i, j, dx, dy)
-            f[0, i, j], f[1, i, j], f[2, i, j], f[3, i, j] = fn, fmx + gmx, fmy + gmy, fe + ge
+            if parts != DISSIPATIVE:
+                k, l = (i + di) % nx, (j + dj) % ny
+                _face_state(prim, i, j, di, dj, 1, ql)
+                _face_state(prim, k, l, di, dj, -1, qr)
+                f[0, i, j], f[1, i, j], f[2, i, j], f[3, i, j] = hllc(a, ql[0], ql[1], ql[2], ql[3],
+                                                                      qr[0], qr[1], qr[2], qr[3])
+            if parts != EULER:
+                gmx, gmy, ge = _dissipative_flux(prim, coef, dw, a, i, j, dx, dy)
+                f[1, i, j] += gmx
+                f[2, i, j] += gmy
+                f[3, i, j] += ge
     for v in range(4):
         for i in range(nx):
             for j in range(ny):
@@ -210,28 +221,31 @@ def _axis_fluxes(prim, coef, dw, a, dx, dy, g):
 
 
 @njit(cache=True)
-def _fluxes_and_sources(u, dx, dy, d_h, zeta_h, kd, prim, coef, gx, gy, src):
-    """Primitive fields, prefactors, face fluxes and sources of ``u``; ``(status, cell)``."""
+def _fluxes_and_sources(u, dx, dy, d_h, zeta_h, kd, parts, prim, coef, gx, gy, src):
+    """Primitive fields, prefactors, face fluxes and sources (zero for DISSIPATIVE) of ``parts``
+    of du/ds at ``u``; ``(status, cell)``."""
     status, where = fd.cell_fields(u, d_h, kd, prim, coef)
     if status != eq.OK:
         return status, where
     nx, ny = prim.shape[1], prim.shape[2]
     dw = np.empty((2, 2, nx, ny))
     central_derivatives(prim, dx, dy, dw)
-    _axis_fluxes(prim, coef, dw, 0, dx, dy, gx)
-    _axis_fluxes(prim, coef, dw, 1, dx, dy, gy)
+    _axis_fluxes(prim, coef, dw, 0, dx, dy, parts, gx)
+    _axis_fluxes(prim, coef, dw, 1, dx, dy, parts, gy)
     src[...] = 0.0
-    eq.add_sources(u, coef, dw[0, 0] + dw[1, 1], zeta_h, src)
+    if parts != DISSIPATIVE:
+        eq.add_sources(u, coef, dw[0, 0] + dw[1, 1], zeta_h, src)
     return eq.OK, -1
 
 
 @njit(cache=True)
-def rhs(u, out, dx, dy, d_h, zeta_h, kd):
-    """Fill ``out`` with du/ds (unlimited fluxes); return ``(status, flat index of first bad cell)``."""
+def rhs(u, out, dx, dy, d_h, zeta_h, kd, parts=ALL):
+    """Fill ``out`` with the ``parts`` (ALL, EULER: Euler fluxes and sources, DISSIPATIVE) of
+    du/ds (unlimited fluxes); return ``(status, flat index of first bad cell)``."""
     _, nx, ny = u.shape
     prim, coef = np.empty((4, nx, ny)), np.empty((eq.N_COEF, nx, ny))
     gx, gy, src = np.empty((4, nx, ny)), np.empty((4, nx, ny)), np.empty((4, nx, ny))
-    status, where = _fluxes_and_sources(u, dx, dy, d_h, zeta_h, kd, prim, coef, gx, gy, src)
+    status, where = _fluxes_and_sources(u, dx, dy, d_h, zeta_h, kd, parts, prim, coef, gx, gy, src)
     if status != eq.OK:
         return status, where
     fd.flux_divergence(gx, gy, dx, dy, out)
@@ -279,52 +293,91 @@ def source_step(u, s):
 
 
 @njit(cache=True)
-def _bound(u, prim, coef, src, dx, dy):
-    """Largest dt of the time-step condition (module docstring) and of diffusive stability."""
-    nx, ny = prim.shape[1], prim.shape[2]
-    dt = math.inf
-    for i in range(nx):
-        for j in range(ny):
-            c = math.sqrt(prim[3, i, j])
-            dt = min(dt, W_FACE * dx / (abs(prim[1, i, j]) + c), W_FACE * dy / (abs(prim[2, i, j]) + c),
-                     W_SOURCE * source_step(u[:, i, j], src[:, i, j]))
-            nu = max(coef[0, i, j], 2.0 * coef[1, i, j]) / prim[0, i, j]
-            dt = min(dt, DIFFUSION_NUMBER * min(dx, dy) ** 2 / nu)
-    return dt
+def diffusive_time(prim, coef, dx, dy):
+    """``min(dx, dy)^2 / max(nu, chi)``: the time scale of the dissipative part (viscosity
+    nu = eta/N, heat diffusivity chi = 2 kappa/N of each cell's prefactors)."""
+    nu = 0.0
+    for i in range(prim.shape[1]):
+        for j in range(prim.shape[2]):
+            nu = max(nu, max(coef[0, i, j], 2.0 * coef[1, i, j]) / prim[0, i, j])
+    return min(dx, dy) ** 2 / nu
 
 
 @njit(cache=True)
-def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out):
-    """``out = u + dt du/ds`` with the positivity-limited fluxes (module docstring); ``dt < 0``
-    means ``|dt|`` times the bound of :func:`_bound` at ``u`` (the time-step condition and
-    diffusive stability).  Returns ``(status, cell, dt)``; ``STEP_TOO_LARGE`` if ``dt`` violates
-    the time-step condition at ``u``."""
-    _, nx, ny = u.shape
-    prim, coef = np.empty((4, nx, ny)), np.empty((eq.N_COEF, nx, ny))
-    gx, gy, src = np.empty((4, nx, ny)), np.empty((4, nx, ny)), np.empty((4, nx, ny))
-    status, where = _fluxes_and_sources(u, dx, dy, d_h, zeta_h, kd, prim, coef, gx, gy, src)
-    if status != eq.OK:
-        return status, where, dt
-    if dt < 0.0:
-        dt = -dt * _bound(u, prim, coef, src, dx, dy)
+def _face_rates(u, prim, src, dx, dy, rx, ry, rs):
+    """Per cell: ``rx = max Rusanov speed of its two x faces / dx`` (``ry`` likewise) and
+    ``rs = 1/source_step`` (module docstring); returns ``max(2 rx + 2 ry + rs)``, the inverse
+    of the largest dt of the time-step condition."""
+    nx, ny = prim.shape[1], prim.shape[2]
+    sx, sy = np.empty((nx, ny)), np.empty((nx, ny))
     for i in range(nx):
         for j in range(ny):
             c = math.sqrt(prim[3, i, j])
-            if (dt * (abs(prim[1, i, j]) + c) > W_FACE * dx or dt * (abs(prim[2, i, j]) + c) > W_FACE * dy
-                    or dt > W_SOURCE * source_step(u[:, i, j], src[:, i, j])):
+            sx[i, j], sy[i, j] = abs(prim[1, i, j]) + c, abs(prim[2, i, j]) + c
+    worst = 0.0
+    for i in range(nx):
+        for j in range(ny):
+            rx[i, j] = max(sx[(i - 1) % nx, j], sx[i, j], sx[(i + 1) % nx, j]) / dx
+            ry[i, j] = max(sy[i, (j - 1) % ny], sy[i, j], sy[i, (j + 1) % ny]) / dy
+            rs[i, j] = 1.0 / source_step(u[:, i, j], src[:, i, j])
+            worst = max(worst, 2.0 * rx[i, j] + 2.0 * ry[i, j] + rs[i, j])
+    return worst
+
+
+@njit(cache=True)
+def step_bounds(u, dx, dy, d_h, zeta_h, kd):
+    """``(status, cell, largest dt of the time-step condition of EULER, diffusive_time)`` at
+    ``u``, without the fluxes."""
+    _, nx, ny = u.shape
+    prim, coef, src = np.empty((4, nx, ny)), np.empty((eq.N_COEF, nx, ny)), np.zeros((4, nx, ny))
+    status, where = fd.cell_fields(u, d_h, kd, prim, coef)
+    if status != eq.OK:
+        return status, where, math.nan, math.nan
+    dw = np.empty((2, 2, nx, ny))
+    central_derivatives(prim, dx, dy, dw)
+    eq.add_sources(u, coef, dw[0, 0] + dw[1, 1], zeta_h, src)
+    rx, ry, rs = np.empty((nx, ny)), np.empty((nx, ny)), np.empty((nx, ny))
+    return eq.OK, -1, 1.0 / _face_rates(u, prim, src, dx, dy, rx, ry, rs), diffusive_time(prim, coef, dx, dy)
+
+
+@njit(cache=True)
+def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, parts=ALL):
+    """``out = u + dt du/ds`` of ``parts`` (ALL or EULER, :func:`rhs`) with the positivity-limited
+    fluxes (module docstring); ``dt < 0`` means ``|dt|`` times the largest step of the time-step
+    condition at ``u`` (and, for ALL, of diffusive stability).  Returns ``(status, cell, dt)``;
+    ``STEP_TOO_LARGE`` if ``dt`` violates the time-step condition at ``u``."""
+    _, nx, ny = u.shape
+    prim, coef = np.empty((4, nx, ny)), np.empty((eq.N_COEF, nx, ny))
+    gx, gy, src = np.empty((4, nx, ny)), np.empty((4, nx, ny)), np.empty((4, nx, ny))
+    status, where = _fluxes_and_sources(u, dx, dy, d_h, zeta_h, kd, parts, prim, coef, gx, gy, src)
+    if status != eq.OK:
+        return status, where, dt
+    rx, ry, rs = np.empty((nx, ny)), np.empty((nx, ny)), np.empty((nx, ny))
+    worst = _face_rates(u, prim, src, dx, dy, rx, ry, rs)
+    if dt < 0.0:
+        bound = 1.0 / worst
+        if parts == ALL:
+            bound = min(bound, DIFFUSION_NUMBER * diffusive_time(prim, coef, dx, dy))
+        dt = -dt * bound
+    for i in range(nx):
+        for j in range(ny):
+            r = 2.0 * rx[i, j] + 2.0 * ry[i, j] + rs[i, j]
+            if dt * r > 1.0:
                 return STEP_TOO_LARGE, i * ny + j, dt
+            slack = (1.0 - dt * r) / 5.0         # spread over the five parts: all weights > 0
+            rx[i, j] = dt / (dt * rx[i, j] + slack)   # dt / W_x of the cell
+            ry[i, j] = dt / (dt * ry[i, j] + slack)
     low = np.empty(4)
-    for a, g, h in ((0, gx, dx), (1, gy, dy)):
+    for a, g, h, cw in ((0, gx, dx, rx), (1, gy, dy, ry)):
         di, dj = (1, 0) if a == 0 else (0, 1)
-        c = dt / (W_FACE * h)
         for i in range(nx):
             for j in range(ny):
                 k, l = (i + di) % nx, (j + dj) % ny
                 low[0], low[1], low[2], low[3] = fv.rusanov(a, prim[0, i, j], prim[1, i, j], prim[2, i, j],
                                                             prim[3, i, j], prim[0, k, l], prim[1, k, l],
                                                             prim[2, k, l], prim[3, k, l])
-                theta = min(limiter_theta(u[:, i, j], -c, low, g[:, i, j]),
-                            limiter_theta(u[:, k, l], c, low, g[:, i, j]))
+                theta = min(limiter_theta(u[:, i, j], -cw[i, j] / h, low, g[:, i, j]),
+                            limiter_theta(u[:, k, l], cw[k, l] / h, low, g[:, i, j]))
                 for f in range(4):
                     g[f, i, j] = low[f] + theta * (g[f, i, j] - low[f])
     fd.flux_divergence(gx, gy, dx, dy, out)
@@ -338,7 +391,8 @@ def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out):
 @register
 class WENO(Discretisation):
     """The scheme of this module on ``grid`` (arguments: :class:`~confgas.pde.schemes.Discretisation`);
-    :meth:`positive_euler_step` serves the SSP solver (:mod:`.ssp`)."""
+    :meth:`positive_euler_step`, :meth:`dissipative_rate` and :meth:`step_bounds` serve the SSP
+    solvers (:mod:`.ssp`)."""
 
     name = "weno"
     linearised = False
@@ -347,6 +401,15 @@ class WENO(Discretisation):
         dx, dy = self.grid.discretization
         return rhs(u, out, dx, dy, d_h, zeta_h, self.kd)
 
-    def positive_euler_step(self, u, dt, d_h, zeta_h, out):
+    def positive_euler_step(self, u, dt, d_h, zeta_h, out, parts=ALL):
         dx, dy = self.grid.discretization
-        return positive_euler_step(u, dt, dx, dy, d_h, zeta_h, self.kd, out)
+        return positive_euler_step(u, dt, dx, dy, d_h, zeta_h, self.kd, out, parts)
+
+    def dissipative_rate(self, u, out, d_h):
+        """The DISSIPATIVE part of du/ds (:func:`rhs`) into ``out``; ``(status, cell)``."""
+        dx, dy = self.grid.discretization
+        return rhs(u, out, dx, dy, d_h, 0.0, self.kd, DISSIPATIVE)
+
+    def step_bounds(self, u, d_h, zeta_h):
+        dx, dy = self.grid.discretization
+        return step_bounds(u, dx, dy, d_h, zeta_h, self.kd)

@@ -1,0 +1,58 @@
+"""The operator-split solver ``confgas-ssp-rk3-rkl2`` (:mod:`confgas.pde.ssp`): SSP-RK3 on the
+Euler part, RKL2 on the dissipative part, Strang splitting."""
+
+import numpy as np
+from test_pde_weno import K0, rarefaction, smooth_nonlinear_run, temperature
+
+from confgas.pde import ConfinedGasPDE, initial, make_grid, ssp
+
+SPLIT = ssp.solver_class(split=True)
+
+
+def smooth_final(solver, n=16, s_end=4.0, **kwargs):
+    pde = ConfinedGasPDE(0.9, 1e-3, scheme="weno")
+    grid = make_grid([40.0, 40.0], (n, n))
+    state = initial.with_modes(grid, [{"k": (K0, 0), "rho": 0.1, "w_perp": 0.08}, {"k": (0, K0), "theta": 0.05}])
+    return pde.solve(state, s_end, tracker=None, solver=solver, ret_info=True, **kwargs)
+
+
+def test_split_solver_is_second_order_in_time():
+    """Fixed steps dt = 0.2, 0.1, 0.05 to s = 4 on 16^2 against the unsplit scheme with adaptive
+    RK45 at tolerance 1e-13 (same grid: the spatial error cancels): Strang splitting and RKL2 are
+    second order, so the error falls 4-fold per halving (measured orders 2.0, 2.0; accepted
+    1.7-2.3, and below the first-order 1.5 a Lie splitting would give)."""
+    ref = smooth_final("runge-kutta", adaptive=True, tolerance=1e-13)[0].data
+    errors = np.array([np.abs(smooth_final(SPLIT, adaptive=False, dt=dt)[0].data - ref).max()
+                       for dt in (0.2, 0.1, 0.05)])
+    orders = np.log2(errors[:-1] / errors[1:])
+    print("split errors", errors, "orders", orders)
+    assert np.all((orders > 1.7) & (orders < 2.3)), orders
+
+
+def test_split_solver_keeps_the_accuracy_and_drops_the_diffusive_limit():
+    """Smooth nonlinear check to s = 10 against spectral 32^2 (test_pde_weno): the split solver's
+    error on 16^2 is near that of ssp-rk3 (measured 5.7e-4 against 5.1e-4: the splitting error at
+    the advective bound adds 13 %; accepted within 25 %).  On 64^2
+    (h = 0.625: the diffusive limit 0.15 h^2/chi of ssp-rk3 is below the advective one) it takes
+    at least 2x fewer steps to s = 1 (measured 8 against 18; deterministic, the ratio grows as 1/h)."""
+    ref = smooth_nonlinear_run("spectral", 32, "runge-kutta")
+    err_split = np.abs(smooth_nonlinear_run("weno", 16, SPLIT) - ref).max()
+    err_ssp = np.abs(smooth_nonlinear_run("weno", 16, "ssp-rk3") - ref).max()
+    print("16^2 errors: split", err_split, "ssp-rk3", err_ssp)
+    assert abs(err_split / err_ssp - 1) < 0.25, (err_split, err_ssp)
+    steps = [smooth_final(solver, n=64, s_end=1.0)[1]["solver"]["steps"] for solver in (SPLIT, "ssp-rk3")]
+    print("steps split, ssp-rk3", steps)
+    assert 2 * steps[0] <= steps[1], steps
+
+
+def test_split_solver_keeps_n_and_t_positive_through_a_cold_collision():
+    """The Mach-13 rarefaction and collision of test_pde_weno to s = 5: N > 0, T~ > 0, sum N
+    conserved to round-off (1e-13 relative; P moves no mass), and the same flow (N from < 0.2 to
+    > 3) as with ssp-rk3."""
+    pde, grid, u = rarefaction(3.0, 0.05)
+    state = initial.from_primitives(grid, *np.zeros((4, *grid.shape)))
+    state.data[...] = u
+    out = pde.solve(state, 5.0, tracker=None, solver=SPLIT).data
+    assert out[0].min() > 0 and temperature(out).min() > 0
+    assert abs(out[0].sum() / u[0].sum() - 1) < 1e-13
+    assert out[0].min() < 0.2 and out[0].max() > 3
