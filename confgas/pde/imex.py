@@ -21,7 +21,10 @@ exactly when the scheme is stable whatever the grid:
   unstable beyond z ~ 11 at r = 2, ~ 2.7 at r = 2.5);
 * the Kennedy–Carpenter pairs, whose update adds an explicit stage undamped: only at r = 1; the
   stable range of z shrinks as r leaves 1 (ARK4: z < 875 at r = 1.1, 660 at 1.15, 46 at 1.2,
-  145 at 0.9, 40 at 0.8, 31 at 0.7).
+  145 at 0.9, 40 at 0.8, 31 at 0.7);
+* the extrapolated IMEX Euler (:class:`Extrapolation`; every substep is globally stiffly
+  accurate, R -> sum_j c_j (1 - r)^n_j as z -> oo): for every r in (0, 1.3] (order 4) and
+  (0, 1.25] (order 5); r_max = 1.15 and 1.1.
 
 So ``L0`` takes, instead of eta*_H and kappa*_H, ``eta0 = max(nu_max/r_max, nu_min)`` from the
 range [nu_min, nu_max] of the kinematic viscosity visc/N of the state at the start of the step
@@ -39,9 +42,18 @@ L-stable; the filter is Hairer & Wanner's, IV.8) and measured in the max norm in
 (absolute, on the O(1) scaled fields).  Steps follow ``dt_new = dt min(4, max(0.2, 0.9
 err^(-1/(q+1))))`` with q the embedded order; rejected steps do not grow.
 
+What limits the step on fine grids is then the explicit advection of the finest modes by the
+flow (sound is implicit): frozen coefficients about a uniform state moving at speed w, at
+k = 12.6/l (the top of a 128^2 grid of side 20 l), every method is stable at w = 0 for all dt
+<= 1.6, and at w = 0.5 unstable from dt = 0.1 (ARS(4,4,3)), 0.2 (ext4), 0.4 (ext5)
+(``benchmarks/results/bench_pde_scale.md``): an advective CFL limit dt ~ C/(w k_max), whose
+constant C per right-hand side is what tells the methods apart at 256^2 and beyond.
+
 Tableaux: ARS(4,4,3) of Ascher, Ruuth & Spiteri, Appl. Numer. Math. 25, 151 (1997), order 3,
 with an embedded order-2 solution from its first four stages (minimal-norm weights); ARK3(2)4L[2]SA
-and ARK4(3)6L[2]SA of Kennedy & Carpenter, Appl. Numer. Math. 44, 139 (2003), orders 3 and 4.
+and ARK4(3)6L[2]SA of Kennedy & Carpenter, Appl. Numer. Math. 44, 139 (2003), orders 3 and 4;
+extrapolations ``ext4``, ``ext5`` of the linearly implicit Euler (Hairer & Wanner, IV.9, with the
+constant L0 in place of the Jacobian), orders 4 and 5 with embedded orders 3 and 4.
 """
 
 import functools
@@ -93,10 +105,32 @@ class Tableau:
                 self.a_im[-1] if self.b_im is None else self.b_im)
 
 
+@dataclass(frozen=True)
+class Extrapolation:
+    """Extrapolated IMEX Euler of order ``order`` (an IMEX Runge–Kutta method in its own right):
+    substep counts n_j = 1 ... order over one step, each substep the linearly implicit Euler
+    ``x <- x + h (I - h L0)^-1 F(x)``, and Aitken–Neville extrapolation in h (the error of the
+    IMEX Euler expands in powers of h) to T_KK; the embedded solution is T_K,K-1.  Stages
+    (right-hand sides) per step: 1 + sum(n_j - 1), as the first substep of every sequence starts
+    from the same rate F(x0); implicit solves: sum n_j."""
+
+    name: str
+    order: int
+    r_max: float         # largest local/implicit coefficient ratio with |R| <= 1 for all z (docstring)
+
+    @property
+    def embedded_order(self):
+        return self.order - 1
+
+    @property
+    def substeps(self):
+        return tuple(range(1, self.order + 1))
+
+
 TABLEAUX = {}
 
 
-def _register(t: Tableau):
+def _register(t: Tableau | Extrapolation):
     TABLEAUX[t.name] = t
 
 
@@ -158,6 +192,9 @@ _register(_kennedy_carpenter(
     [82889 / 524892, 0, 15625 / 83664, 69875 / 102672, -2260 / 8211, 1 / 4],
     [4586570599 / 29645900160, 0, 178811875 / 945068544, 814220225 / 1159782912, -3700637 / 11593932,
      61727 / 225920]))
+
+for _order, _r_max in ((4, 1.15), (5, 1.1)):       # |R| <= 1 for all z up to r = 1.3, 1.25 (docstring)
+    _register(Extrapolation(f"ext{_order}", _order, _r_max))
 
 
 # ------------------------------------------------------------------ the implicit operator
@@ -265,7 +302,10 @@ class Stepper:
         self.pde, self.grid, self.tab = pde, grid, tableau
         self.disc = pde.discretisation(grid)
         self.symbols = operator_symbols(self.disc)
-        shape = (4, *self.symbols[0].shape)
+        self._setup((4, *self.symbols[0].shape))
+
+    def _setup(self, shape):
+        tableau = self.tab
         self.fe = np.zeros((tableau.stages, *shape), dtype=complex)
         self.fi = np.zeros((tableau.stages, *shape), dtype=complex)
         b_ex, _ = tableau.weights()
@@ -284,9 +324,13 @@ class Stepper:
             raise pde.stage_failure("at the start of a step")
         bounds = transport.diffusivities(u0, pde.delta_h(t), pde.kernel_data)
         coef = operator_rates(pde, t, bounds, self.tab.r_max)
+        self._start = (x0, u0, t, coef)
+        self._first_rate(rate0)
+
+    def _first_rate(self, rate0):
+        x0, coef = self._start[0], self._start[3]
         implicit_operator(*self.symbols, coef, 0.0, x0, self.fi[0])      # L0 x0: FE_0 = F(u0) - L0 x0
         self.fe[0] = rate0 - self.fi[0]
-        self._start = (x0, u0, t, coef)
 
     def attempt(self, dt):
         """One step of size ``dt`` from :meth:`begin`'s state: ``(x_new, u_new, error)``, error NaN
@@ -316,7 +360,44 @@ class Stepper:
         if tab.filter_error:
             implicit_operator(*self.symbols, coef, gdt, err, r)
             err = r
-        return x_new, u_new, float(np.abs(disc.ifft(err)).max())
+        return x_new, u_new, float(np.abs(disc.ifft(err, disc.band)).max())
+
+
+class ExtrapolationStepper(Stepper):
+    """:class:`Stepper` for an :class:`Extrapolation` method.  Memory: the table row, K + 3
+    complex spectra of 4 fields (~(16 K + 48) N^2 bytes on an N^2 grid)."""
+
+    def _setup(self, shape):
+        self.rate0 = np.empty(shape, dtype=complex)
+
+    def _first_rate(self, rate0):
+        self.rate0 = rate0
+
+    def attempt(self, dt):
+        """As :meth:`Stepper.attempt`: T_KK, and the error T_KK - T_K,K-1 in the max norm."""
+        disc, pde, symbols = self.disc, self.pde, self.symbols
+        x0, _, t, coef = self._start
+        seq = self.tab.substeps
+        solved, rate, row = np.empty_like(x0), np.empty_like(x0), []
+        for j, n in enumerate(seq):
+            h = dt / n
+            x = x0.copy()
+            for m in range(n):
+                if m == 0:
+                    rate_m = self.rate0
+                else:
+                    if not pde.rate_hat(disc, disc.state(x), x, t + m * h, rate):
+                        return None, None, math.nan
+                    rate_m = rate
+                implicit_operator(*symbols, coef, h, rate_m, solved)     # x += h (I - h L0)^-1 F(x)
+                solved *= h
+                x += solved
+            new = [x]                         # Aitken–Neville: row j of T_{j,k}, from row j - 1
+            for k in range(1, j + 1):
+                new.append(new[k - 1] + (new[k - 1] - row[k - 1]) / (n / seq[j - k] - 1.0))
+            row = new
+        x_new, err = row[-1], row[-1] - row[-2]
+        return x_new, disc.state(x_new), float(np.abs(disc.ifft(err, disc.band)).max())
 
 
 def next_step(dt, err_rel, order):
@@ -343,7 +424,8 @@ def solver_class():
             backend: only ``"numpy"`` (the kernels are compiled by themselves).
             adaptive: adapt the step to ``tolerance`` (absolute max-norm error per step).
             tolerance: error per step for adaptive stepping.
-            tableau: ``"ars443"`` (:data:`DEFAULT_TABLEAU`), ``"ark3"`` or ``"ark4"`` (:data:`TABLEAUX`).
+            tableau: ``"ars443"`` (:data:`DEFAULT_TABLEAU`), ``"ark3"``, ``"ark4"``, ``"ext4"`` or
+                ``"ext5"`` (:data:`TABLEAUX`).
         """
 
         name = SOLVER_NAME
@@ -360,7 +442,8 @@ def solver_class():
             self.info["tableau"] = tableau
 
         def _make_inner_stepper(self, state):
-            stepper = Stepper(self.pde, state.grid, self.tableau)
+            kind = ExtrapolationStepper if isinstance(self.tableau, Extrapolation) else Stepper
+            stepper = kind(self.pde, state.grid, self.tableau)
             disc, pde, grid = stepper.disc, self.pde, state.grid
             self.info["dt_adaptive"] = self.adaptive
             self.info["dt_statistics"] = OnlineStatistics()

@@ -8,6 +8,7 @@ linearisation implicitly) and ``band_limited`` (it evolves only the modes of ``m
 Register a new one with ``@register`` on its class (see :mod:`.spectral`, :mod:`.fd`, :mod:`.fv`).
 """
 
+import functools
 import os
 
 import numpy as np
@@ -16,6 +17,7 @@ import scipy.fft as sfft
 from . import equations as eq
 
 WORKERS = os.cpu_count() or 1   # threads of scipy.fft
+PER_FIELD_MIN = 128 * 128       # inverse transforms field by field from this many cells (Discretisation.ifft)
 SCHEMES = {}                    # name -> Discretisation subclass
 SOLVERS = ("imex", "runge-kutta", "ssp-rk3")   # confgas.pde.imex, py-pde's RK45, confgas.pde.ssp
 
@@ -76,22 +78,45 @@ class Discretisation:
         self.mask = np.ones((nx, ny // 2 + 1))
 
     # ------------------------------------------------------------- transforms
+    @functools.cached_property
+    def band(self):
+        """Number of leading k_y columns (rfft2 layout) that hold the modes of ``mask``."""
+        return int(np.flatnonzero(self.mask.any(axis=0))[-1]) + 1
+
     def fft(self, f):
         return sfft.rfft2(f, axes=(-2, -1), workers=self.workers)
 
-    def ifft(self, f_hat):
-        return sfft.irfft2(f_hat, s=self.shape, axes=(-2, -1), workers=self.workers)
+    def ifft(self, f_hat, band=None):
+        """Inverse of :meth:`fft` over the last two axes; from :data:`PER_FIELD_MIN` cells one
+        field at a time (scipy's batched ``irfft2`` is ~1.5-3x slower at 128^2-512^2, as fast
+        below: ``benchmarks/bench_fft.py``), where with ``band`` the columns from ``band`` on are
+        taken as zero and the transform along x skips them."""
+        if self.shape[0] * self.shape[1] < PER_FIELD_MIN:
+            return sfft.irfft2(f_hat, s=self.shape, axes=(-2, -1), workers=self.workers)
+        out = np.empty(f_hat.shape[:-2] + self.shape)
+        band = None if band is None or band >= f_hat.shape[-1] else band
+        work = None if band is None else np.zeros(f_hat.shape[-2:], dtype=complex)
+        for idx in np.ndindex(f_hat.shape[:-2]):
+            if band is None:
+                out[idx] = sfft.irfft2(f_hat[idx], s=self.shape, workers=self.workers)
+            else:
+                work[:, :band] = sfft.ifft(f_hat[idx][:, :band], axis=0, workers=self.workers)
+                out[idx] = sfft.irfft(work, n=self.shape[1], axis=1, workers=self.workers)
+        return out
 
     def deviation_spectrum(self, u):
-        """Spectrum of u - u_H, u_H = (1, 0, 0, 1/2)."""
+        """Spectrum of u - u_H, u_H = (1, 0, 0, 1/2) (for a ``band_limited`` scheme without the
+        k_y columns beyond :attr:`band`, which its states do not hold)."""
         du_hat = self.fft(u)
         du_hat[0, 0, 0] -= 2 * self.e0
         du_hat[3, 0, 0] -= self.e0
+        if self.band_limited:
+            du_hat[..., self.band:] = 0.0
         return du_hat
 
     def state(self, du_hat):
         """u = u_H + the inverse transform of ``du_hat``."""
-        u = self.ifft(du_hat)
+        u = self.ifft(du_hat, self.band)
         u[0] += 1.0
         u[3] += 0.5
         return u

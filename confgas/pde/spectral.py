@@ -16,7 +16,6 @@ three fused Numba passes over preallocated arrays.
 """
 
 import numpy as np
-import scipy.fft as sfft
 from numba import njit
 
 from . import equations as eq
@@ -139,7 +138,7 @@ class Spectral(Discretisation):
         if status != eq.OK:
             return status, where
         _gradient_spectra(du_hat[0], self.fft(prim[1:]), self.ikx, self.iky, self._grad_hat)
-        grad = sfft.irfft2(self._grad_hat, s=self.shape, axes=(-2, -1), workers=self.workers, overwrite_x=True)
+        grad = self.ifft(self._grad_hat)
         _nodal_fluxes(prim, grad, coef, self._flux)
         _assemble(du_hat, self.fft(self._flux), self.ikx, self.iky, self._keep, zeta_h, self.e0, out_hat)
         return eq.OK, -1
@@ -147,11 +146,11 @@ class Spectral(Discretisation):
     def rate(self, u, out, d_h, zeta_h):
         status, where = self.rate_hat(u, self.deviation_spectrum(u), d_h, zeta_h, self._rate_hat)
         if status == eq.OK:
-            out[...] = self.ifft(self._rate_hat)
+            out[...] = self.ifft(self._rate_hat, self.band)
         return status, where
 
     def symbols(self):
         return self._gx, self._gy, self._lap, np.zeros_like(self._lap)
 
     def project(self, u):
-        return self.ifft(self.mask * self.fft(u))
+        return self.ifft(self.mask * self.fft(u), self.band)

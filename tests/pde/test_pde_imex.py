@@ -12,7 +12,8 @@ from confgas.pde import ConfinedGasPDE, imex, initial, make_grid, mode_amplitude
 
 K = 0.2
 MODE = dict(k=K, rho=1e-2, w_par=1e-2, w_perp=1e-3, theta=-1e-2)
-TABLEAUX = sorted(imex.TABLEAUX)
+METHODS = sorted(imex.TABLEAUX)                                  # tableaux and extrapolations
+TABLEAUX = [n for n in METHODS if isinstance(imex.TABLEAUX[n], imex.Tableau)]
 
 
 def order_conditions(b, a, c, order):
@@ -42,7 +43,13 @@ def test_tableau_order_conditions(name):
 
 
 def amplification(t, z_ex, z_im):
-    """Stability function of tableau ``t`` for y' = (z_ex + z_im) y, explicit + implicit parts."""
+    """Stability function of method ``t`` for y' = (z_ex + z_im) y, explicit + implicit parts; for
+    an extrapolation, the weights c_j of T_KK = sum c_j T_j1 solve sum_j c_j n_j^-p = delta_p0
+    (p < K: the IMEX Euler error expands in powers of h = dt/n_j), T_j1 = R_Euler(dt/n_j)^n_j."""
+    if isinstance(t, imex.Extrapolation):
+        n = np.array(t.substeps, dtype=float)
+        c = np.linalg.solve(n[None, :] ** -np.arange(len(n))[:, None], np.eye(len(n))[0])
+        return c @ (((1 + z_ex / n) / (1 - z_im / n)) ** n)
     m = np.eye(t.stages) - z_ex * t.a_ex - z_im * t.a_im
     y = np.linalg.solve(m, np.ones(t.stages))
     if t.b_ex is None:
@@ -68,6 +75,18 @@ def test_add_and_subtract_stability_of_ars443_and_not_of_ark4():
         assert abs(amplification(ark, (1 - r) * 1e4, -1e4)) > 1
 
 
+@pytest.mark.parametrize("name, r_unstable", [("ext4", 1.35), ("ext5", 1.3)])
+def test_add_and_subtract_stability_of_the_extrapolations(name, r_unstable):
+    """The docstring's claims for the extrapolated IMEX Euler: |R| <= 1 on z in [1e-3, 1e7] for r
+    in [0.001, r_max] and a little beyond (ext4 to 1.3, ext5 to 1.25), unstable at large z
+    beyond that."""
+    t = imex.TABLEAUX[name]
+    z = np.logspace(-3, 7, 600)
+    for r in (0.001, 0.1, 0.5, 0.9, 1.0, t.r_max, r_unstable - 0.05):
+        assert max(abs(amplification(t, (1 - r) * v, -v)) for v in z) <= 1 + 1e-12, r
+    assert max(abs(amplification(t, (1 - r_unstable) * v, -v)) for v in z) > 1.1
+
+
 def final_modes(solver, **kwargs):
     pde = ConfinedGasPDE(0.9, 1e-3)
     grid = make_grid([2 * np.pi / K] * 2, (16, 16))
@@ -81,20 +100,21 @@ def rk_reference():
     return final_modes("runge-kutta", adaptive=True, tolerance=1e-13)[0]
 
 
-@pytest.mark.parametrize("name", TABLEAUX)
-def test_imex_order(name, rk_reference):
-    """Fixed steps dt = 2, 1, 0.5 (lambda dt up to ~1) on a nonlinear mode (amplitude 1e-2, so
-    the explicit part matters too) against RK45 at tolerance 1e-13: observed orders within 0.5
-    of the design order (the nonlinear 2k harmonic included; at dt = 2 the ARK4 error is still
-    pre-asymptotic)."""
+@pytest.mark.parametrize("name", METHODS)
+def test_imex_order(name):
+    """Fixed steps dt = 2, 1, 0.5, 0.25 (lambda dt up to ~1) on a nonlinear mode (amplitude 1e-2,
+    so the explicit part matters too; the 2k harmonic included): the observed order from the
+    differences of successive solutions (self-convergence: an RK45 reference at tolerance 1e-13
+    is ~1e-12 off, the size of the order-5 error at dt = 0.25) is within 0.5 of the design order
+    between the two finest pairs (at dt = 2 ARK4 and ext5 are still pre-asymptotic)."""
     order = imex.TABLEAUX[name].order
-    errors = [np.abs(final_modes("imex", dt=dt, adaptive=False, tableau=name)[0] - rk_reference).max()
-              for dt in (2.0, 1.0, 0.5)]
-    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    assert np.all(np.abs(orders - order) < 0.5), (errors, orders)
+    runs = [final_modes("imex", dt=dt, adaptive=False, tableau=name)[0] for dt in (2.0, 1.0, 0.5, 0.25)]
+    diffs = np.array([np.abs(a - b).max() for a, b in zip(runs, runs[1:])])
+    observed = np.log2(diffs[-2] / diffs[-1])
+    assert abs(observed - order) < 0.5, (diffs, observed)
 
 
-@pytest.mark.parametrize("name", TABLEAUX)
+@pytest.mark.parametrize("name", METHODS)
 def test_adaptive_imex_meets_its_tolerance(name, rk_reference):
     """Adaptive steps at tolerance 1e-9 per step: the final amplitudes (O(1e-2)) agree with RK45
     within 20 x the tolerance (the global error sums ~10-80 local errors, each below the

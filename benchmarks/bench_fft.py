@@ -1,0 +1,55 @@
+"""Real 2D transforms of a stack of fields, as the PDE's right-hand side needs them.
+
+    .venv/bin/python benchmarks/bench_fft.py
+
+Times (best of 30, wall, one thread) the inverse transform of 8 fields of n^2 (the spectral
+scheme's gradients) three ways -- scipy's batched ``irfft2``, one ``irfft2`` per field, and one
+field at a time skipping the k_y columns beyond the 2/3 band (``Discretisation.ifft`` with
+``band``) -- beside the forward batched ``rfft2`` of the same stack, the peer of them all.
+Writes ``results/bench_fft.md``.
+"""
+
+import time
+from pathlib import Path
+
+import numpy as np
+import scipy.fft as sfft
+
+from confgas.pde import make_grid
+from confgas.pde.schemes import get
+
+RESULTS = Path(__file__).parent / "results"
+
+
+def best(f, reps=30):
+    f()
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return 1e3 * min(times)
+
+
+def main():
+    lines = ["# Real 2D transforms of 8 fields (best of 30, ms wall, 1 thread)", "",
+             "| n | rfft2 batched (peer) | irfft2 batched | irfft2 per field | per field, 2/3 band | "
+             "batched / band |", "|---|---|---|---|---|---|"]
+    for n in (64, 128, 256, 512):
+        disc = get("spectral")(make_grid([20.0, 20.0], (n, n)), None, workers=1)
+        fields = np.random.default_rng(1).random((8, n, n))
+        spectra = disc.fft(fields)
+        spectra[..., disc.band:] = 0.0
+        assert np.allclose(disc.ifft(spectra, disc.band), sfft.irfft2(spectra, s=(n, n)))
+        peer = best(lambda: sfft.rfft2(fields, workers=1))
+        batched = best(lambda: sfft.irfft2(spectra, s=(n, n), workers=1))
+        per_field = best(lambda: disc.ifft(spectra))
+        band = best(lambda: disc.ifft(spectra, disc.band))
+        lines.append(f"| {n} | {peer:.2f} | {batched:.2f} | {per_field:.2f} | {band:.2f} | {batched / band:.1f}x |")
+        print(lines[-1], flush=True)
+    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "bench_fft.md").write_text("\n".join(lines) + "\n")
+
+
+if __name__ == "__main__":
+    main()
