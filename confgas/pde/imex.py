@@ -226,16 +226,18 @@ def longitudinal_block(gk, lap, pc, c, a):
 
 
 @njit(cache=True)
-def implicit_operator(gk, ex, ey, lap, pc, mask, c, h, x, out):
+def implicit_operator(gk, ex, ey, lap, pc, mask, c, h, x, out, add=0.0):
     """Per wavevector, on the conservative deviations (dN, dM_x, dM_y, dE = (rho + theta)/2):
-    ``out = L0 x`` if h == 0, else ``out = (I - h L0)^-1 x`` (Cramer's rule on the longitudinal
-    3x3 block, the transverse part scalar); the identity (h > 0) or 0 (h == 0) outside ``mask``."""
+    ``y = L0 x`` if h == 0, else ``y = (I - h L0)^-1 x`` (Cramer's rule on the longitudinal
+    3x3 block, the transverse part scalar); the identity (h > 0) or 0 (h == 0) outside ``mask``.
+    ``out = y``, or with ``add`` != 0, ``out += add y``."""
     for i in range(x.shape[1]):
         a = np.empty((3, 3), dtype=np.complex128)
         for j in range(x.shape[2]):
             if mask[i, j] == 0.0:
                 for p in range(4):
-                    out[p, i, j] = x[p, i, j] if h > 0.0 else 0.0
+                    y = x[p, i, j] if h > 0.0 else 0.0
+                    out[p, i, j] = out[p, i, j] + add * y if add != 0.0 else y
                 continue
             longitudinal_block(gk[i, j], lap[i, j], pc[i, j], c, a)
             e0, e1 = ex[i, j], ey[i, j]
@@ -258,10 +260,11 @@ def implicit_operator(gk, ex, ey, lap, pc, mask, c, h, x, out):
                 y1 = (c01 * rho + (m00 * m22 - m02 * m20) * wl + (m02 * m10 - m00 * m12) * th) * inv
                 y2 = (c02 * rho + (m01 * m20 - m00 * m21) * wl + (m00 * m11 - m01 * m10) * th) * inv
                 yt = wt / (1.0 - h * dw)
-            out[0, i, j] = y0
-            out[1, i, j] = e0 * y1 - e1 * yt
-            out[2, i, j] = e1 * y1 + e0 * yt
-            out[3, i, j] = 0.5 * (y0 + y2)
+            v0, v1, v2, v3 = y0, e0 * y1 - e1 * yt, e1 * y1 + e0 * yt, 0.5 * (y0 + y2)
+            if add != 0.0:
+                v0, v1 = out[0, i, j] + add * v0, out[1, i, j] + add * v1
+                v2, v3 = out[2, i, j] + add * v2, out[3, i, j] + add * v3
+            out[0, i, j], out[1, i, j], out[2, i, j], out[3, i, j] = v0, v1, v2, v3
 
 
 @njit(cache=True)
@@ -378,7 +381,7 @@ class ExtrapolationStepper(Stepper):
         disc, pde, symbols = self.disc, self.pde, self.symbols
         x0, _, t, coef = self._start
         seq = self.tab.substeps
-        solved, rate, row = np.empty_like(x0), np.empty_like(x0), []
+        rate, row = np.empty_like(x0), []
         for j, n in enumerate(seq):
             h = dt / n
             x = x0.copy()
@@ -389,9 +392,7 @@ class ExtrapolationStepper(Stepper):
                     if not pde.rate_hat(disc, disc.state(x), x, t + m * h, rate):
                         return None, None, math.nan
                     rate_m = rate
-                implicit_operator(*symbols, coef, h, rate_m, solved)     # x += h (I - h L0)^-1 F(x)
-                solved *= h
-                x += solved
+                implicit_operator(*symbols, coef, h, rate_m, x, h)     # x += h (I - h L0)^-1 F(x)
             new = [x]                         # Aitken–Neville: row j of T_{j,k}, from row j - 1
             for k in range(1, j + 1):
                 new.append(new[k - 1] + (new[k - 1] - row[k - 1]) / (n / seq[j - k] - 1.0))

@@ -148,10 +148,10 @@ def dilute_hot_state(grid):
     return initial.from_primitives(grid, n - 1, 0 * n, 0 * n, 1 / n - 1)
 
 
-@pytest.mark.parametrize("bounded", [True, False])
-def test_bounded_implicit_operator_keeps_large_steps_stable(bounded, monkeypatch):
+@pytest.mark.parametrize("tableau, bounded", [("ars443", True), ("ext4", True), ("ars443", False)])
+def test_bounded_implicit_operator_keeps_large_steps_stable(tableau, bounded, monkeypatch):
     """Strongly nonlinear state (dilute_hot_state, 48^2, L = 20, alpha = 0.8): with the bound on
-    the implicit viscosity and diffusivity, ARS(4,4,3) runs s = 0 ... 6 in fixed steps dt = 0.5
+    the implicit viscosity and diffusivity, ARS(4,4,3) and ext4 run s = 0 ... 6 in fixed steps dt = 0.5
     (dt nu0 k_max^2 ~ 100, 40x the explicit limit) and stays within 5 % of an adaptive reference
     in every field; with the homogeneous coefficients instead (r up to ~10, unstable beyond
     z ~ 0.3, see the test above) the same run blows up."""
@@ -163,7 +163,7 @@ def test_bounded_implicit_operator_keeps_large_steps_stable(bounded, monkeypatch
         h = pde.homogeneous_rates(0.0)
         monkeypatch.setattr(transport, "diffusivities", lambda u, d_h, kd: (h["eta"],) * 2 + (h["kappa"],) * 2)
     try:
-        out = pde.solve(state, 6.0, tracker=None, solver="imex", dt=0.5, adaptive=False)
+        out = pde.solve(state, 6.0, tracker=None, solver="imex", dt=0.5, adaptive=False, tableau=tableau)
         error = np.abs(out.data - ref.data).max()
     except Exception as err:   # UnphysicalStateError: NaN or negative T
         error = np.inf
