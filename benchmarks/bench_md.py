@@ -14,7 +14,6 @@ Prints a table and writes ``benchmarks/results/bench_md.md`` and ``bench_md.png`
 """
 
 import argparse
-import math
 import os
 import subprocess
 import sys
@@ -41,7 +40,8 @@ CASES = {"elastic": (1.0, 0.0), "seed run": (0.7, 1e-4)}  # Delta = 1e-4 v0(0)/s
 
 def build_peer(tmp):
     exe = Path(tmp) / "edmd_peer"
-    subprocess.run(["gcc", "-O3", "-march=native", "-ffp-contract=off", "-o", str(exe), str(HERE / "edmd_peer.c"), "-lm"],
+    subprocess.run(["gcc", "-O3", "-march=native", "-ffp-contract=off", "-o", str(exe), str(HERE / "edmd_peer.c"),
+                    "-lm"],
                    check=True)
     return exe
 
@@ -83,7 +83,8 @@ def main():
                 r, t_end = confgas_rate(pos, vel, box, alpha, delta, tau * n // 2, n // 4)
                 best.setdefault((case, "confgas"), []).append((r, t_end))
                 for cell in PEER_CELLS:
-                    best.setdefault((case, cell), []).append(peer_rate(exe, state, n, box, alpha, delta, tau * n // 2, cell))
+                    rate = peer_rate(exe, state, n, box, alpha, delta, tau * n // 2, cell)
+                    best.setdefault((case, cell), []).append(rate)
     rates = {}
     for case in CASES:
         ours, t_ours = max(best[(case, "confgas")])
@@ -109,7 +110,8 @@ def main():
         sim.run(collisions)
         costs.append(1e6 * (time.process_time() - t) / collisions)
         rows.append((f"N = {size:.0e}, alpha = 1", f"{costs[-1]:.2f} us/collision, {sim.nbytes / size:.0f} B/disk"))
-    rows.append(("cost per collision, N = 1e6 / 1e3" if not args.quick else "N = 1e5 / 1e3", f"{costs[-1] / costs[0]:.2f}"))
+    rows.append(("cost per collision, N = 1e6 / 1e3" if not args.quick else "N = 1e5 / 1e3",
+                 f"{costs[-1] / costs[0]:.2f}"))
 
     md = seed_scene()
     md["plots"] = []
@@ -121,7 +123,8 @@ def main():
             timing[label] = time.process_time() - t
         share = 1 - timing["3 samples"] / timing["sampled"]
         rows.append(("seed scene, samples every tau = 0.25 (1601)",
-                     f"{timing['sampled']:.2f} s, with 3 samples {timing['3 samples']:.2f} s: sampling {100 * share:.1f} %"))
+                     f"{timing['sampled']:.2f} s, with 3 samples {timing['3 samples']:.2f} s: "
+                     f"sampling {100 * share:.1f} %"))
         t = time.perf_counter()
         subprocess.run([sys.executable, "-m", "confgas.md", "seed", "--out", str(Path(tmp) / "seed"), "--quiet"],
                        check=True, capture_output=True)
@@ -131,9 +134,9 @@ def main():
     print("\n".join(f"{a:<{width}}  {b}" for a, b in rows))
     table = "\n".join(["| case | result |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows])
     RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "bench_md.md").write_text(f"# confgas.md benchmark\n\n{table}\n\nMachine: {os.cpu_count()} cores shared "
-                                         f"with other jobs (load average {os.getloadavg()[0]:.1f} at the end); one core "
-                                         "used; CPU time of each process.\n")
+    (RESULTS / "bench_md.md").write_text(
+        f"# confgas.md benchmark\n\n{table}\n\nMachine: {os.cpu_count()} cores shared with other jobs (load "
+        f"average {os.getloadavg()[0]:.1f} at the end); one core used; CPU time of each process.\n")
     fig, ax = plt.subplots(figsize=(5, 3.5))
     ax.semilogx(sizes, costs, "o-")
     ax.set(xlabel="N (n = 0.05, alpha = 1)", ylabel="cost per collision (us)", ylim=(0, 1.3 * max(costs)),

@@ -169,7 +169,8 @@ def scale_section(quick, peer_only=False):
     import peer_spectral
     grids = [] if peer_only else [64, 128] if quick else [64, 128, 256, 512]
     # (solver, tableau, tolerances, largest grid): tolerances that reach ~1e-6 of the amplitude
-    runs = [("imex", "ark4", [2e-6], 256), ("imex", "ars443", [6e-7], 512), ("runge-kutta", None, [2e-7], 64)]
+    runs = [("imex", "ark4", [2e-6], 256), ("imex", "ars443", [6e-7], 512), ("imex", "ext4", [5e-7], 512),
+            ("imex", "ext5", [1e-6], 512), ("runge-kutta", None, [2e-7], 64)]
     ref = scale_run(128, "imex", "ark4", 1e-11)[0]
     check = scale_run(96, "imex", "ark4", 1e-11)[0]
     a = SCALE["amplitude"]
@@ -211,6 +212,41 @@ def scale_section(quick, peer_only=False):
               for n, ps, nf, pe, cs, ce in peer_rows]
     if rows:
         plot_scale(rows, peer_rows)
+    return lines
+
+
+def step_limit_section(k=12.6, methods=("ars443", "ark4", "ext4", "ext5")):
+    """The largest stable fixed step of each IMEX method for a perturbation at wavenumber ``k``
+    (the top of a 128^2 grid of side 20) on a uniform state moving at speed w: the real solver on
+    an 8^2 grid of side 2 pi/k, unstable where the k-mode of a 1e-9 perturbation grows 10x in ten
+    steps (every mode at this k is damped in the equations)."""
+    from confgas.pde import mode_amplitudes as modes
+    steps = (0.025, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6)
+    lines = ["## What limits the step on fine grids", "", step_limit_section.__doc__.split("\n\n")[0].replace(
+        "\n   ", "") + ".", "", "| method | " + " | ".join(f"w = {w}" for w in (0.0, 0.25, 0.5)) + " |",
+        "|---|---|---|---|"]
+    pde = ConfinedGasPDE(SCALE["alpha"], SCALE["d0"])
+    grid = make_grid([2 * np.pi / k] * 2, (8, 8))
+    for name in methods:
+        row = []
+        for w in (0.0, 0.25, 0.5):
+            base = initial.from_primitives(grid, 0.0, w, 0.0, 0.0).data
+            pert = initial.with_modes(grid, [dict(k=k, rho=1e-9, w_par=1e-9, theta=1e-9)]).data - 1 * 0
+            pert = pert - initial.with_modes(grid, []).data
+            stable = 0.0
+            for dt in steps:
+                state = initial.with_modes(grid, []).copy(data=base + pert)
+                try:
+                    out = pde.solve(state, 10 * dt, tracker=None, solver="imex", adaptive=False, dt=dt, tableau=name)
+                    grown = np.abs(modes(out.data - base, grid, [(k, 0)])).max() > 1e-8
+                except Exception:
+                    grown = True
+                if grown:
+                    break
+                stable = dt
+            row.append(f"{stable:g}" if stable < steps[-1] else f">= {steps[-1]:g}")
+        lines.append(f"| {name} | " + " | ".join(row) + " |")
+        print(lines[-1], flush=True)
     return lines
 
 
@@ -257,7 +293,8 @@ def main():
         print("\n".join(scale_section(args.quick, peer_only=True)))
         return
     if args.only_scale:
-        lines = ["# PDE benchmark: research grids (confgas.pde)", "", *lookup_section(), "", *scale_section(args.quick)]
+        lines = ["# PDE benchmark: research grids (confgas.pde)", "", *lookup_section(), "", *step_limit_section(), "",
+                 *scale_section(args.quick)]
         (RESULTS / "bench_pde_scale.md").write_text("\n".join(lines) + "\n")
         print("\n".join(lines))
         return
@@ -271,7 +308,8 @@ def main():
         warm = fresh_process(cache)
     lines += ["## Compile and start-up (fresh interpreter, fd + spectral, RK + IMEX, 32^2)", "",
               "| cache | import [s] | build PDEs and take the first steps [s] |", "|---|---|---|",
-              f"| cold (compile) | {cold[0]:.2f} | {cold[1]:.2f} |", f"| warm (cached kernels) | {warm[0]:.2f} | {warm[1]:.2f} |", ""]
+              f"| cold (compile) | {cold[0]:.2f} | {cold[1]:.2f} |",
+              f"| warm (cached kernels) | {warm[0]:.2f} | {warm[1]:.2f} |", ""]
     print("\n".join(lines[-6:]), flush=True)
 
     grids = [16, 32] if args.quick else [16, 32, 64]
@@ -301,7 +339,8 @@ def main():
 
     # ---- stiffness
     lines += ["", "## Stiffness: explicit RK (held by diffusion) against IMEX", "",
-              "| case | solver | tolerance | rel. error | stepping [s] | steps | mean dt |", "|---|---|---|---|---|---|---|"]
+              "| case | solver | tolerance | rel. error | stepping [s] | steps | mean dt |",
+              "|---|---|---|---|---|---|---|"]
     for case, k, n in (("k = 2, 32^2", 2.0, 32), ("Fig. 4, 128^2", K, 128)):
         s = np.linspace(0, 20, 11)
         amps_s = {f: 0.1 * a for f, a in SEED_AMPS.items()}

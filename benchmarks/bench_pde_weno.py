@@ -32,7 +32,8 @@ RUNS = [("weno", "ssp-rk3"), ("weno", "runge-kutta"), ("fd", "runge-kutta"), ("f
         ("spectral", "runge-kutta")]
 L_NL = 40.0
 K_NL = 2 * np.pi / L_NL
-MODES_NL = [{"k": (K_NL, 0), "rho": 0.1, "w_perp": 0.08, "theta": 0.05j}, {"k": (K_NL, 2 * K_NL), "w_par": 0.06, "theta": -0.04}]
+MODES_NL = [{"k": (K_NL, 0), "rho": 0.1, "w_perp": 0.08, "theta": 0.05j},
+            {"k": (K_NL, 2 * K_NL), "w_par": 0.06, "theta": -0.04}]
 PROBES_NL = [(K_NL, 0), (K_NL, 2 * K_NL), (2 * K_NL, 0), (0, 2 * K_NL)]
 FIG4 = (0.9, 1e-3, 0.2, {"rho": 1e-4, "w_par": 1e-4, "w_perp": 1e-5, "theta": -1e-4})
 

@@ -8,7 +8,8 @@ Layers (imports point down only)::
     confgas.params / confgas.io / confgas.errors   validation, HDF5 helpers, exceptions
 
 Units: m = sigma = k_B = 1.  Equation numbers such as ``(2.19)`` refer to the seed paper
-(Brey, Buzon, Garcia de Soria, Maynar, PRE 2016); the physics it implements is documented in ``docs/`` (``docs/<page>.md#<section>``).
+(Brey, Buzon, Garcia de Soria, Maynar, PRE 2016); the physics it implements is documented in ``docs/``
+(``docs/<page>.md#<section>``).
 """
 
 __version__ = "0.1.0"

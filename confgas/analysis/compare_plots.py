@@ -1,7 +1,7 @@
 """Figures and tables of the mode-by-mode comparisons."""
 
-from matplotlib.figure import Figure
 import numpy as np
+from matplotlib.figure import Figure
 
 from .modes import FIELDS
 from .theory_plots import MODE_LABELS

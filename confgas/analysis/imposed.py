@@ -105,7 +105,7 @@ def run_md_ensemble(sec, alpha, delta_star0, outdir):
 
 def run_pde(sec, alpha, delta_star0, s_max, outdir):
     """The PDE from the same mode; returns (s, canonical amplitudes (n, 4))."""
-    from ..pde.run import run_scene as pde_run_scene   # imported only when a scene compares with the PDE
+    from ..pde.run import run_scene as pde_run_scene  # imported only when a scene compares with the PDE
 
     _, _, box_l, _, kvec = geometry(sec)
     cfg = dict(alpha=alpha, delta_star0=delta_star0, t_end=s_max, box=[box_l, box_l], track=[kvec],

@@ -3,7 +3,8 @@
 Time axis, two mappings of a measured MD sample to the theory's time ``s``:
 
 * by collisions (default): the MD counts collisions per particle ``tau``; the dilute theory has
-  ``dtau/ds = sqrt(2 pi)(1 - a2/16)`` (docs/theory.md#homogeneous-state), and :func:`s_of_tau` gives the ``s`` at which the
+  ``dtau/ds = sqrt(2 pi)(1 - a2/16)`` (docs/theory.md#homogeneous-state), and :func:`s_of_tau` gives the ``s`` at which
+  the
   homogeneous theory has had as many collisions.  At density ``n`` the Enskog factor ``chi(n)``
   (:func:`enskog_chi`, 1.065 at n = 0.05) raises the collision rate per unit of the seed's (2.15)
   time, so that time is ``s / chi``; cooling per collision is the same to Enskog order.

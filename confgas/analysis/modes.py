@@ -20,7 +20,8 @@ The MD records the seed's sums (4.1)–(4.6) as (cos, sin) pairs, ``sum f cos(k.
 The PDE records primitive-field amplitudes scaled by the homogeneous reference ``v0_H, T_H``;
 :func:`from_pde` rescales them to the instantaneous kinetic temperature ``T`` (flow energy
 included, as ``sum |v|^2/2N`` in MD): ``w -> w sqrt(T_H/T)``, ``theta -> (rho + theta) T_H/T - rho``,
-with ``T/T_H = 2 E/N`` from the box totals (docs/hydrodynamics.md#nonlinear-equations reduced units).  Products of two non-zero
+with ``T/T_H = 2 E/N`` from the box totals (docs/hydrodynamics.md#nonlinear-equations reduced units).  Products of two
+non-zero
 modes that land on k are dropped (second order in the perturbation).
 """
 

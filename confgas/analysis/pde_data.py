@@ -11,7 +11,7 @@ OPTIONS = {"grid", "scheme", "solver", "imex_scheme", "tolerance"}
 def pde_options(options: dict, where: str) -> dict:
     """The ``pde = {...}`` options of a comparison table, checked before anything runs: unknown
     keys, an unknown scheme or solver, and a solver the scheme cannot run are refused."""
-    from ..pde import schemes   # comparisons run the PDE anyway
+    from ..pde import schemes  # comparisons run the PDE anyway
 
     unknown = set(options) - OPTIONS
     if unknown:

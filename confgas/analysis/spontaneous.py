@@ -90,7 +90,7 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     """Run MD, PDE and linear theory; write ``compare/spontaneous/``, a figure and a table."""
     from pde import FileStorage
 
-    from ..pde.run import run_scene as pde_run_scene   # imported only when a scene compares with the PDE
+    from ..pde.run import run_scene as pde_run_scene  # imported only when a scene compares with the PDE
     from ..pde.storage import snapshots_path
 
     sec = {**DEFAULTS, **sec, "pde": {**DEFAULTS["pde"], **sec.get("pde", {})}}

@@ -46,7 +46,8 @@ def run_coefficients(sec, alpha, h5, outdir, name):
 
 def mode_amplitudes(sec) -> dict:
     """Initial complex amplitudes; ``w_par_reading = "W"`` takes the given w_par as W = i w_par
-    (docs/hydrodynamics.md#linear-equations: the seed's "omega_par = 1e-3" may mean W), the default "literal" as omega_par."""
+    (docs/hydrodynamics.md#linear-equations: the seed's "omega_par = 1e-3" may mean W), the default "literal" as
+    omega_par."""
     amps = {f: complex_amplitude(f"initial.{f}", sec.get(f, 0.0)) for f in MODE_FIELDS}
     reading = sec.get("w_par_reading", "literal")
     if reading not in ("literal", "W"):

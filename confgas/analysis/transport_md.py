@@ -1,7 +1,8 @@
 """Shear viscosity measured from the MD: decay of an imposed transverse mode in the steady state.
 
 In the steady state (zeta* = 0) a transverse velocity mode obeys ``d omega_perp/ds = -eta* k^2
-omega_perp`` (docs/hydrodynamics.md#linear-equations), so its decay rate per unit ``s = int v0 dt/l`` divided by ``k^2`` (k in
+omega_perp`` (docs/hydrodynamics.md#linear-equations), so its decay rate per unit ``s = int v0 dt/l`` divided by
+``k^2`` (k in
 units 1/l) is eta*.  Per alpha and seed, one run:
 
 1. random disks at T = 1 with ``Delta = Delta*_st sqrt(2)`` (first Sonine), so ``T_st ~ 1``;
@@ -96,7 +97,7 @@ def mode_projections(pos, vel, ks, v0):
 def equilibrate(alpha, N, density, seed, tau_equil):
     """Random disks at T = 1 with Delta = Delta*_st sqrt(2) run for ``tau_equil`` collisions per
     particle; returns the simulation and (T, a2, a3) at 40 instants of the second half."""
-    from ..md import EDMD            # the MD kernels are compiled only when a scene needs them
+    from ..md import EDMD  # the MD kernels are compiled only when a scene needs them
     from ..md.observables import sample
 
     d_st = _first_sonine_steady(alpha).delta_star
@@ -150,7 +151,8 @@ def steady_run(alpha, sec, seed):
             b.append(mode_projections(p, v, ks, v0))
             temp.append(0.5 * np.mean(np.sum(v * v, axis=1)) - np.sum(b[-1] ** 2) * v0**2 / 4)
         t, temp = np.array(t), np.array(temp)
-        s_axis = np.concatenate([[0.0], np.cumsum(np.diff(t) * 0.5 * (np.sqrt(2 * temp[1:]) + np.sqrt(2 * temp[:-1])))]) / ell
+        speed = np.sqrt(2 * temp)    # s = int v0(t) dt / l, trapezoidal
+        s_axis = np.concatenate([[0.0], np.cumsum(np.diff(t) * 0.5 * (speed[1:] + speed[:-1]))]) / ell
         records.append((s_axis, np.array(b)))
     # both runs share the event count, not the clock: put the minus run on the plus run's s axis
     (s_p, b_p), (s_m, b_m) = records
@@ -319,7 +321,8 @@ def theory_rows(alpha, delta):
 
 
 def write_summary(outdir, sec, run_time) -> Path:
-    """``transport_md.h5``: attrs run_time (MD seconds, summed over the run files), scene; per alpha a group ``alpha<a>`` with datasets
+    """``transport_md.h5``: attrs run_time (MD seconds, summed over the run files), scene; per alpha a group
+    ``alpha<a>`` with datasets
     k2, eta_k, eta_k_err (Enskog-corrected MD), attrs T_st, a2, a3, eta0 (each [mean, SE]) and
     ``theory`` (JSON rows: label, a2, a3, T_st, eta*); with ``steady_densities`` also datasets
     ``dilute_<T_st|a2|a3>`` (rows: density, mean, SE) and attrs of the same name (value at n = 0, SE)."""

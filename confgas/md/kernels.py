@@ -61,7 +61,8 @@ def allocate_state(n, ncell):
     k = np.full((n, 16), -1, np.int32)
     k[:, COUNT] = k[:, PCOUNT] = 0
     k[:, QSLOT] = NOWHERE
-    return f, k, np.full(ncell * ncell + n, -1, np.int32), np.full(nb + 1, -1, np.int64), np.zeros(2, np.int64), np.ones(1)
+    return (f, k, np.full(ncell * ncell + n, -1, np.int32), np.full(nb + 1, -1, np.int64), np.zeros(2, np.int64),
+            np.ones(1))
 
 
 # Every kernel called inside the event loop is a leaf (it calls no other kernel and allocates

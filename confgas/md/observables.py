@@ -50,7 +50,8 @@ def sample_flat(x_in, y_in, vx_in, vy_in, tloc_in, clock, box, out):
     """All observables at time ``clock`` of disks at ``(x, y)`` at their local times ``tloc``
     (positions ``x + vx (clock - tloc)``), written to ``out`` in the layout above. Strided
     inputs (columns of the engine's rows) are copied first: the pass then runs in SIMD lanes."""
-    x, y, vx, vy = np.ascontiguousarray(x_in), np.ascontiguousarray(y_in), np.ascontiguousarray(vx_in), np.ascontiguousarray(vy_in)
+    x, y = np.ascontiguousarray(x_in), np.ascontiguousarray(y_in)
+    vx, vy = np.ascontiguousarray(vx_in), np.ascontiguousarray(vy_in)
     tloc = np.ascontiguousarray(tloc_in)
     n = x.shape[0]
     e = 0.0

@@ -56,7 +56,8 @@ class H5MDWriter:
         names = ("collisions_per_particle", *observables.SCALARS)
         self._series = [(make("observables", name), 1 + observables.SCALARS.index(name) if i else 0)
                         for i, name in enumerate(names)]
-        self._series.append((make("observables", "momentum", (2,)), slice(1 + observables.MOMENTUM, 3 + observables.MOMENTUM)))
+        momentum = slice(1 + observables.MOMENTUM, 3 + observables.MOMENTUM)
+        self._series.append((make("observables", "momentum", (2,)), momentum))
         for m, name in enumerate(observables.MODES):
             start = 1 + observables.FIRST_MODE + 2 * m
             self._series.append((make("observables/modes", name, (2,)), slice(start, start + 2)))

@@ -3,8 +3,10 @@
 Layout: :mod:`.equations` (pointwise physics), :mod:`.transport` (local transport prefactors),
 :mod:`.schemes` (registry of spatial discretisations: :mod:`.fd`, :mod:`.fv`, :mod:`.spectral`, :mod:`.weno`),
 :mod:`.reference` (homogeneous reference Delta*_H(s)), :mod:`.model` (``ConfinedGasPDE``),
-:mod:`.imex` (Fourier-space IMEX Runge–Kutta solver ``"imex"``), :mod:`.ssp` (positivity-preserving SSP-RK3 ``"ssp-rk3"``), :mod:`.initial` and :mod:`.modes` (initial states, mode amplitudes), :mod:`.storage` (HDF5 tracker), :mod:`.run`
-(``run``, ``run_scene``), :mod:`.reader` (``open_run``: a run as xarray objects), ``__main__`` (CLI).
+:mod:`.imex` (Fourier-space IMEX Runge–Kutta solver ``"imex"``), :mod:`.ssp` (positivity-preserving SSP-RK3
+``"ssp-rk3"``), :mod:`.initial` and :mod:`.modes` (initial states, mode amplitudes), :mod:`.storage` (HDF5
+tracker), :mod:`.run` (``run``, ``run_scene``), :mod:`.reader` (``open_run``: a run as xarray objects),
+``__main__`` (CLI).
 """
 
 from pathlib import Path

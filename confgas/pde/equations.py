@@ -1,8 +1,10 @@
-"""Pointwise physics of the nonlinear Navier–Stokes equations (docs/hydrodynamics.md#nonlinear-equations) in the scaled variables.
+"""Pointwise physics of the nonlinear Navier–Stokes equations (docs/hydrodynamics.md#nonlinear-equations) in the scaled
+variables.
 
 State (conservative, per cell): ``N = n/n_H``, ``M = N omega`` (omega = u/v0_H, seed (2.13)),
 ``E = N T~/2 + N |omega|^2/2`` with ``T~ = T/T_H(s)``; length unit l = 1/(n_H sigma), time s
-(seed (2.15)–(2.16)).  Writing docs/hydrodynamics.md#nonlinear-equations with the time-dependent reference n_H, T_H(s) gives
+(seed (2.15)–(2.16)).  Writing docs/hydrodynamics.md#nonlinear-equations with the time-dependent reference n_H, T_H(s)
+gives
 
     dN/ds = -div(N omega)
     dM/ds = -div(N omega omega + P) + (zeta*_H/2) M

@@ -11,7 +11,8 @@ with minmod limited slopes (MUSCL), and the face flux is the Rusanov (local Laxâ
 
     F = [F_E(q_L) + F_E(q_R)]/2 - (s/2) (U(q_R) - U(q_L)),   s = max(|omega_a| + c) over L, R,
 
-with ``U = (N, N omega, N T~/2 + N |omega|^2/2)`` and the sound speed of the Euler part of docs/hydrodynamics.md#nonlinear-equations
+with ``U = (N, N omega, N T~/2 + N |omega|^2/2)`` and the sound speed of the Euler part of
+docs/hydrodynamics.md#nonlinear-equations
 in these units: the pressure is ``p = N T~/2`` and the internal energy ``N T~/2 = p/(gamma - 1)``
 with ``gamma = (d + 2)/d = 2`` (d = 2), so ``c^2 = gamma p/N = T~``.  This is the linear sound
 speed of docs/hydrodynamics.md#linear-equations without the collisional zeta_1 correction: (2.18)â€“(2.20) give

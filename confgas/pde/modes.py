@@ -16,7 +16,6 @@ import numpy as np
 from ..theory.linear import MODE_FIELDS, directions  # noqa: F401 (re-exported: the PDE's mode API)
 
 
-
 def check_wavevector(grid, k):
     """Return ``k`` as a float pair; ValueError unless it is a lattice vector below Nyquist."""
     k = np.asarray(k, dtype=float).reshape(-1)

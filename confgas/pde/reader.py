@@ -8,10 +8,14 @@ JSON text in ``scene``, scheme, solver, alpha, delta_star0, status); coordinates
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import h5py
 
 from .storage import attr_value, snapshots_path
+
+if TYPE_CHECKING:          # the optional extra: imported by open_run only
+    import xarray
 
 TIME_UNITS = "s, with ds = (v0_H/l) dt (seed (2.15); about 2.51 collisions per particle per unit s)"
 LENGTH_UNITS = "l = 1/(n_H sigma)"

@@ -1,7 +1,8 @@
 """The homogeneous reference state Delta*_H(s) that the scaled PDE fields are measured against.
 
 The fields are scaled by the time-dependent homogeneous state (seed (2.12)–(2.16)), so the PDE
-needs Delta*_H(s), which obeys ``d ln Delta*_H/ds = zeta*(Delta*_H, a2(Delta*_H))/2`` (docs/theory.md#homogeneous-state), and
+needs Delta*_H(s), which obeys ``d ln Delta*_H/ds = zeta*(Delta*_H, a2(Delta*_H))/2``
+(docs/theory.md#homogeneous-state), and
 ``T_H(s)/T_H(0) = (Delta*_H(0)/Delta*_H(s))^2``.  The ODE is independent of the fields, so it is
 integrated once (classical RK4 in ``ln Delta*`` on a uniform grid of step ``H_REF``, with the same
 table lookups the PDE uses) and evaluated by cubic Hermite interpolation with the exact slopes.

@@ -11,7 +11,7 @@ SQRT_2PI = math.sqrt(2.0 * math.pi)
 SQRT_PI_2 = math.sqrt(math.pi / 2.0)
 
 
-# --- cooling rate and its partial derivatives (ap.5) with the corrected prefactor, docs/theory.md#homogeneous-state --------
+# --- cooling rate and its partial derivatives (ap.5) with the corrected prefactor, docs/theory.md#homogeneous-state
 def zeta(alpha, d, a2):
     """Reduced cooling rate zeta*(alpha, Delta*, a2), (ap.5) with prefactor sqrt(2 pi)."""
     return SQRT_2PI * ((1 - alpha**2) / 2 * (1 + 3 * a2 / 16) - SQRT_PI_2 * alpha * d - (1 - a2 / 16) * d**2)
@@ -27,7 +27,7 @@ def zeta_a(alpha, d):
     return SQRT_2PI * (3 * (1 - alpha**2) / 32 + d**2 / 16)
 
 
-# --- Sonine coefficient equation (ap.9)-(ap.13), docs/theory.md#sonine-coefficient-a2 ----------------------------------------
+# --- Sonine coefficient equation (ap.9)-(ap.13), docs/theory.md#sonine-coefficient-a2
 def a0(alpha, d):
     """(ap.10)."""
     return 4 * ((1 - alpha**2) / 2 - SQRT_PI_2 * alpha * d - d**2)
@@ -84,7 +84,7 @@ def delta_st_gaussian(alpha):
     return (-SQRT_PI_2 * alpha + (math.pi * alpha**2 / 2 + 2 * (1 - alpha**2)) ** 0.5) / 2
 
 
-# --- collision frequencies, docs/theory.md#collision-frequencies [derived] -------------------------------------------------
+# --- collision frequencies, docs/theory.md#collision-frequencies [derived]
 def nu_eta(alpha, d, a2):
     """Shear-viscosity collision frequency nu_eta*."""
     return SQRT_2PI / 8 * ((7 - 3 * alpha) * (1 + alpha) * (1 - a2 / 32)
@@ -100,7 +100,7 @@ def nu_kappa(alpha, d, a2):
 nu_mu = nu_kappa
 
 
-# --- Euler coefficient zeta_1, docs/theory.md#euler-coefficient-zeta1 ----------------------------------------------------------
+# --- Euler coefficient zeta_1, docs/theory.md#euler-coefficient-zeta1
 def z_coef(alpha, d, a2):
     """Z = int c^2 L*(phi_M S2); zeta_1 = Z * eps."""
     return SQRT_2PI / 1024 * (96 * (1 - alpha**2) + 64 * d**2 + a2 * (9 * (1 - alpha**2) + 30 * d**2))

@@ -23,7 +23,7 @@ polynomial evaluation.  Polynomials in ``w`` are arrays ``(degree + 1, nodes)`` 
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from scipy.special import comb, roots_genlaguerre, roots_hermite, roots_laguerre
@@ -44,7 +44,7 @@ class Nodes:
     weight: np.ndarray
 
 
-@lru_cache(maxsize=None)
+@cache
 def two_particle_nodes(n=N_NODES) -> Nodes:
     """Tensor rule for (2/pi) int dG dg_t int_0^inf dg_n g_n exp(-2G^2 - g^2/2) P (P polynomial)."""
     t, wt = roots_hermite(n)
@@ -63,7 +63,7 @@ def two_particle_nodes(n=N_NODES) -> Nodes:
     return Nodes(Gx + Gn / 2, Gy + Gt / 2, Gx - Gn / 2, Gy - Gt / 2, Gn, W)
 
 
-@lru_cache(maxsize=None)
+@cache
 def one_particle_nodes(n=N_NODES):
     """(cx, cy, weight) for int dc phi(c) P(c), exact for degree <= 2n - 1 per component."""
     t, w = roots_hermite(n)

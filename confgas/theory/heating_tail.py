@@ -68,7 +68,8 @@ def slaved_state(alpha, d):
 
 
 def damping_rates(alpha, d):
-    """(r_eta, r_kappa, r_mu): damping rates of the eta*, kappa*, mu* equations (docs/theory.md#transport-equations) along
+    """(r_eta, r_kappa, r_mu): damping rates of the eta*, kappa*, mu* equations (docs/theory.md#transport-equations)
+    along
     F = 0; the normal solutions are attracting (a pull-back start is forgotten) where all are > 0."""
     a2, p = slaved_state(alpha, d)
     z = cf.zeta(alpha, d, a2)

@@ -1,4 +1,5 @@
-"""Homogeneous hydrodynamics: Delta*_H(s), T_H(s), the MD clock tau(s) and real time t(s) (docs/theory.md#homogeneous-state).
+"""Homogeneous hydrodynamics: Delta*_H(s), T_H(s), the MD clock tau(s) and real time t(s)
+(docs/theory.md#homogeneous-state).
 
 The state is integrated together with the normal solutions (the augmented system of docs/theory.md#normal-solutions),
 started from the table's values at Delta*(0):

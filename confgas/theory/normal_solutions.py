@@ -1,18 +1,19 @@
-"""Normal solutions: a2, da2/dDelta*, eta*, kappa*, mu*, eps as functions of Delta* (docs/theory.md#transport-coefficients, docs/theory.md#normal-solutions).
+"""Normal solutions: a2, da2/dDelta*, eta*, kappa*, mu*, eps as functions of Delta*
+(docs/theory.md#transport-coefficients, docs/theory.md#normal-solutions).
 
 Each coefficient ``Y`` obeys ``dY/ds = G(Delta*, Y)`` along the homogeneous trajectory
 ``dDelta*/ds = zeta* Delta*/2``.  The state vector, in this order, is
 
     Y = (a2, p, eta, kappa, mu, eps),     p = da2/dDelta*,
 
-where ``p`` obeys the differentiated a2 equation (docs/theory.md#normal-solutions) and ``eps`` is the scalar Chapman–Enskog
-amplitude with ``zeta_1 = Z eps`` (docs/theory.md#euler-coefficient-zeta1).  The normal solution is
+where ``p`` obeys the differentiated a2 equation (docs/theory.md#normal-solutions) and ``eps`` is the scalar
+Chapman–Enskog amplitude with ``zeta_1 = Z eps`` (docs/theory.md#euler-coefficient-zeta1).  The normal solution is
 
 * on the cooling branch ``0 < Delta* < Delta*_st``: the solution regular at Delta* = 0 (the unstable
   manifold of the HCS saddle), integrated forward in time from Delta* = ``D_START``;
 * on the heating branch ``Delta* > Delta*_st``: the pull-back solution started at ``d_far``
-  (default ``D_FAR`` = 2, docs/theory.md#normal-solutions convention) from the roots of the right-hand sides, integrated forward in time
-  (decreasing Delta*).
+  (default ``D_FAR`` = 2, docs/theory.md#normal-solutions convention) from the roots of the right-hand sides,
+  integrated forward in time (decreasing Delta*).
 
 Time is reparametrised per branch by a variable ``x(Delta*)`` whose rate ``dx/ds`` stays finite
 and non-zero at both ends of the branch (see :class:`Branch`), so the solver sees a regular,
@@ -36,7 +37,8 @@ GAP = 1e-10       # |Delta* - Delta*_st| < GAP * Delta*_st is the steady state i
 
 
 def rhs_s(alpha, d, y):
-    """G(Delta*, Y) = dY/ds for the state ``y = (a2, p, eta, kappa, mu, eps)`` (docs/theory.md#transport-equations, docs/theory.md#euler-coefficient-zeta1, docs/theory.md#normal-solutions).
+    """G(Delta*, Y) = dY/ds for the state ``y = (a2, p, eta, kappa, mu, eps)`` (docs/theory.md#transport-equations,
+    docs/theory.md#euler-coefficient-zeta1, docs/theory.md#normal-solutions).
 
     ``y`` may be a sequence of floats (returns a list: the fast scalar path of the ODE solvers)
     or an array with the fields along axis 0 (returns an array).
@@ -58,7 +60,8 @@ def rhs_s(alpha, d, y):
 
 
 def fixed_point(alpha, d, a2, p):
-    """(eta, kappa, mu, eps) that zero their right-hand sides at given (Delta*, a2, p), docs/theory.md#limiting-values."""
+    """(eta, kappa, mu, eps) that zero their right-hand sides at given (Delta*, a2, p),
+    docs/theory.md#limiting-values."""
     z = cf.zeta(alpha, d, a2)
     zz = cf.z_coef(alpha, d, a2)
     eta = 1 / (2 * (cf.nu_eta(alpha, d, a2) - z / 2))
@@ -70,7 +73,8 @@ def fixed_point(alpha, d, a2, p):
 
 @dataclass(frozen=True)
 class SteadyState:
-    """The homogeneous steady state: joint root of zeta* = 0 and F = 0 (docs/theory.md#homogeneous-state, docs/theory.md#sonine-coefficient-a2).
+    """The homogeneous steady state: joint root of zeta* = 0 and F = 0 (docs/theory.md#homogeneous-state,
+    docs/theory.md#sonine-coefficient-a2).
 
     ``delta_star = 0`` for elastic disks (alpha = 1): the gas heats for ever, T -> infinity.
     ``y`` holds the normal-solution values (a2, p, eta, kappa, mu, eps) there (docs/theory.md#limiting-values).
@@ -91,13 +95,15 @@ class SteadyState:
 
 
 def steady_state(alpha: float) -> SteadyState:
-    """Solve zeta*(D, a2) = F(D, a2) = 0 and evaluate every coefficient there (docs/theory.md#sonine-coefficient-a2, docs/theory.md#limiting-values)."""
+    """Solve zeta*(D, a2) = F(D, a2) = 0 and evaluate every coefficient there (docs/theory.md#sonine-coefficient-a2,
+    docs/theory.md#limiting-values)."""
     if alpha == 1.0:
         return SteadyState(alpha, 0.0, hcs_point(alpha))
     d = brentq(lambda d: cf.zeta(alpha, d, cf.a2_quasi_steady(alpha, d)), 0.0, 2 * cf.delta_st_gaussian(alpha) + 1,
                xtol=1e-16, rtol=4 * np.finfo(float).eps)
     a2 = cf.a2_quasi_steady(alpha, d)
-    # p_st: root of smaller modulus of (D zeta_a/2) p^2 + (D zeta_D/2 - F_a) p - F_D = 0 (docs/theory.md#sonine-coefficient-a2)
+    # p_st: root of smaller modulus of (D zeta_a/2) p^2 + (D zeta_D/2 - F_a) p - F_D = 0
+    # (docs/theory.md#sonine-coefficient-a2)
     qa = d * cf.zeta_a(alpha, d) / 2
     qb = d * cf.zeta_d(alpha, d, a2) / 2 - cf.sonine_rate_a(alpha, d)
     qc = -cf.sonine_rate_d(alpha, d, a2)
@@ -143,7 +149,8 @@ class Branch:
 
     sign: int
     d_st: float
-    rhs: Callable = rhs_s   # G(alpha, Delta*, Y) of a state that starts with a2 (default: docs/theory.md#normal-solutions's six fields)
+    # G(alpha, Delta*, Y) of a state that starts with a2 (default: docs/theory.md#normal-solutions's six fields)
+    rhs: Callable = rhs_s
 
     def delta(self, x):
         """Delta*(x)."""

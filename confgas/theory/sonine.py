@@ -6,7 +6,8 @@ The scaled distribution is truncated after the K-th Sonine (Laguerre) polynomial
 
 (K = 2 is the seed's first Sonine approximation, K = 3 adds ``a3``).  The moments
 ``m_j = <x^j>`` obey ``dm_j/ds = -mu_j + j zeta* m_j`` with the collisional moments
-``mu_j = -int x^j J*[F, F] dc`` and ``zeta* = mu_1`` (docs/theory.md#homogeneous-state, docs/theory.md#sonine-coefficient-a2); inverting ``m(a)`` gives
+``mu_j = -int x^j J*[F, F] dc`` and ``zeta* = mu_1`` (docs/theory.md#homogeneous-state,
+docs/theory.md#sonine-coefficient-a2); inverting ``m(a)`` gives
 ``da/ds = F(Delta*, a)``.  The ``mu_j`` are quadratic in ``a``; their coefficients are exact
 quadratures (:mod:`confgas.theory.collision_integrals`).  ``linear=True`` (the default) drops
 every product of two Sonine coefficients (in ``mu_j`` and in ``zeta* m_j``), the seed's
@@ -19,7 +20,7 @@ either branch (the same convention as docs/theory.md#normal-solutions).
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from numpy.polynomial import laguerre
@@ -44,7 +45,7 @@ def _power(j):
     return np.eye(j + 1)[j]
 
 
-@lru_cache(maxsize=None)
+@cache
 def _moment_polynomials(j, K):
     """C[i, k] (polynomials in (beta, Delta*)) with ``int x^j J*[phi h_i, phi h_k] = sum a_i a_k C[i, k]``,
     h_0 = 1, h_i = L_{i+1} (i = 1..K-1)."""
@@ -61,7 +62,7 @@ def _moment_polynomials(j, K):
     return out
 
 
-@lru_cache(maxsize=None)
+@cache
 def _moment_map(K):
     """m_j = m0_j + R[j] . a for j = 0..K: m0_j = j!, R[j, k-2] = int phi x^j L_k (exact quadrature)."""
     m0 = np.array([math.factorial(j) for j in range(K + 1)], dtype=float)

@@ -1,6 +1,7 @@
 """Navier–Stokes coefficients from K-term Sonine solutions of the Chapman–Enskog equations.
 
-First order in gradients (docs/theory.md#transport-equations), in reduced form (``Phi`` the reduced f1 part, ``d/ds`` along
+First order in gradients (docs/theory.md#transport-equations), in reduced form (``Phi`` the reduced f1 part, ``d/ds``
+along
 the homogeneous trajectory, ``F = phi h``, ``h = 1 + sum_j a_j L_j`` the homogeneous
 distribution, ``L*`` the linearised operator built on it):
 
@@ -16,13 +17,15 @@ gives linear ODEs ``G de/ds = s - zeta* N e - Lambda e (+ ...)`` in the coeffici
 
     eta* = -(1/4) sum_ij int D_ij C_ij,   kappa* = -(1/2) sum_i int x c_i A_i,   mu* = same with B.
 
-K = 1 reproduces the seed's (ap.6)–(ap.8) with the collision frequencies of docs/theory.md#collision-frequencies (tested).
+K = 1 reproduces the seed's (ap.6)–(ap.8) with the collision frequencies of docs/theory.md#collision-frequencies
+(tested).
 ``L*`` and ``G, N`` are exact quadratures (:mod:`confgas.theory.collision_integrals`); ``Lambda``
-is linear in the a_j (as in docs/theory.md#collision-frequencies).  :class:`SonineCE` holds the projected matrices of one
+is linear in the a_j (as in docs/theory.md#collision-frequencies).  :class:`SonineCE` holds the projected matrices of
+one
 alpha as polynomials in Delta*.
 """
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from numpy.polynomial import laguerre
@@ -80,7 +83,7 @@ def _one(f):
     return ci.one_particle(f, N_NODES)
 
 
-@lru_cache(maxsize=None)
+@cache
 def one_particle_matrices(sector, K):
     """Gram G, scaling N (without the zeta* factor) and flux weights ell of a sector."""
     polys = radial_parts(sector, K)
@@ -107,7 +110,7 @@ def _h_polys(n_a):
     return [np.array([1.0])] + [_sonine(j) for j in range(2, n_a + 2)]
 
 
-@lru_cache(maxsize=None)
+@cache
 def collision_matrices(sector, K, n_a):
     """Lambda^(j)[k', k] (polynomials in beta, Delta*) with Lambda = sum_j a_j Lambda^(j), a_0 = 1:
     -<psi_k' | h_j(c1) chi_k(c2) + chi_k(c1) h_j(c2)>."""
@@ -127,7 +130,7 @@ def collision_matrices(sector, K, n_a):
     return out
 
 
-@lru_cache(maxsize=None)
+@cache
 def source_vectors(sector, K, n_a):
     """Source projections, linear in a_j (and p_j for grad T): returns arrays
     (s_a[j, k'], s_p[j, k'] or None, s_B[j, k'] or None) with a_0 = 1."""

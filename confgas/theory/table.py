@@ -26,9 +26,8 @@ from .. import __version__
 from ..io import atomic_h5
 from ..params import check_alpha, check_int, check_positive, check_range
 from . import closed_forms as cf
-from . import heating_tail, lookup
+from . import heating_tail, lookup, sonine_transport
 from . import normal_solutions as ns
-from . import sonine_transport
 
 FORMAT = 1  # bump when the file layout changes
 SONINE_MAX = sonine_transport.K_MAX
@@ -76,7 +75,8 @@ class TransportTable:
         alpha: coefficient of normal restitution, 0 < alpha <= 1.
         delta_range: (lo, hi), the Delta* interval lookups need; only the branches it touches
             are built (lo = 0 means "down to the HCS").  hi <= d_far.
-        d_far: start of the heating branch (docs/theory.md#normal-solutions convention, default :data:`~confgas.theory.normal_solutions.D_FAR`); below the Delta* where
+        d_far: start of the heating branch (docs/theory.md#normal-solutions convention, default
+        :data:`~confgas.theory.normal_solutions.D_FAR`); below the Delta* where
             its damping rates change sign (:func:`confgas.theory.heating_tail.limits`, 4.6 at
             alpha = 0.7), beyond which no normal solution exists.
         points: grid points per branch (uniform in the branch variable x).

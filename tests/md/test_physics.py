@@ -1,5 +1,6 @@
 """Kinetic-theory checks of the MD: Enskog collision rate, Haff's law, the Delta-model steady
-state (docs/theory.md#homogeneous-state, docs/theory.md#steady-state, docs/checkpoints.md), and detection of inelastic collapse."""
+state (docs/theory.md#homogeneous-state, docs/theory.md#steady-state, docs/checkpoints.md), and detection of inelastic
+collapse."""
 
 import math
 
@@ -105,7 +106,8 @@ def test_steady_temperature(steady_run):
 
 
 def test_steady_a2(steady_run):
-    """a2_st = -0.0800855 in the first Sonine approximation (docs/theory.md#sonine-coefficient-a2, docs/checkpoints.md). MD gives -0.094 ... -0.103
+    """a2_st = -0.0800855 in the first Sonine approximation (docs/theory.md#sonine-coefficient-a2,
+    docs/checkpoints.md). MD gives -0.094 ... -0.103
     (errors 0.001-0.004) for N = 500-2000 and n = 0.01-0.05, so it is not a density effect:
     the first-Sonine value is off by ~0.015, beyond the statistical error. The next coefficient is
     not small (a3 = -0.049(2) at n = 0.01), which is where the truncation error comes from.
@@ -121,7 +123,8 @@ def test_steady_a2(steady_run):
 def test_first_sonine_reference_by_monte_carlo():
     """The reference a2_st is the first-Sonine root of the fourth-moment balance. A direct Monte
     Carlo of the collision integrals with f0 = phi_M (1 + a2 S2), using the rule (2.1)-(2.2) in
-    reduced units, reproduces docs/theory.md#sonine-coefficient-a2's ratio B0/B1 at (alpha, Delta*_st) = (0.7, 0.22717): the
+    reduced units, reproduces docs/theory.md#sonine-coefficient-a2's ratio B0/B1 at (alpha, Delta*_st) = (0.7,
+    0.22717): the
     MD-theory gap of test_steady_a2 is the Sonine truncation, not a wrong coefficient.
     4e6 sampled collisions give an error of ~1e-3 on the ratio; tolerance 4e-3."""
     from confgas.theory import closed_forms as cf

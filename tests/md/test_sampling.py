@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 import pytest
 
-from confgas.md import EDMD, random_state
+from confgas.md import EDMD
 from confgas.md.observables import MODES, cos_sin_2pi, sample, unpack
 from confgas.md.scene import run_scene
 

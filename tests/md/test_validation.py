@@ -70,7 +70,8 @@ def test_mode_refuses(mode, match):
     [
         ({"N": 10, "density": 0.05, "alpha": 1, "tau_max": 1, "temperature": 2}, r"unknown md keys \['temperature'\]"),
         ({"N": 10, "density": 0.05, "alpha": 1, "tau_max": -1}, r"tau_max = \S+ is outside"),
-        ({"N": 10, "density": 0.05, "alpha": 1, "tau_max": 1, "delta": 1, "delta_star0": 1}, "either delta or delta_star0"),
+        ({"N": 10, "density": 0.05, "alpha": 1, "tau_max": 1, "delta": 1, "delta_star0": 1},
+         "either delta or delta_star0"),
         ({"N": 10, "density": 0.05, "alpha": 1, "tau_max": 1, "plots": ["fig9"]}, r"unknown plots \['fig9'\]"),
         ({"N": 10, "density": 0.05, "alpha": 1, "tau_max": 1, "plots": ["fig7"]}, "fig7 needs snapshots"),
     ],

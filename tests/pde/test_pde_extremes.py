@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from pde_helpers import linear_reference, relative_error, run_mode
 
 AMPS = dict(rho=1e-4, w_par=1e-4, w_perp=1e-4, theta=-1e-4)

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from pde_helpers import CASES, linear_reference, relative_error, run_mode
 
 S = np.linspace(0, 100, 26)

@@ -1,4 +1,5 @@
-"""The compiled right-hand sides against the plain-numpy reference (docs/hydrodynamics.md#nonlinear-equations), and conservation."""
+"""The compiled right-hand sides against the plain-numpy reference (docs/hydrodynamics.md#nonlinear-equations), and
+conservation."""
 
 import numpy as np
 import pytest
@@ -55,11 +56,11 @@ def fd_rhs_reference(u, h, d_h, table):
     out = np.array([0 * n, zeta_h / 2 * u[1], zeta_h / 2 * u[2],
                     zeta_h * u[3] - (n * np.sqrt(t) * c.zeta + c.zeta1 * div_c) * n * t / 2])
     for a in (0, 1):
-        def face(f):
-            return (f + shift(f, a)) / 2
+        def face(f):                     # called in this iteration only (so is grad)
+            return (f + shift(f, a)) / 2  # noqa: B023
 
         def grad(f, b):                  # d f/d x_b at the face normal to a
-            return (shift(f, a) - f) / h[a] if b == a else face(central(f, b))
+            return (shift(f, a) - f) / h[a] if b == a else face(central(f, b))  # noqa: B023
 
         nf, wf, tf = face(n), [face(w[0]), face(w[1])], face(t)
         dw = [[grad(w[i], j) for j in (0, 1)] for i in (0, 1)]          # dw[i][j] = d w_i/d x_j
@@ -126,7 +127,8 @@ def test_fd_rhs_converges_at_second_order():
 def test_run_conserves_mass_and_scales_momentum(scheme):
     """Over a nonlinear run (random fields, rms 0.1, plus a uniform flow 0.05 so sum M != 0):
     every RK stage conserves sum N, so the run does to round-off (1e-13); sum M follows the
-    scalar ODE dM/ds = (zeta*_H/2) M, i.e. M(s)/M(0) = Delta*_H(s)/Delta*_H(0) (docs/theory.md#homogeneous-state), to the
+    scalar ODE dM/ds = (zeta*_H/2) M, i.e. M(s)/M(0) = Delta*_H(s)/Delta*_H(0) (docs/theory.md#homogeneous-state), to
+    the
     step tolerance (1e-10 absolute; accepted 1e-8 relative)."""
     pde = ConfinedGasPDE(0.8, 0.01, scheme=scheme)
     grid = make_grid([20.0, 20.0], (16, 16))

@@ -6,9 +6,9 @@ back only at third order, so at amplitude 1e-3 the nonlinear correction is ~1e-6
 
 import numpy as np
 import pytest
+from pde_helpers import relative_error, run_mode
 
 from confgas.theory import shear_mode
-from pde_helpers import relative_error, run_mode
 
 STEPPERS = [("runge-kutta", {}), ("imex", {"tableau": "ars443"}), ("imex", {"tableau": "ark3"}),
             ("imex", {"tableau": "ark4"})]

@@ -16,7 +16,7 @@ xr = pytest.importorskip("xarray")
 
 def test_open_run_gives_modes_reference_totals_and_snapshots(short_run, short_scene):
     cfg = short_scene["pde"]
-    (lx, ly), (nx, ny) = cfg["box"], cfg["grid"]
+    lx, ly = cfg["box"]
     run = open_run(short_run)          # the folder; the file path gives the same
     xr.testing.assert_identical(run.modes, open_run(short_run / "pde.h5").modes)
     modes = run.modes

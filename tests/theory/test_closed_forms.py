@@ -95,7 +95,8 @@ def test_exact_limits():
 
 
 def test_sonine_relaxation_is_stable():
-    # F_a < 0 for all relevant (alpha, D) (docs/theory.md#sonine-coefficient-a2): a2 relaxes; -1.44 at alpha = 0.8, D = 0
+    # F_a < 0 for all relevant (alpha, D) (docs/theory.md#sonine-coefficient-a2): a2 relaxes; -1.44 at alpha = 0.8, D =
+    # 0
     assert cf.sonine_rate_a(0.8, 0.0) == pytest.approx(-1.44, abs=0.005)
     aa, dd = np.meshgrid(np.linspace(0.3, 1.0, 15), np.linspace(0.0, 1.0, 21))
     assert np.all(cf.sonine_rate_a(aa, dd) < 0)

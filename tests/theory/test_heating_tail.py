@@ -38,7 +38,8 @@ def test_expansion_converges_to_the_closed_forms(alpha):
 @pytest.mark.parametrize("alpha", ALPHAS)
 def test_expansion_solves_the_transport_odes(alpha):
     """The expansion of eta*, kappa*, mu*, eps is the solution regular at infinity: the residual
-    of (zeta* D/2) dY/dD = G(D, Y) (docs/theory.md#normal-solutions, normal_solutions.rhs_s), relative to the source term
+    of (zeta* D/2) dY/dD = G(D, Y) (docs/theory.md#normal-solutions, normal_solutions.rhs_s), relative to the source
+    term
     of each equation, is O(1/Delta*): below C/Delta* with one C = 200 at both 1e3 and 1e4 (the
     neglected coefficients, as above: measured <= 2 for eta*, kappa*, mu*, 123 for eps)."""
     for d in (1e3, 1e4):

@@ -73,8 +73,8 @@ def test_collision_integrals_against_monte_carlo(mc_collision_integral, alpha, d
             for k, hk in enumerate(polys):
                 exact = ci.evaluate(C[i, k], alpha, d)
                 mean, se = mc_collision_integral(
-                    lambda cx, cy: [ci.radial(np.eye(j + 1)[j], cx * cx + cy * cy)],
-                    lambda x1, y1, x2, y2: [ci.radial(hi, x1**2 + y1**2) * ci.radial(hk, x2**2 + y2**2)],
+                    lambda cx, cy: [ci.radial(np.eye(j + 1)[j], cx * cx + cy * cy)],  # noqa: B023 (called here)
+                    lambda x1, y1, x2, y2: [ci.radial(hi, x1**2 + y1**2) * ci.radial(hk, x2**2 + y2**2)],  # noqa: B023
                     alpha, d, samples=200_000, seed=10 * j + 3 * i + k)
                 # 4.5 standard errors: 27 x 2 comparisons stay below a 1e-3 false-alarm rate
                 assert abs(mean - exact) < 4.5 * se, (j, i, k, mean, se, exact)

@@ -17,7 +17,8 @@ ETA0, KAPPA0 = 1 / (2 * cf.SQRT_2PI), 2 / cf.SQRT_2PI   # elastic first-Sonine v
 
 def test_one_term_reproduces_the_seed_equations():
     # K = 1: d eta*/ds, d kappa*/ds, d mu*/ds of the projected equations equal (ap.6)-(ap.8) with the
-    # collision frequencies of docs/theory.md#collision-frequencies (derived independently, symbolically) at random states;
+    # collision frequencies of docs/theory.md#collision-frequencies (derived independently, symbolically) at random
+    # states;
     # both sides are exact arithmetic: rounding only
     rng = np.random.default_rng(3)
     for alpha, d, a2, p in zip(rng.uniform(0.4, 1, 12), rng.uniform(0, 1, 12), rng.uniform(-0.2, 0.2, 12),
@@ -64,15 +65,17 @@ def test_collision_matrices_against_monte_carlo(mc_collision_integral, sector, K
             for k, q in enumerate(polys):
                 exact = -ci.evaluate(C[j, kp, k], alpha, d)
                 mean, se = mc_collision_integral(
-                    lambda cx, cy: st._trial(sector, p, cx, cy),
-                    lambda x1, y1, x2, y2: [ci.radial(h, x1**2 + y1**2) * b + a * ci.radial(h, x2**2 + y2**2)
-                                            for a, b in zip(st._trial(sector, q, x1, y1), st._trial(sector, q, x2, y2))],
+                    lambda cx, cy: st._trial(sector, p, cx, cy),  # noqa: B023 (called in this iteration)
+                    lambda x1, y1, x2, y2: [ci.radial(h, x1**2 + y1**2) * b + a * ci.radial(h, x2**2 + y2**2)  # noqa: B023
+                                            for a, b in zip(st._trial(sector, q, x1, y1),  # noqa: B023
+                                                            st._trial(sector, q, x2, y2))],  # noqa: B023
                     alpha, d, samples=200_000, seed=100 * j + 10 * kp + k)
                 assert abs(mean - exact) < 4.5 * se, (sector, j, kp, k, mean, se, exact)
 
 
 def test_steady_eta_of_the_seed_and_beyond():
-    # terms = 1 on the first-Sonine homogeneous state (K_hom = 2) is docs/theory.md#limiting-values's eta_st = 1/(2 nu_eta)
+    # terms = 1 on the first-Sonine homogeneous state (K_hom = 2) is docs/theory.md#limiting-values's eta_st = 1/(2
+    # nu_eta)
     ref = ns.steady_state(0.7)
     assert st.steady_eta(0.7, K_hom=2, terms=1) == pytest.approx(ref.y[2], rel=1e-10)
     # more terms raise eta_st by 2-4 % (docs/approximations.md: MD runs 2-3 % above the first-Sonine value)

@@ -14,7 +14,8 @@ from confgas.theory import normal_solutions as ns
 
 
 def direct_solution(alpha, targets, branch):
-    """docs/theory.md#normal-solutions's recommended algorithm, written independently of the table: integrate the augmented
+    """docs/theory.md#normal-solutions's recommended algorithm, written independently of the table: integrate the
+    augmented
     system in s (Radau), stop with an event at each target Delta*, return Y there."""
     st = ns.steady_state(alpha)
     if branch == "cooling":
