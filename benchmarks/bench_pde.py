@@ -221,30 +221,32 @@ def step_limit_section(k=12.6, methods=("ars443", "ark4", "ext4", "ext5")):
     an 8^2 grid of side 2 pi/k, unstable where the k-mode of a 1e-9 perturbation grows 10x in ten
     steps (every mode at this k is damped in the equations)."""
     from confgas.pde import mode_amplitudes as modes
-    steps = (0.025, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6)
+    steps = 0.025 * 2 ** (np.arange(17) / 2)   # 0.025 ... 6.4
     lines = ["## What limits the step on fine grids", "", step_limit_section.__doc__.split("\n\n")[0].replace(
         "\n   ", "") + ".", "", "| method | " + " | ".join(f"w = {w}" for w in (0.0, 0.25, 0.5)) + " |",
         "|---|---|---|---|"]
     pde = ConfinedGasPDE(SCALE["alpha"], SCALE["d0"])
     grid = make_grid([2 * np.pi / k] * 2, (8, 8))
+    homogeneous = initial.with_modes(grid, [])
+    pert = initial.with_modes(grid, [dict(k=k, rho=1e-9, w_par=1e-9, theta=1e-9)]).data - homogeneous.data
     for name in methods:
         row = []
         for w in (0.0, 0.25, 0.5):
             base = initial.from_primitives(grid, 0.0, w, 0.0, 0.0).data
-            pert = initial.with_modes(grid, [dict(k=k, rho=1e-9, w_par=1e-9, theta=1e-9)]).data - 1 * 0
-            pert = pert - initial.with_modes(grid, []).data
             stable = 0.0
             for dt in steps:
-                state = initial.with_modes(grid, []).copy(data=base + pert)
+                state = homogeneous.copy()
+                state.data[...] = base + pert
+                start = np.abs(modes(state.data, grid, [(k, 0)])).max()
                 try:
                     out = pde.solve(state, 10 * dt, tracker=None, solver="imex", adaptive=False, dt=dt, tableau=name)
-                    grown = np.abs(modes(out.data - base, grid, [(k, 0)])).max() > 1e-8
+                    grown = np.abs(modes(out.data, grid, [(k, 0)])).max() > 10 * start
                 except Exception:
                     grown = True
                 if grown:
                     break
                 stable = dt
-            row.append(f"{stable:g}" if stable < steps[-1] else f">= {steps[-1]:g}")
+            row.append(f"{stable:.3g}" if stable < steps[-1] else f">= {steps[-1]:.3g}")
         lines.append(f"| {name} | " + " | ".join(row) + " |")
         print(lines[-1], flush=True)
     return lines
