@@ -43,11 +43,12 @@ L-stable; the filter is Hairer & Wanner's, IV.8) and measured in the max norm in
 err^(-1/(q+1))))`` with q the embedded order; rejected steps do not grow.
 
 What limits the step on fine grids is then the explicit advection of the finest modes by the
-flow (sound is implicit): frozen coefficients about a uniform state moving at speed w, at
-k = 12.6/l (the top of a 128^2 grid of side 20 l), every method is stable at w = 0 for all dt
-<= 1.6, and at w = 0.5 unstable from dt = 0.1 (ARS(4,4,3)), 0.2 (ext4), 0.4 (ext5)
-(``benchmarks/results/bench_pde_scale.md``): an advective CFL limit dt ~ C/(w k_max), whose
-constant C per right-hand side is what tells the methods apart at 256^2 and beyond.
+flow (sound is implicit): for a mode at k = 12.6/l (the top of a 128^2 grid of side 20 l) on a
+uniform state moving at speed w, every method is stable at w = 0 for all dt <= 6.4, while at
+w = 0.25 and 0.5 the largest stable steps are 0.4, 0.2 (ARS(4,4,3)) and 0.4-0.57, 0.28 (ARK4,
+ext4, ext5) (``benchmarks/results/bench_pde_scale.md``): an advective limit dt w k_max <~ 1.3-1.8,
+so ~N steps on an N^2 grid once it binds, where per right-hand side ARS(4,4,3) (4 per step) goes
+furthest; below it the step is set by accuracy, where the higher orders go furthest.
 
 Tableaux: ARS(4,4,3) of Ascher, Ruuth & Spiteri, Appl. Numer. Math. 25, 151 (1997), order 3,
 with an embedded order-2 solution from its first four stages (minimal-norm weights); ARK3(2)4L[2]SA
