@@ -47,7 +47,8 @@ def make_state(grid, n, m, e) -> FieldCollection:
 
 
 class ConfinedGasPDE(PDEBase):
-    """Scaled nonlinear Navier–Stokes equations of the Delta model (docs/hydrodynamics.md#scaled-conservative-equations, seed (2.12)–(2.16)).
+    """Scaled nonlinear Navier–Stokes equations of the Delta model
+    (docs/hydrodynamics.md#scaled-conservative-equations, seed (2.12)–(2.16)).
 
     Args:
         alpha: coefficient of normal restitution, 0 < alpha <= 1.

@@ -5,11 +5,12 @@ functions of the single variable ``D = Delta*_H/sqrt(T~)``.  :func:`resample` ev
 (:func:`confgas.theory.lookup.coefficients`) on a uniform grid in D spanning the cells' range
 (spacing <= ``H_D``), takes the node slopes from fifth-order finite differences and stores one
 cubic per interval (Hermite data in the power basis: evaluated inline in three multiply-adds per
-field, 4x faster per cell than calling :func:`confgas.theory.lookup.hermite`, measured).  It checks every interval at its midpoint against
-the table; near the steady state Delta*_st, where the normal solutions are only finitely smooth
-(docs/theory.md), it halves the spacing while more than two intervals fail, and the cells of the
-intervals that still exceed ``RTOL`` of the field's scale are looked up directly.  Per cell :func:`prefactors` then costs one square root, one
-division and five cubics, ~10 ns, against ~0.2 µs for a direct lookup (measured in
+field, 4x faster per cell than calling :func:`confgas.theory.lookup.hermite`, measured).  It
+checks every interval at its midpoint against the table; near the steady state Delta*_st, where
+the normal solutions are only finitely smooth (docs/theory.md), it halves the spacing while more
+than two intervals fail, and the cells of the intervals that still exceed ``RTOL`` of the
+field's scale are looked up directly.  Per cell :func:`prefactors` then costs one square root,
+one division and five cubics, ~10 ns, against ~0.2 µs for a direct lookup (measured in
 ``benchmarks/bench_pde.py``).
 
 The prefactors are those of the reduced equations (docs/hydrodynamics.md):
