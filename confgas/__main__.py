@@ -34,11 +34,10 @@ def run_paper(out):
 
     start, lines = time.perf_counter(), ["# The seed's Figs. 1-8", ""]
     for name, folder in cli.PAPER.items():
-        scene, _ = cli.read_scene(name, folder)
         if folder == "md/scenes":        # one trajectory for Figs. 5-8; a rerun only redraws them
-            run_md(scene, out / name, progress=False, reuse=[out / name])
+            run_md(cli.read_scene(name, folder)[0], out / name, progress=False, reuse=[out / name])
         else:
-            run_scene({"name": name, **scene}, out / name)
+            run_scene(cli.find_scene(name, folder), out / name)
         lines += [f"* {name}/{png.name}" for png in sorted((out / name).glob("*.png"))]
     lines += ["", f"Wall time {time.perf_counter() - start:.0f} s."]
     (out / "summary.md").write_text("\n".join(lines) + "\n")
@@ -56,8 +55,7 @@ def run(args):
         else:
             from .analysis import run_scene
 
-            scene, scene_name = cli.read_scene(name, "scenes", args.set)
-            outdir = run_scene({"name": scene_name, **scene}, cli.output_dir(args.out, scene_name))
+            outdir = run_scene(cli.find_scene(name, "scenes"), args.out, overrides=args.set)   # out/<name>/
         print(f"{name}: wrote {outdir}")
         print((outdir / "summary.md").read_text(), end="")
 

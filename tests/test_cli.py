@@ -168,3 +168,19 @@ def test_run_paper_draws_figures_1_to_8_from_one_md_run(tmp_path, capsys):
         assert h5["parameters"].attrs["N"] == 2000 and h5["parameters"].attrs["tau_max"] == 400
     assert "Wall time" in (tmp_path / "summary.md").read_text()
     assert main(["run", "paper", "--set", "model.alpha=0.5"]) == 2
+
+
+def test_pde_fields_file_is_found_beside_the_scene(tmp_path, monkeypatch):
+    """A relative ``fields`` name in a scene file means the file beside it, from any working
+    directory (a --set value stays relative to the working directory)."""
+    import numpy as np
+
+    scenes = tmp_path / "scenes"
+    scenes.mkdir()
+    np.savez(scenes / "start.npz", rho=np.full((8, 8), 1e-3), w_x=np.zeros((8, 8)), w_y=np.zeros((8, 8)),
+             theta=np.zeros((8, 8)))
+    (scenes / "from_fields.toml").write_text('alpha = 0.9\ndelta_star0 = 1e-3\n[pde]\nt_end = 0.2\nk0 = 0.2\n'
+                                             'grid = [8, 8]\nprogress = false\nfields = "start.npz"\n')
+    monkeypatch.chdir(tmp_path)
+    assert exit_status("confgas.pde", ["scenes/from_fields.toml"]) == 0
+    assert Path("out/from_fields/pde.h5").exists()

@@ -27,8 +27,14 @@ def parse_args(argv=None):
 
 
 def build_scene(args) -> dict:
-    """The scene of the command line: its file (or none) with the ``--set`` overrides."""
-    scene = cli.read_scene(args.scene, "pde/scenes")[0] if args.scene else {}
+    """The scene of the command line: its file (or none), a relative ``fields`` name in it taken
+    beside the file, then the ``--set`` overrides (relative to the working directory)."""
+    if not args.scene:
+        return cli.apply_overrides({}, args.set, table="pde")
+    scene = cli.read_scene(args.scene, "pde/scenes")[0]
+    table = scene.get("pde", scene)
+    if isinstance(table.get("fields"), str):
+        table["fields"] = str(cli.find_scene(args.scene, "pde/scenes").resolve().parent / table["fields"])
     return cli.apply_overrides(scene, args.set, table="pde")
 
 
