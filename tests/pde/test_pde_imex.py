@@ -210,3 +210,31 @@ def test_solver_leaves_py_pde_registry_alone_and_refuses_other_pdes():
     state = pde.ScalarField.random_uniform(pde.UnitGrid([8]))
     with pytest.raises(ValueError, match="ConfinedGasPDE"):
         pde.DiffusionPDE().solve(state, 0.01, solver=imex.solver_class())
+
+
+def grid_scale_growth(tableau, w, dt, k=12.6, steps=10):
+    """Growth over ``steps`` fixed steps of a 1e-9 mode at wavenumber k (the top of a 128^2 grid
+    of side 20) on a uniform state moving at speed w along k (8^2 grid of side 2 pi/k); inf if the
+    run goes unphysical."""
+    pde = ConfinedGasPDE(0.8, 0.02)
+    grid = make_grid([2 * np.pi / k] * 2, (8, 8))
+    homogeneous = initial.with_modes(grid, [])
+    state = homogeneous.copy()
+    state.data[...] = (initial.from_primitives(grid, 0.0, w, 0.0, 0.0).data
+                       + initial.with_modes(grid, [dict(k=k, rho=1e-9, w_par=1e-9, theta=1e-9)]).data
+                       - homogeneous.data)
+    start = np.abs(mode_amplitudes(state.data, grid, [(k, 0)])).max()
+    try:
+        out = pde.solve(state, steps * dt, tracker=None, solver="imex", adaptive=False, dt=dt, tableau=tableau)
+    except Exception:   # UnphysicalStateError: the perturbation blew up
+        return np.inf
+    return np.abs(mode_amplitudes(out.data, grid, [(k, 0)])).max() / start
+
+
+@pytest.mark.parametrize("tableau", ["ars443", "ext4"])
+def test_step_limit_on_fine_grids_is_advective(tableau):
+    """The module docstring's statement: a grid-scale mode (k = 12.6, every mode there is damped)
+    stays bounded at dt = 3.2 on a state at rest, sound and diffusion being implicit, but grows
+    at dt = 0.8 on the same state moving at w = 0.5 (dt w k = 5, beyond the advective limit)."""
+    assert grid_scale_growth(tableau, 0.0, 3.2) < 1.0
+    assert grid_scale_growth(tableau, 0.5, 0.8) > 10.0
