@@ -19,11 +19,16 @@ sources, P the dissipative (stress, heat, Dufour) fluxes (:data:`confgas.pde.wen
 
     u_new = P(dt/2) o H(dt) o P(dt/2) u,
 
-H by the SSP-RK3 above on the Euler part alone (step: ``cfl`` x its time-step condition, which
-no longer contains the diffusive limit), P by RKL2 super-time-stepping (:mod:`.rkl`) with as
-many stages as its stability needs (forward-Euler limit :data:`FE_DIFFUSION_NUMBER` h^2/max(nu,
-chi)); a P stage that is unphysical halves the step.  Second order in time; the diffusive limit
-~h^2 is replaced by the advective one ~h at the cost of ~sqrt(limit ratio) cheap P stages.
+with the P halves of successive steps merged (P(a) P(b) = P(a + b); only the interval's last half
+is applied alone).  H: the four-stage SSP(4,3) of Spiteri & Ruuth (SIAM J. Numer. Anal. 40, 469
+(2002); third order, SSP coefficient 2, so twice the step of one limited Euler step for 4/3 of
+SSP-RK3's evaluations), on the Euler part alone, so its time-step condition has no diffusive
+limit; step ``cfl`` x that bound.  P: RKL2 super-time-stepping (:mod:`.rkl`) with as many stages as
+its stability needs (forward-Euler limit :data:`FE_DIFFUSION_NUMBER` h^2/max(nu, chi)); an
+unphysical P stage halves the step.  Second order in time; the diffusive limit ~h^2 is replaced
+by the advective one ~h, at the cost of ~2 sqrt(dt/dt_FE) evaluations of P per step (cheaper than
+one of H).  Positivity: H keeps N > 0 and T~ > 0 as above; P changes no N and its stages are
+checked.
 """
 
 import functools
@@ -36,9 +41,13 @@ from . import rkl, weno
 
 SOLVER_NAME = "confgas-ssp-rk3"             # py-pde registry names (unique to this package)
 SPLIT_SOLVER_NAME = "confgas-ssp-rk3-rkl2"
-STAGES = ((0.0, 1.0, 0.0), (0.75, 0.25, 1.0), (1.0 / 3.0, 2.0 / 3.0, 0.5))   # (a, b, c): a u + b E(stage, s + c dt)
-FE_DIFFUSION_NUMBER = 0.12   # forward-Euler limit of P: dt <= 0.12 h^2/max(nu, chi); its largest eigenvalue is
-                             # ~12.7 nu/h^2 (weno.DIFFUSION_NUMBER), 2/12.7 = 0.157, with the same 0.76 margin
+# SSP tableaux (stages, h): stage = a u + b E(previous stage, h dt) at s + c dt, E the limited Euler step
+SSP33 = (((0.0, 1.0, 0.0), (0.75, 0.25, 1.0), (1.0 / 3.0, 2.0 / 3.0, 0.5)), 1.0)    # Shu-Osher, SSP coefficient 1
+SSP43 = (((0.0, 1.0, 0.0), (0.0, 1.0, 0.5), (2.0 / 3.0, 1.0 / 3.0, 1.0), (0.0, 1.0, 0.5)), 0.5)   # coefficient 2
+FE_DIFFUSION_NUMBER = 0.14   # forward-Euler limit of P: dt <= 0.14 h^2/max(nu, chi); its largest eigenvalue is
+                             # 10.9 chi/h^2 (measured, homogeneous state: the heat-flux stencil's symbol
+                             # 2 (56/24)^2), ~12.7 nu/h^2 for the stress (weno.DIFFUSION_NUMBER): 2/12.7 = 0.157,
+                             # with a 10 % margin
 
 
 class _SSPSolver:
@@ -82,7 +91,7 @@ class _SSPSolver:
         if self.split:
             self.info["rkl_stages"] = OnlineStatistics()
         stage, new = np.empty_like(state.data), np.empty_like(state.data)
-        half, mid = np.empty_like(state.data), np.empty_like(state.data)
+        half = np.empty_like(state.data)
         parts = weno.EULER if self.split else weno.ALL
 
         def reference(t):
@@ -96,17 +105,23 @@ class _SSPSolver:
             return UnphysicalStateError(f"{eq.CAUSES.get(status, 'unphysical state')} in an SSP-RK3 stage",
                                         time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
 
-        def ssp_rk3(u, t, dt, dt_max, out):
-            """One SSP-RK3 step of ``parts`` into ``out`` (``dt < 0``: |dt| x the bound at ``u``,
-            at most ``dt_max``); returns ``(status, where, time and input of the failed stage, dt)``."""
+        def ssp_step(u, t, dt, dt_max, out, tableau):
+            """One SSP step of ``parts`` into ``out`` (``dt < 0``: |dt| x the bound at ``u`` over the
+            tableau's Euler fraction, at most ``dt_max``); returns ``(status, where, time and input
+            of the failed stage, dt)``."""
+            stages, fraction = tableau
             current = u
-            for a, b, c in STAGES:
-                status, where, dt = disc.positive_euler_step(current, dt, *reference(t + c * dt), stage, parts)
-                if status == eq.OK and dt > dt_max:     # the last step of the interval
-                    dt = dt_max
-                    status, where, dt = disc.positive_euler_step(current, dt, *reference(t), stage, parts)
+            for a, b, c in stages:
+                status, where, step = disc.positive_euler_step(current, dt * fraction if dt > 0 else dt,
+                                                               *reference(t + c * max(dt, 0.0)), stage, parts)
+                if status == eq.OK and dt < 0:              # the first stage set the step
+                    dt = step / fraction
+                    if dt > dt_max:                         # the last step of the interval
+                        dt = dt_max
+                        status, where, _ = disc.positive_euler_step(current, dt * fraction, *reference(t),
+                                                                    stage, parts)
                 if status != eq.OK:
-                    return status, where, t + c * dt, current, dt
+                    return status, where, t + c * max(dt, 0.0), current, (dt if dt > 0 else step / fraction)
                 out[...] = a * u + b * stage
                 current = out
             return eq.OK, -1, t, u, dt
@@ -131,35 +146,35 @@ class _SSPSolver:
                 status, where = eq.primitives(out, stage)
             return status, (bad[0] if bad else where if status != eq.OK else -1)
 
-        def strang(u, t, dt, dt_max, out):
-            """``P(dt/2) H(dt) P(dt/2)`` into ``out`` (``dt < 0``: |dt| x the bound of H at
-            ``u``), as :func:`ssp_rk3`; an unphysical P stage counts as a too large step."""
+        def strang(u, t, dt, dt_max, out, pending):
+            """``H(dt) P(pending + dt/2)`` into ``out``: the Strang step with the second half of the
+            previous step's P (``pending``) merged into this one's first (``dt < 0``: |dt| x the
+            bound of H at ``u``); returns as :func:`ssp_step`, an unphysical P stage as a too
+            large step."""
             if dt < 0.0:
                 status, where, bound, _ = disc.step_bounds(u, *reference(t))
                 if status != eq.OK:
                     return status, where, t, u, dt
-                dt = -dt * bound
+                dt = -dt * bound / SSP43[1]
             dt = min(dt, dt_max)
-            status, where = dissipate(u, t, 0.5 * dt, half)
+            status, where = dissipate(u, t - pending, pending + 0.5 * dt, half)
             if status != eq.OK:
                 return weno.STEP_TOO_LARGE, where, t, u, dt
-            status, where, t_fail, u_fail, _ = ssp_rk3(half, t, dt, dt, mid)
-            if status != eq.OK:
-                return status, where, t_fail, u_fail, dt
-            status, where = dissipate(mid, t + 0.5 * dt, 0.5 * dt, out)
-            if status != eq.OK:
-                return weno.STEP_TOO_LARGE, where, t + 0.5 * dt, mid, dt
-            return eq.OK, -1, t, u, dt
+            status, where, t_fail, u_fail, _ = ssp_step(half, t, dt, dt, out, SSP43)
+            return status, where, t_fail, u_fail, dt
 
-        attempt = strang if self.split else ssp_rk3
+        def plain(u, t, dt, dt_max, out, pending):
+            return ssp_step(u, t, dt, dt_max, out, SSP33)
+
+        attempt = strang if self.split else plain
 
         def inner(state_data, t_start, t_end):
             u = np.array(state_data)
-            t = t_start
+            t, pending = t_start, 0.0     # P(pending) is still to be applied to u (split solver)
             while t_end - t > 1e-12 * max(1.0, abs(t_end)):
                 dt = -self.cfl if self.adaptive else float(self.info["dt"])
                 while True:
-                    status, where, t_fail, u_fail, dt = attempt(u, t, dt, t_end - t, new)
+                    status, where, t_fail, u_fail, dt = attempt(u, t, dt, t_end - t, new, pending)
                     if status == eq.OK:
                         break
                     if status != weno.STEP_TOO_LARGE:
@@ -177,8 +192,14 @@ class _SSPSolver:
                         time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
                 u[...] = new
                 t += dt
+                pending = 0.5 * dt if self.split else 0.0
                 self.info["steps"] += 1
                 self.info["dt_statistics"].add(dt)
+            if pending > 0.0:
+                status, where = dissipate(u, t - pending, pending, new)
+                if status != eq.OK:
+                    raise fail(status, where, t - pending, u)
+                u[...] = new
             pde.check(u, t, grid)
             state_data[...] = u
             return t

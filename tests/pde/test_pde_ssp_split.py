@@ -31,18 +31,19 @@ def test_split_solver_is_second_order_in_time():
 
 def test_split_solver_keeps_the_accuracy_and_drops_the_diffusive_limit():
     """Smooth nonlinear check to s = 10 against spectral 32^2 (test_pde_weno): the split solver's
-    error on 16^2 is near that of ssp-rk3 (measured 5.7e-4 against 5.1e-4: the splitting error at
-    the advective bound adds 13 %; accepted within 25 %).  On 64^2
+    error on 16^2 is within 2x that of ssp-rk3 (measured 8.3e-4 against 5.1e-4: at dt ~ 1, twice
+    ssp-rk3's step, the second-order splitting error adds ~3e-4; it falls as dt^2 ~ h^2, below
+    the grid differences of the clustering runs).  On 64^2
     (h = 0.625: the diffusive limit 0.15 h^2/chi of ssp-rk3 is below the advective one) it takes
-    at least 2x fewer steps to s = 1 (measured 8 against 18; deterministic, the ratio grows as 1/h)."""
+    at least 3x fewer steps to s = 1 (measured 4 against 18; deterministic, the ratio grows as 1/h)."""
     ref = smooth_nonlinear_run("spectral", 32, "runge-kutta")
     err_split = np.abs(smooth_nonlinear_run("weno", 16, SPLIT) - ref).max()
     err_ssp = np.abs(smooth_nonlinear_run("weno", 16, "ssp-rk3") - ref).max()
     print("16^2 errors: split", err_split, "ssp-rk3", err_ssp)
-    assert abs(err_split / err_ssp - 1) < 0.25, (err_split, err_ssp)
+    assert err_split < 2 * err_ssp, (err_split, err_ssp)
     steps = [smooth_final(solver, n=64, s_end=1.0)[1]["solver"]["steps"] for solver in (SPLIT, "ssp-rk3")]
     print("steps split, ssp-rk3", steps)
-    assert 2 * steps[0] <= steps[1], steps
+    assert 3 * steps[0] <= steps[1], steps
 
 
 def test_split_solver_keeps_n_and_t_positive_through_a_cold_collision():
