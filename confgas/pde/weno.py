@@ -119,14 +119,14 @@ def hllc(a, nl, wxl, wyl, tl, nr, wxr, wyr, tr):
 
 
 @njit(cache=True)
-def _face_state(prim, i, j, di, dj, sign, q):
+def _face_state(prim, wx, wy, i, j, di, dj, sign, q):
     """Fill ``q`` with the WENO-Z face state of cell (i, j) on its ``sign`` side along (di, dj),
-    scaled toward the cell's state if its N or T~ is below FACE_FLOOR of the cell's."""
-    nx, ny = prim.shape[1], prim.shape[2]
-    im2, jm2 = (i - 2 * sign * di) % nx, (j - 2 * sign * dj) % ny
-    im1, jm1 = (i - sign * di) % nx, (j - sign * dj) % ny
-    ip1, jp1 = (i + sign * di) % nx, (j + sign * dj) % ny
-    ip2, jp2 = (i + 2 * sign * di) % nx, (j + 2 * sign * dj) % ny
+    scaled toward the cell's state if its N or T~ is below FACE_FLOOR of the cell's
+    (``wx``, ``wy``: :func:`wrap` tables)."""
+    im2, jm2 = wx[3 - 2 * sign * di, i], wy[3 - 2 * sign * dj, j]
+    im1, jm1 = wx[3 - sign * di, i], wy[3 - sign * dj, j]
+    ip1, jp1 = wx[3 + sign * di, i], wy[3 + sign * dj, j]
+    ip2, jp2 = wx[3 + 2 * sign * di, i], wy[3 + 2 * sign * dj, j]
     for f in range(4):
         q[f] = weno5z(prim[f, im2, jm2], prim[f, im1, jm1], prim[f, i, j], prim[f, ip1, jp1], prim[f, ip2, jp2])
     theta = 1.0
@@ -140,29 +140,42 @@ def _face_state(prim, i, j, di, dj, sign, q):
 
 
 @njit(cache=True)
-def central_derivatives(prim, dx, dy, dw):
-    """``dw[b, f]``: fourth-order central d omega_f/dx_b per cell (f = 0: x, 1: y)."""
-    nx, ny = prim.shape[1], prim.shape[2]
-    for f in range(2):
-        for i in range(nx):
-            for j in range(ny):
-                dw[0, f, i, j] = (prim[1 + f, (i - 2) % nx, j] - 8 * prim[1 + f, (i - 1) % nx, j]
-                                  + 8 * prim[1 + f, (i + 1) % nx, j] - prim[1 + f, (i + 2) % nx, j]) / (12 * dx)
-                dw[1, f, i, j] = (prim[1 + f, i, (j - 2) % ny] - 8 * prim[1 + f, i, (j - 1) % ny]
-                                  + 8 * prim[1 + f, i, (j + 1) % ny] - prim[1 + f, i, (j + 2) % ny]) / (12 * dy)
+def wrap(n):
+    """Periodic neighbour table: ``wrap(n)[3 + d, i] = (i + d) % n`` for d = -3 .. 3 (a load
+    instead of an integer division in the stencil loops)."""
+    table = np.empty((7, n), dtype=np.int64)
+    for d in range(-3, 4):
+        for i in range(n):
+            table[3 + d, i] = (i + d) % n
+    return table
 
 
 @njit(cache=True)
-def _dissipative_flux(prim, coef, dw, a, i, j, dx, dy):
+def central_derivatives(prim, dx, dy, dw):
+    """``dw[b, f]``: fourth-order central d omega_f/dx_b per cell (f = 0: x, 1: y)."""
+    nx, ny = prim.shape[1], prim.shape[2]
+    wx, wy = wrap(nx), wrap(ny)
+    for f in range(2):
+        for i in range(nx):
+            im2, im1, ip1, ip2 = wx[1, i], wx[2, i], wx[4, i], wx[5, i]
+            for j in range(ny):
+                jm2, jm1, jp1, jp2 = wy[1, j], wy[2, j], wy[4, j], wy[5, j]
+                dw[0, f, i, j] = (prim[1 + f, im2, j] - 8 * prim[1 + f, im1, j]
+                                  + 8 * prim[1 + f, ip1, j] - prim[1 + f, ip2, j]) / (12 * dx)
+                dw[1, f, i, j] = (prim[1 + f, i, jm2] - 8 * prim[1 + f, i, jm1]
+                                  + 8 * prim[1 + f, i, jp1] - prim[1 + f, i, jp2]) / (12 * dy)
+
+
+@njit(cache=True)
+def _dissipative_flux(prim, coef, dw, wx, wy, a, i, j, dx, dy):
     """Stress, heat and Dufour fluxes through the face between cell (i, j) and its upper
     neighbour along axis ``a``, fourth order (module docstring)."""
-    nx, ny = prim.shape[1], prim.shape[2]
     di, dj = (1, 0) if a == 0 else (0, 1)
     h = dx if a == 0 else dy
-    c0 = ((i - di) % nx, (j - dj) % ny)
+    c0 = (wx[3 - di, i], wy[3 - dj, j])
     c1 = (i, j)
-    c2 = ((i + di) % nx, (j + dj) % ny)
-    c3 = ((i + 2 * di) % nx, (j + 2 * dj) % ny)
+    c2 = (wx[3 + di, i], wy[3 + dj, j])
+    c3 = (wx[3 + 2 * di, i], wy[3 + 2 * dj, j])
 
     def interp(v0, v1, v2, v3):
         return (-v0 + 9.0 * v1 + 9.0 * v2 - v3) / 16.0
@@ -200,23 +213,24 @@ def _axis_fluxes(prim, coef, dw, a, dx, dy, parts, g):
     di, dj = (1, 0) if a == 0 else (0, 1)
     ql, qr = np.empty(4), np.empty(4)
     f = np.zeros((4, nx, ny))
+    wx, wy = wrap(nx), wrap(ny)
     for i in range(nx):
         for j in range(ny):
             if parts != DISSIPATIVE:
-                k, l = (i + di) % nx, (j + dj) % ny
-                _face_state(prim, i, j, di, dj, 1, ql)
-                _face_state(prim, k, l, di, dj, -1, qr)
+                k, l = wx[3 + di, i], wy[3 + dj, j]
+                _face_state(prim, wx, wy, i, j, di, dj, 1, ql)
+                _face_state(prim, wx, wy, k, l, di, dj, -1, qr)
                 f[0, i, j], f[1, i, j], f[2, i, j], f[3, i, j] = hllc(a, ql[0], ql[1], ql[2], ql[3],
                                                                       qr[0], qr[1], qr[2], qr[3])
             if parts != EULER:
-                gmx, gmy, ge = _dissipative_flux(prim, coef, dw, a, i, j, dx, dy)
+                gmx, gmy, ge = _dissipative_flux(prim, coef, dw, wx, wy, a, i, j, dx, dy)
                 f[1, i, j] += gmx
                 f[2, i, j] += gmy
                 f[3, i, j] += ge
     for v in range(4):
         for i in range(nx):
             for j in range(ny):
-                lo, hi = f[v, (i - di) % nx, (j - dj) % ny], f[v, (i + di) % nx, (j + dj) % ny]
+                lo, hi = f[v, wx[3 - di, i], wy[3 - dj, j]], f[v, wx[3 + di, i], wy[3 + dj, j]]
                 g[v, i, j] = (26.0 * f[v, i, j] - lo - hi) / 24.0
 
 
@@ -315,10 +329,11 @@ def _face_rates(u, prim, src, dx, dy, rx, ry, rs):
             c = math.sqrt(prim[3, i, j])
             sx[i, j], sy[i, j] = abs(prim[1, i, j]) + c, abs(prim[2, i, j]) + c
     worst = 0.0
+    wx, wy = wrap(nx), wrap(ny)
     for i in range(nx):
         for j in range(ny):
-            rx[i, j] = max(sx[(i - 1) % nx, j], sx[i, j], sx[(i + 1) % nx, j]) / dx
-            ry[i, j] = max(sy[i, (j - 1) % ny], sy[i, j], sy[i, (j + 1) % ny]) / dy
+            rx[i, j] = max(sx[wx[2, i], j], sx[i, j], sx[wx[4, i], j]) / dx
+            ry[i, j] = max(sy[i, wy[2, j]], sy[i, j], sy[i, wy[4, j]]) / dy
             rs[i, j] = 1.0 / source_step(u[:, i, j], src[:, i, j])
             worst = max(worst, 2.0 * rx[i, j] + 2.0 * ry[i, j] + rs[i, j])
     return worst
@@ -368,11 +383,12 @@ def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, parts=ALL):
             rx[i, j] = dt / (dt * rx[i, j] + slack)   # dt / W_x of the cell
             ry[i, j] = dt / (dt * ry[i, j] + slack)
     low = np.empty(4)
+    wx, wy = wrap(nx), wrap(ny)
     for a, g, h, cw in ((0, gx, dx, rx), (1, gy, dy, ry)):
         di, dj = (1, 0) if a == 0 else (0, 1)
         for i in range(nx):
             for j in range(ny):
-                k, l = (i + di) % nx, (j + dj) % ny
+                k, l = wx[3 + di, i], wy[3 + dj, j]
                 low[0], low[1], low[2], low[3] = fv.rusanov(a, prim[0, i, j], prim[1, i, j], prim[2, i, j],
                                                             prim[3, i, j], prim[0, k, l], prim[1, k, l],
                                                             prim[2, k, l], prim[3, k, l])
