@@ -2,7 +2,7 @@
 Euler part, RKL2 on the dissipative part, Strang splitting."""
 
 import numpy as np
-from test_pde_weno import K0, rarefaction, smooth_nonlinear_run, temperature
+from pde_helpers import K0, rarefaction, smooth_nonlinear_run, temperature
 
 from confgas.pde import ConfinedGasPDE, initial, make_grid, ssp
 

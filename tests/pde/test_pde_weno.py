@@ -5,12 +5,21 @@ import math
 
 import numpy as np
 import pytest
-from pde_helpers import CASES, linear_reference, relative_error, run_mode
+from pde_helpers import (
+    CASES,
+    K0,
+    SMOOTH_MODES,
+    linear_reference,
+    rarefaction,
+    relative_error,
+    run_mode,
+    smooth_nonlinear_run,
+    temperature,
+)
 
 from confgas.errors import UnphysicalStateError
-from confgas.pde import ConfinedGasPDE, fv, initial, make_grid, mode_amplitudes, weno
+from confgas.pde import ConfinedGasPDE, fv, initial, make_grid, weno
 from confgas.pde import equations as eq
-from confgas.theory import steady_state
 
 
 def test_weno5z_interpolation_is_fifth_order_and_does_not_overshoot_a_step():
@@ -81,11 +90,6 @@ def test_limiter_theta_keeps_the_part_admissible():
     assert abs(theta - 0.5) < 1e-12
 
 
-K0 = 2 * np.pi / 40     # the smooth nonlinear state of test_pde_convergence (box 40 l, amplitudes up to 0.1)
-SMOOTH_MODES = [{"k": (K0, 0), "rho": 0.1, "w_perp": 0.08, "theta": 0.05j},
-                {"k": (K0, 2 * K0), "w_par": 0.06, "theta": -0.04}]
-
-
 def rhs_modes(scheme, n):
     """The smooth nonlinear state of test_pde_convergence (amplitudes up to 0.1) on n^2."""
     grid = make_grid([40.0, 40.0], (n, n))
@@ -136,16 +140,6 @@ def test_weno_mode_follows_linear_theory_at_fourth_order():
     assert errors[-1] < 1e-4, errors
 
 
-def smooth_nonlinear_run(scheme, n, solver, s_end=10.0):
-    """Mode amplitudes of the smooth nonlinear case of test_pde_convergence (amplitudes up to
-    0.1, alpha = 0.9) at s_end on n^2 (tolerance 1e-12 for the adaptive RK45)."""
-    pde = ConfinedGasPDE(0.9, 1e-3, scheme=scheme)
-    grid = make_grid([40.0, 40.0], (n, n))
-    state = pde.project(initial.with_modes(grid, SMOOTH_MODES))
-    out = pde.solve(state, s_end, tracker=None, solver=solver, adaptive=True, tolerance=1e-12)
-    return mode_amplitudes(out.data, grid, [(K0, 0), (K0, 2 * K0), (2 * K0, 0), (0, 2 * K0)])
-
-
 def test_weno_beats_fd_on_the_smooth_nonlinear_check():
     """The nonlinear run to s = 10 against spectral 32^2 (spectrally converged: its error at 24^2
     is 2e-4 of this case's at s = 20, test_pde_convergence).  weno with SSP-RK3 on 16^2 and fd
@@ -173,21 +167,6 @@ def test_ssp_rk3_is_third_order_in_time():
     orders = np.log2(errors[:-1] / errors[1:])
     print("ssp-rk3 errors", errors, "orders", orders)
     assert np.all((orders > 2.7) & (orders < 3.3)), orders
-
-
-def rarefaction(amplitude, temperature):
-    """Quasi-1D cold gas (T~ = ``temperature``) streaming apart at +-``amplitude`` from x = 0 (and
-    colliding at x = L/2) on 32 x 4 cells, at the steady Delta*_st (constant reference)."""
-    pde = ConfinedGasPDE(0.9, steady_state(0.9).delta_star, scheme="weno")
-    grid = make_grid([32.0, 4.0], (32, 4))
-    x = grid.cell_coords[..., 0]
-    zero = np.zeros_like(x)
-    wx = -amplitude * np.tanh(4 * np.sin(2 * np.pi * x / 32.0))
-    return pde, grid, initial.from_primitives(grid, zero, wx, zero, zero + temperature - 1).data
-
-
-def temperature(u):
-    return 2 * u[3] / u[0] - (u[1] ** 2 + u[2] ** 2) / u[0] ** 2
 
 
 @pytest.mark.parametrize("amplitude, t0", [(5.0, 0.02), (8.0, 0.01)])
