@@ -71,7 +71,8 @@ def _model(name):
 
 def _with_defaults(defaults: dict, **typed) -> dict:
     """Key spec from ``typed`` ({key: (type, meaning)}) and the module's ``defaults``."""
-    assert set(typed) == set(defaults), sorted(set(typed) ^ set(defaults))
+    if set(typed) != set(defaults):
+        raise TypeError(f"the table and the module's defaults differ in {sorted(set(typed) ^ set(defaults))}")
     return {key: (kind, defaults[key], meaning) for key, (kind, meaning) in typed.items()}
 
 
