@@ -76,7 +76,8 @@ class _Extremes:
 
 def run_case(sec, alpha, delta_star0, n, outdir, cfl=0.9):
     """One seed on ``n^2`` (``sec``: a complete ``[spontaneous]`` table); returns the run's record
-    (dict).  A run file of the same settings is reused."""
+    (dict).  A complete run file of the same settings is reused; a failed run keeps its samples
+    in ``pde.h5.part`` with ``status = "failed"`` and the error."""
     from pde import trackers
 
     from ..errors import UnphysicalStateError
@@ -87,11 +88,10 @@ def run_case(sec, alpha, delta_star0, n, outdir, cfl=0.9):
     md_path = spontaneous.run_md(sec, alpha, delta_star0, seed_dir)
     path = seed_dir / f"n{n}" / "pde.h5"
     settings = json.dumps(dict(sec=sec, alpha=alpha, delta_star0=delta_star0, n=n, cfl=cfl), sort_keys=True)
-    for candidate in (path, path.with_name(path.name + ".part")):
-        if candidate.exists():
-            with h5py.File(candidate, "r") as h5:
-                if h5["pde"].attrs.get("settings") == settings and h5["pde"].attrs["status"] != "running":
-                    return read_case(candidate)
+    if path.exists():
+        with h5py.File(path, "r") as h5:
+            if h5["pde"].attrs.get("settings") == settings and h5["pde"].attrs["status"] == "complete":
+                return read_case(path)
     md = read_md(md_path)
     box_l = md.box * sec["density"]
     k = 2 * math.pi / box_l

@@ -90,6 +90,7 @@ class _SSPSolver:
         self.info.setdefault("rejected", 0)
         if self.split:
             self.info["rkl_stages"] = OnlineStatistics()
+            self.info["p_fallbacks"] = 0
         stage, new = np.empty_like(state.data), np.empty_like(state.data)
         half = np.empty_like(state.data)
         parts = weno.EULER if self.split else weno.ALL
@@ -105,7 +106,7 @@ class _SSPSolver:
             return UnphysicalStateError(f"{eq.CAUSES.get(status, 'unphysical state')} in an SSP-RK3 stage",
                                         time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
 
-        def ssp_step(u, t, dt, dt_max, out, tableau):
+        def ssp_step(u, t, dt, dt_max, out, tableau, parts=parts):
             """One SSP step of ``parts`` into ``out`` (``dt < 0``: |dt| x the bound at ``u`` over the
             tableau's Euler fraction, at most ``dt_max``); returns ``(status, where, time and input
             of the failed stage, dt)``."""
@@ -127,24 +128,35 @@ class _SSPSolver:
             return eq.OK, -1, t, u, dt
 
         def dissipate(u, t, tau, out):
-            """P(tau) by RKL2 from ``u`` into ``out``; ``(status, where)``."""
+            """P(tau) by RKL2 from ``u`` into ``out``; ``(status, where)``.  If an RKL2 stage is
+            unphysical (a heat or Dufour flux draining a cold cell: not stiff, but it outruns a long
+            step), P(tau) by SSP-RK3 steps of the limited dissipative Euler step instead
+            (:func:`confgas.pde.weno.positive_euler_step` with DISSIPATIVE: positive for any step,
+            stable below the forward-Euler limit)."""
             status, where, _, diffusive = disc.step_bounds(u, *reference(t))
             if status != eq.OK:
                 return status, where
             s = rkl.stages(tau, FE_DIFFUSION_NUMBER * diffusive)
             self.info["rkl_stages"].add(s)
-            bad = []
 
             def rate(y, time, dy):
-                code, cell = disc.dissipative_rate(y, dy, pde.delta_h(time))
-                if code != eq.OK:
-                    bad.append(cell)
-                return code
+                return disc.dissipative_rate(y, dy, pde.delta_h(time))[0]
 
-            status = rkl.step(rate, u, t, tau, s, out)
-            if status == eq.OK:
-                status, where = eq.primitives(out, stage)
-            return status, (bad[0] if bad else where if status != eq.OK else -1)
+            if rkl.step(rate, u, t, tau, s, out) == eq.OK and eq.primitives(out, stage)[0] == eq.OK:
+                return eq.OK, -1
+            self.info["p_fallbacks"] += 1
+            current, done = u.copy(), 0.0
+            while tau - done > 1e-12 * tau:
+                status, where, _, diffusive = disc.step_bounds(current, *reference(t + done))
+                if status != eq.OK:
+                    return status, where
+                h = min(tau - done, FE_DIFFUSION_NUMBER * diffusive)
+                status, where, _, _, _ = ssp_step(current, t + done, h, h, out, SSP33, weno.DISSIPATIVE)
+                if status != eq.OK:
+                    return status, where
+                current[...] = out
+                done += h
+            return eq.OK, -1
 
         def strang(u, t, dt, dt_max, out, pending):
             """``H(dt) P(pending + dt/2)`` into ``out``: the Strang step with the second half of the

@@ -357,10 +357,12 @@ def step_bounds(u, dx, dy, d_h, zeta_h, kd):
 
 @njit(cache=True)
 def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, parts=ALL):
-    """``out = u + dt du/ds`` of ``parts`` (ALL or EULER, :func:`rhs`) with the positivity-limited
-    fluxes (module docstring); ``dt < 0`` means ``|dt|`` times the largest step of the time-step
-    condition at ``u`` (and, for ALL, of diffusive stability).  Returns ``(status, cell, dt)``;
-    ``STEP_TOO_LARGE`` if ``dt`` violates the time-step condition at ``u``."""
+    """``out = u + dt du/ds`` of ``parts`` (:func:`rhs`) with the positivity-limited fluxes (module
+    docstring); ``dt < 0`` means ``|dt|`` times the largest step of the time-step condition at
+    ``u`` (and, for ALL, of diffusive stability).  Returns ``(status, cell, dt)``;
+    ``STEP_TOO_LARGE`` if ``dt`` violates the time-step condition at ``u``.  DISSIPATIVE (``dt >
+    0``) limits against the zero flux, so it keeps N, T~ > 0 for any dt (stability is the
+    caller's)."""
     _, nx, ny = u.shape
     prim, coef = np.empty((4, nx, ny)), np.empty((eq.N_COEF, nx, ny))
     gx, gy, src = np.empty((4, nx, ny)), np.empty((4, nx, ny)), np.empty((4, nx, ny))
@@ -369,13 +371,18 @@ def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, parts=ALL):
         return status, where, dt
     rx, ry, rs = np.empty((nx, ny)), np.empty((nx, ny)), np.empty((nx, ny))
     worst = _face_rates(u, prim, src, dx, dy, rx, ry, rs)
-    if dt < 0.0:
+    if parts == DISSIPATIVE:          # G_L = 0: every part is u at theta = 0, for any weights (1/5 here)
+        rx[...], ry[...] = 5.0 * dt, 5.0 * dt
+        worst = 0.0
+    elif dt < 0.0:
         bound = 1.0 / worst
         if parts == ALL:
             bound = min(bound, DIFFUSION_NUMBER * diffusive_time(prim, coef, dx, dy))
         dt = -dt * bound
     for i in range(nx):
         for j in range(ny):
+            if parts == DISSIPATIVE:
+                break
             r = 2.0 * rx[i, j] + 2.0 * ry[i, j] + rs[i, j]
             if dt * r > 1.0:
                 return STEP_TOO_LARGE, i * ny + j, dt
@@ -389,9 +396,12 @@ def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, parts=ALL):
         for i in range(nx):
             for j in range(ny):
                 k, l = wx[3 + di, i], wy[3 + dj, j]
-                low[0], low[1], low[2], low[3] = fv.rusanov(a, prim[0, i, j], prim[1, i, j], prim[2, i, j],
-                                                            prim[3, i, j], prim[0, k, l], prim[1, k, l],
-                                                            prim[2, k, l], prim[3, k, l])
+                if parts == DISSIPATIVE:
+                    low[:] = 0.0
+                else:
+                    low[0], low[1], low[2], low[3] = fv.rusanov(a, prim[0, i, j], prim[1, i, j], prim[2, i, j],
+                                                                prim[3, i, j], prim[0, k, l], prim[1, k, l],
+                                                                prim[2, k, l], prim[3, k, l])
                 theta = min(limiter_theta(u[:, i, j], -cw[i, j] / h, low, g[:, i, j]),
                             limiter_theta(u[:, k, l], cw[k, l] / h, low, g[:, i, j]))
                 for f in range(4):

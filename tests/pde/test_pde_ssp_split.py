@@ -57,3 +57,29 @@ def test_split_solver_keeps_n_and_t_positive_through_a_cold_collision():
     assert out[0].min() > 0 and temperature(out).min() > 0
     assert abs(out[0].sum() / u[0].sum() - 1) < 1e-13
     assert out[0].min() < 0.2 and out[0].max() > 3
+
+
+def test_limited_dissipative_step_keeps_t_positive_for_any_step():
+    """The fallback of P (confgas.pde.ssp): a cold slab (T~ = 0.01) between hot gas (T~ = 1.5) at
+    rest; the plain Euler step of the dissipative part at 50x its forward-Euler limit drives T~
+    negative somewhere, the limited one (flux limited against zero) keeps N and T~ > 0 and N
+    unchanged (P moves no mass)."""
+    from confgas.pde import equations as eq
+    from confgas.pde import weno
+
+    pde = ConfinedGasPDE(0.9, 1e-3, scheme="weno")
+    grid = make_grid([16.0, 4.0], (16, 4))
+    x = grid.cell_coords[..., 0]
+    zero = np.zeros_like(x)
+    theta = np.where(np.abs(x - 8) < 2, -0.99, 0.5)
+    u = initial.from_primitives(grid, zero, zero + 0.1 * np.sin(x), zero, theta).data
+    disc = pde.discretisation(grid)
+    d_h = pde.delta_h(0.0)
+    status, _, _, diffusive = disc.step_bounds(u, d_h, 0.0)
+    dt = 50 * ssp.FE_DIFFUSION_NUMBER * diffusive
+    rate, out = np.empty_like(u), np.empty_like(u)
+    assert disc.dissipative_rate(u, rate, d_h)[0] == eq.OK
+    assert temperature(u + dt * rate).min() < 0
+    assert disc.positive_euler_step(u, dt, d_h, 0.0, out, weno.DISSIPATIVE)[0] == eq.OK
+    assert temperature(out).min() > 0
+    assert np.array_equal(out[0], u[0])
