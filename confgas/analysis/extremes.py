@@ -59,9 +59,9 @@ def _md(n, alpha, delta_star0, tau, **mode):
     return case
 
 
-def _md_started(seed, grid, t_end, **options):
+def _md_started(seed, grid, t_end, solver="runge-kutta", **options):
     """The PDE from the coarse-grained MD of ``compare_spontaneous`` (seed Sec. 4, alpha = 0.7) at
-    tau = 10 (the MD runs to tau = 10.5 only)."""
+    tau = 10 (the MD runs to tau = 10.5 only); ``options``: of :class:`~confgas.pde.ConfinedGasPDE`."""
     def case(outdir):
         from ..pde import ConfinedGasPDE, initial, make_grid
         from ..pde.run import run
@@ -76,7 +76,7 @@ def _md_started(seed, grid, t_end, **options):
         pde = ConfinedGasPDE(0.7, d_start, **options)
         mesh = make_grid([box_l, box_l], grid)
         _, _, info = run(pde, initial.from_primitives(mesh, *fields), t_end, outdir / "pde.h5", progress=False,
-                         solver="runge-kutta", tolerance=1e-7, sample_interval=t_end / 10)
+                         solver=solver, tolerance=1e-7, sample_interval=t_end / 10)
         return int(info["solver"]["steps"]), f"Delta*_H(0) = {d_start:.3g}"
     return case
 
@@ -122,6 +122,8 @@ def cases(quick=False):
         ("pde", "cold front: alpha=0.7 cooling state, rho and w_perp modes 0.2, k=0.2, 16^2 spectral RK45, s<=30",
          _pde(0.7, SEED_DELTA_STAR, 0.2, 30.0, modes=COLD_FRONT, grid=[16, 16], solver="runge-kutta",
               tolerance=1e-7)),
+        ("pde", "cold front on 16^2 weno ssp-rk3 (positivity-preserving; runs, where spectral stops), s<=30",
+         _pde(0.7, SEED_DELTA_STAR, 0.2, 30.0, modes=COLD_FRONT, grid=[16, 16], scheme="weno")),
         ("md", "N=2000, alpha=1 (elastic), tau<=20", _md(2000, 1.0, 0.0, 20.0)),
         ("md", "N=2000, alpha=0.3, Delta=0: towards inelastic collapse", _md(2000, 0.3, 0.0, 400.0)),
         ("md", "N=2000, alpha=0.3, Delta*(0)=2 (cold start, heating)", _md(2000, 0.3, 2.0, 50.0)),
@@ -140,6 +142,9 @@ def cases(quick=False):
                       tolerance=1e-7)),
                 ("pde", "MD seed 2 at tau=10 (compare_spontaneous), 32^2 spectral RK45, s<=20 (stops near s = 9.3; "
                  "~35 s)", _md_started(2, [32, 32], 20.0)),
+                ("pde", "MD seed 2 at tau=10, 32^2 weno ssp-rk3, s<=20 (stops at the table limit: a cell at "
+                 "T/T_H ~ 2e-5 at an under-resolved front; 64^2 runs through; ~25 s)",
+                 _md_started(2, [32, 32], 20.0, solver="ssp-rk3", scheme="weno")),
                 ("pde", "cold front on 32^2 fv (runs to s = 40, local Delta* <= 0.1; ~25 s)",
                  _pde(0.7, SEED_DELTA_STAR, 0.2, 40.0, modes=COLD_FRONT, grid=[32, 32], scheme="fv",
                       tolerance=1e-7))]
