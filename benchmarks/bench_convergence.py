@@ -3,8 +3,9 @@
 
     .venv/bin/python benchmarks/bench_convergence.py [--seeds 1 2 3 4] [--grids 64 128 256] [--out DIR]
 
-Runs (or reuses, from ``DIR``, default ``out/convergence``) every seed x grid and copies the table
-and figure to ``benchmarks/results/convergence_spontaneous.{md,png}``.
+Runs (or reuses, from ``DIR``, default ``out/convergence``) every seed x grid (``--available``:
+compares only the complete runs in ``DIR``) and copies the table and figure to
+``benchmarks/results/convergence_spontaneous.{md,png}``.
 """
 
 import argparse
@@ -22,8 +23,9 @@ def main():
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4])
     parser.add_argument("--grids", type=int, nargs="+", default=[64, 128, 256])
     parser.add_argument("--out", type=Path, default=Path("out/convergence"))
+    parser.add_argument("--available", action="store_true", help="only the complete runs already in --out")
     args = parser.parse_args()
-    run_convergence(args.out, seeds=args.seeds, grids=args.grids)
+    run_convergence(args.out, seeds=args.seeds, grids=args.grids, run=not args.available)
     RESULTS.mkdir(exist_ok=True)
     header = ("# Grid convergence of the spontaneous comparison (benchmarks/bench_convergence.py)\n\n"
               "alpha = 0.7, n = 0.05, N = 2000, PDE (weno, split solver confgas-ssp-rk3-rkl2) from the MD's "

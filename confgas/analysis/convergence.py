@@ -86,12 +86,9 @@ def run_case(sec, alpha, delta_star0, n, outdir, cfl=0.9):
 
     seed_dir = Path(outdir) / f"seed{sec['seed']}"
     md_path = spontaneous.run_md(sec, alpha, delta_star0, seed_dir)
-    path = seed_dir / f"n{n}" / "pde.h5"
-    settings = json.dumps(dict(sec=sec, alpha=alpha, delta_star0=delta_star0, n=n, cfl=cfl), sort_keys=True)
-    if path.exists():
-        with h5py.File(path, "r") as h5:
-            if h5["pde"].attrs.get("settings") == settings and h5["pde"].attrs["status"] == "complete":
-                return read_case(path)
+    path, settings = seed_dir / f"n{n}" / "pde.h5", _settings(sec, alpha, delta_star0, n, cfl)
+    if (done := completed(outdir, sec, alpha, delta_star0, n, cfl)) is not None:
+        return done
     md = read_md(md_path)
     box_l = md.box * sec["density"]
     k = 2 * math.pi / box_l
@@ -123,6 +120,21 @@ def run_case(sec, alpha, delta_star0, n, outdir, cfl=0.9):
         path.replace(path.with_name(path.name + ".part"))
         path = path.with_name(path.name + ".part")
     return read_case(path)
+
+
+def _settings(sec, alpha, delta_star0, n, cfl):
+    return json.dumps(dict(sec=sec, alpha=alpha, delta_star0=delta_star0, n=n, cfl=cfl), sort_keys=True)
+
+
+def completed(outdir, sec, alpha, delta_star0, n, cfl=0.9):
+    """The record of the complete run file of these settings in ``outdir``, or None."""
+    path = Path(outdir) / f"seed{sec['seed']}" / f"n{n}" / "pde.h5"
+    if not path.exists():
+        return None
+    with h5py.File(path, "r") as h5:
+        ok = h5["pde"].attrs.get("settings") == _settings(sec, alpha, delta_star0, n, cfl) \
+            and h5["pde"].attrs["status"] == "complete"
+    return read_case(path) if ok else None
 
 
 def read_case(path):
@@ -172,11 +184,12 @@ def compare(records, md_modes, s, n_particles):
 
 
 def run_convergence(outdir, seeds=(1, 2, 3, 4), grids=(64, 128, 256), *, alpha=0.7, delta_star0=DELTA_STAR0,
-                    spontaneous_table=None, cfl=0.9):
+                    spontaneous_table=None, cfl=0.9, run=True):
     """Run (or reuse) every seed x grid, compare the grids; write ``convergence.h5``,
     ``convergence.md`` and ``convergence.png`` in ``outdir``; return {seed: (runs, pairs)}.
 
     ``spontaneous_table``: overrides of the ``[spontaneous]`` defaults (N, density, tau_max, ...).
+    ``run=False``: only the complete runs already in ``outdir`` (a seed with none is left out).
     """
     grids = sorted(check_int("grids", n, 8) for n in grids)
     if len(grids) < 2:
@@ -189,13 +202,20 @@ def run_convergence(outdir, seeds=(1, 2, 3, 4), grids=(64, 128, 256), *, alpha=0
     results = {}
     for seed in seeds:
         sec = {**sec0, "seed": int(seed), "snapshots": []}
-        records = {n: run_case(sec, alpha, delta_star0, n, outdir, cfl) for n in grids}
+        if run:
+            records = {n: run_case(sec, alpha, delta_star0, n, outdir, cfl) for n in grids}
+        else:
+            records = {n: r for n in grids if (r := completed(outdir, sec, alpha, delta_star0, n, cfl)) is not None}
+            if not records:
+                continue
         md = read_md(Path(outdir) / f"seed{seed}" / "md" / "md.h5")
         after = md.tau >= sec["tau_start"] - 1e-9
         d_start = float(next(iter(records.values()))["delta_star_start"])
         s = s_of_tau(alpha, d_start, md.tau[after] - md.tau[after][0])
         md_modes = np.stack([md.modes(d)[after] for d in "xy"], axis=1)
         results[seed] = (s, md_modes, *compare(records, md_modes, s, sec["N"]))
+    if not results:
+        raise ValueError(f"no complete runs of seeds {list(seeds)} on grids {grids} in {outdir} (run=False)")
     with atomic_h5(outdir / "convergence.h5") as h5:
         h5.attrs.update(alpha=alpha, delta_star0=delta_star0, grids=grids, goal=GOAL, fields=",".join(FIELDS),
                         directions="x,y", spontaneous=json.dumps(sec0))

@@ -75,12 +75,14 @@ def test_run_convergence_refuses_bad_input(tmp_path):
     with pytest.raises(ValueError, match="tau_start"):
         convergence.run_convergence(tmp_path, grids=(16, 32), spontaneous_table={"tau_start": 500})
     assert not any(tmp_path.iterdir())
+    with pytest.raises(ValueError, match="no complete runs"):
+        convergence.run_convergence(tmp_path, grids=(16, 32), run=False)
 
 
 @pytest.mark.slow
 def test_tiny_convergence_study(tmp_path):
     """N = 500 disks (harmonics 2) to tau = 20 on 16^2 and 24^2: both runs complete, the files
-    are written (the run files reused by a second call: no new run), and the grids agree within
+    are written (the run files reused by a second call with run=False), and the grids agree within
     the 5 % goal (measured 0.0-0.2 %: the coarse-grained start has |k| <= 2 k_min, resolved on
     both grids; clusters barely form by tau = 20)."""
     table = dict(N=500, harmonics=2, tau_max=20)
@@ -93,5 +95,6 @@ def test_tiny_convergence_study(tmp_path):
     with h5py.File(tmp_path / "convergence.h5") as h5:
         assert h5["seed1/n16_n24/diff"].shape == (2, 4)
     stamp = (tmp_path / "seed1" / "n24" / "pde.h5").stat().st_mtime
-    convergence.run_convergence(tmp_path, seeds=(1,), grids=(16, 24), spontaneous_table=table)
+    again = convergence.run_convergence(tmp_path, seeds=(1,), grids=(16, 24), spontaneous_table=table, run=False)
     assert (tmp_path / "seed1" / "n24" / "pde.h5").stat().st_mtime == stamp
+    assert np.array_equal(again[1][1][0]["diff"], pairs[0]["diff"])
