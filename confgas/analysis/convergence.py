@@ -126,15 +126,18 @@ def _settings(sec, alpha, delta_star0, n, cfl):
     return json.dumps(dict(sec=sec, alpha=alpha, delta_star0=delta_star0, n=n, cfl=cfl), sort_keys=True)
 
 
-def completed(outdir, sec, alpha, delta_star0, n, cfl=0.9):
-    """The record of the complete run file of these settings in ``outdir``, or None."""
+def completed(outdir, sec, alpha, delta_star0, n, cfl=0.9, partial=False):
+    """The record of the complete run file of these settings in ``outdir``, or None;
+    ``partial``: else that of a failed or unfinished run (``pde.h5.part``, compared as far as it got)."""
     path = Path(outdir) / f"seed{sec['seed']}" / f"n{n}" / "pde.h5"
-    if not path.exists():
-        return None
-    with h5py.File(path, "r") as h5:
-        ok = h5["pde"].attrs.get("settings") == _settings(sec, alpha, delta_star0, n, cfl) \
-            and h5["pde"].attrs["status"] == "complete"
-    return read_case(path) if ok else None
+    for candidate in (path, path.with_name(path.name + ".part")) if partial else (path,):
+        if candidate.exists():
+            with h5py.File(candidate, "r") as h5:
+                ok = h5["pde"].attrs.get("settings") == _settings(sec, alpha, delta_star0, n, cfl) and (
+                    partial or h5["pde"].attrs["status"] == "complete")
+            if ok:
+                return read_case(candidate)
+    return None
 
 
 def read_case(path):
@@ -166,7 +169,7 @@ def compare(records, md_modes, s, n_particles):
                        t_min=float(rec["extremes"][:, 0].min()), n_max=float(rec["extremes"][:, 1].max()),
                        dissolve=dissolve_time(rec["extremes_time"], rec["extremes"][:, 1]),
                        extremes_time=rec["extremes_time"], extremes=rec["extremes"],
-                       status=rec["status"], wall=float(rec["wall"]), cpu=float(rec["cpu"]),
+                       status=rec["status"], wall=float(rec.get("wall", math.nan)), cpu=float(rec.get("cpu", math.nan)),
                        steps=int(rec.get("steps", -1)), s_end=float(s_end))
     grids = sorted(runs)
     for coarse, fine in zip(grids[:-1], grids[1:]):
@@ -184,12 +187,13 @@ def compare(records, md_modes, s, n_particles):
 
 
 def run_convergence(outdir, seeds=(1, 2, 3, 4), grids=(64, 128, 256), *, alpha=0.7, delta_star0=DELTA_STAR0,
-                    spontaneous_table=None, cfl=0.9, run=True):
+                    spontaneous_table=None, cfl=0.9, run=True, partial=False):
     """Run (or reuse) every seed x grid, compare the grids; write ``convergence.h5``,
     ``convergence.md`` and ``convergence.png`` in ``outdir``; return {seed: (runs, pairs)}.
 
     ``spontaneous_table``: overrides of the ``[spontaneous]`` defaults (N, density, tau_max, ...).
-    ``run=False``: only the complete runs already in ``outdir`` (a seed with none is left out).
+    ``run=False``: only the complete runs already in ``outdir`` (a seed with none is left out),
+    with ``partial`` also failed or unfinished ones, as far as they got.
     """
     grids = sorted(check_int("grids", n, 8) for n in grids)
     if len(grids) < 2:
@@ -205,7 +209,8 @@ def run_convergence(outdir, seeds=(1, 2, 3, 4), grids=(64, 128, 256), *, alpha=0
         if run:
             records = {n: run_case(sec, alpha, delta_star0, n, outdir, cfl) for n in grids}
         else:
-            records = {n: r for n in grids if (r := completed(outdir, sec, alpha, delta_star0, n, cfl)) is not None}
+            records = {n: r for n in grids
+                       if (r := completed(outdir, sec, alpha, delta_star0, n, cfl, partial)) is not None}
             if not records:
                 continue
         md = read_md(Path(outdir) / f"seed{seed}" / "md" / "md.h5")
