@@ -38,12 +38,11 @@ DISSOLVED = 0.5                         # clusters dissolved: max n/n_H - 1 belo
 
 
 def dissolve_time(s, n_max):
-    """First ``s`` after the peak of ``max n/n_H`` at which its excess over 1 has fallen below
-    DISSOLVED of the peak excess (``s[-1]`` if it does not)."""
+    """First ``s`` from which on the excess of ``max n/n_H`` over 1 stays below DISSOLVED of its
+    peak (clusters that re-form count; ``s[-1]`` if it never falls below)."""
     s, excess = np.asarray(s), np.asarray(n_max) - 1.0
-    peak = int(np.argmax(excess))
-    below = np.flatnonzero(excess[peak:] < DISSOLVED * excess[peak])
-    return float(s[peak + below[0]]) if below.size else float(s[-1])
+    above = np.flatnonzero(excess >= DISSOLVED * excess.max())
+    return float(s[min(above[-1] + 1, len(s) - 1)])
 
 
 def first_departures(model, md, noise):

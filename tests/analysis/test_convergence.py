@@ -12,11 +12,15 @@ W = FIELDS.index("w_perp")
 
 def test_dissolve_time_is_the_half_decay_after_the_peak():
     """max n/n_H = 1 + 4 exp(-(s - 5)^2/4): the excess falls below half its peak at
-    s = 5 + 2 sqrt(ln 2) = 6.665 (first sample after it on a 0.01 grid); a run whose clusters
-    never decay gives its end."""
+    s = 5 + 2 sqrt(ln 2) = 6.665 (first sample after it on a 0.01 grid); a second cluster of
+    excess 3 at s = 10 moves it to 10 + 2 sqrt(ln(3/2)) = 11.274; a run whose clusters never
+    decay gives its end."""
     s = np.arange(0, 20, 0.01)
-    got = convergence.dissolve_time(s, 1 + 4 * np.exp(-(s - 5) ** 2 / 4))
+    one = 4 * np.exp(-(s - 5) ** 2 / 4)
+    got = convergence.dissolve_time(s, 1 + one)
     assert 5 + 2 * np.sqrt(np.log(2)) <= got < 5 + 2 * np.sqrt(np.log(2)) + 0.011
+    got = convergence.dissolve_time(s, 1 + one + 3 * np.exp(-(s - 10) ** 2 / 4))
+    assert 10 + 2 * np.sqrt(np.log(1.5)) - 0.011 < got < 10 + 2 * np.sqrt(np.log(1.5)) + 0.011
     assert convergence.dissolve_time(s, 1 + s) == s[-1]
 
 
