@@ -30,17 +30,18 @@ So ``L0`` takes, instead of eta*_H and kappa*_H, ``eta0 = max(nu_max/r_max, nu_m
 range [nu_min, nu_max] of the kinematic viscosity visc/N of the state at the start of the step
 (:func:`confgas.pde.transport.diffusivities`), and likewise kappa0 from the heat diffusivity
 2 cond/N, with ``r_max`` per tableau (:attr:`Tableau.r_max`: 1.5 for ARS(4,4,3), margin for the
-growth of nu within a step; 1.1 for ARK4, 1 for ARK3): all cells then have r <= r_max, and a
-uniform state keeps L0 the exact linearisation.  ARS(4,4,3) is so unconditionally stable however
-the coefficients vary; the ARK pairs stay stable for the large z of fine grids only while
-nu_max/nu_min stays close to 1 (smooth, nearly homogeneous flows), where their order pays
-(``tests/pde/test_pde_imex.py`` checks these statements).
+growth of nu within a step; 1.15 and 1.1 for ext4 and ext5; 1.1 for ARK4, 1 for ARK3): all cells
+then have r <= r_max, and a uniform state keeps L0 the exact linearisation.  ARS(4,4,3) and the
+extrapolations are so unconditionally stable however the coefficients vary; the ARK pairs stay
+stable for the large z of fine grids only while nu_max/nu_min stays close to 1 (smooth, nearly
+homogeneous flows) (``tests/pde/test_pde_imex.py`` checks these statements).
 
-Error control: each tableau has embedded weights; the error ``dt sum_j (e_E,j FE_j + e_I,j FI_j)``
-is filtered by ``(I - gamma dt L0)^-1`` for the ARS scheme (whose embedded solution is not
-L-stable; the filter is Hairer & Wanner's, IV.8) and measured in the max norm in physical space
-(absolute, on the O(1) scaled fields).  Steps follow ``dt_new = dt min(4, max(0.2, 0.9
-err^(-1/(q+1))))`` with q the embedded order; rejected steps do not grow.
+Error control: each tableau has embedded weights (an extrapolation: T_K,K-1); the error
+``dt sum_j (e_E,j FE_j + e_I,j FI_j)`` is filtered by ``(I - gamma dt L0)^-1`` for the ARS scheme
+(whose embedded solution is not L-stable; the filter is Hairer & Wanner's, IV.8) and measured in
+the max norm in physical space (absolute, on the O(1) scaled fields).  Steps follow
+``dt_new = dt min(4, max(0.2, 0.9 err^(-1/(q+1))))`` with q the embedded order; rejected steps
+do not grow.
 
 What limits the step on fine grids is then the explicit advection of the finest modes by the
 flow (sound is implicit): for a mode at k = 12.6/l (the top of a 128^2 grid of side 20 l) on a
@@ -48,7 +49,9 @@ uniform state moving at speed w, every method is stable at w = 0 for all dt <= 6
 w = 0.25 and 0.5 the largest stable steps are 0.4, 0.2 (ARS(4,4,3)) and 0.4-0.57, 0.28 (ARK4,
 ext4, ext5) (``benchmarks/results/bench_pde_scale.md``): an advective limit dt w k_max <~ 1.3-1.8,
 so ~N steps on an N^2 grid once it binds, where per right-hand side ARS(4,4,3) (4 per step) goes
-furthest; below it the step is set by accuracy, where the higher orders go furthest.
+furthest; below it the step is set by accuracy, where the higher orders go furthest.  The default
+``ext4`` is the fastest at 64^2-256^2 on the research-grid benchmark (2.8x ARS(4,4,3) at 128^2,
+1.4x at 256^2, at equal error; ARK4 misses the error there or is stability-limited).
 
 Tableaux: ARS(4,4,3) of Ascher, Ruuth & Spiteri, Appl. Numer. Math. 25, 151 (1997), order 3,
 with an embedded order-2 solution from its first four stages (minimal-norm weights); ARK3(2)4L[2]SA
@@ -67,7 +70,7 @@ from numba import njit
 from . import transport
 
 SOLVER_NAME = "confgas-imex"   # py-pde registry name (unique to this package)
-DEFAULT_TABLEAU = "ars443"     # unconditionally stable with the bounded L0 (module docstring)
+DEFAULT_TABLEAU = "ext4"       # unconditionally stable with the bounded L0, the fastest at 64^2-256^2 (docstring)
 U_H = np.array([1.0, 0.0, 0.0, 0.5])
 
 

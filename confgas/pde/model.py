@@ -25,13 +25,11 @@ from pde.pdes.base import PDEBase
 
 from ..errors import UnphysicalStateError
 from ..params import check_alpha, check_positive
-from ..theory import TransportTable, heating_tail, lookup
+from ..theory import D_FAR, TransportTable, heating_tail, lookup
 from . import equations as eq
 from . import fd, fv, imex, schemes, spectral, ssp, weno  # noqa: F401  (fd, fv, spectral, weno register their schemes)
 from .modes import check_wavevector
 from .reference import Reference, delta_h
-
-D_TABLE_MAX = 2.0   # Delta* range of the table (its d_far); the local Delta* must stay below
 
 
 def make_grid(box, shape) -> CartesianGrid:
@@ -66,11 +64,11 @@ class ConfinedGasPDE(PDEBase):
         super().__init__()
         self.alpha = check_alpha(alpha)
         self.delta_star0 = float(check_positive("delta_star0", delta_star0))
-        if self.delta_star0 >= D_TABLE_MAX:
-            raise ValueError(f"delta_star0 = {delta_star0!r} is outside the allowed range (0, {D_TABLE_MAX:g})")
+        if self.delta_star0 >= D_FAR:
+            raise ValueError(f"delta_star0 = {delta_star0!r} is outside the allowed range (0, {D_FAR:g})")
         self.scheme_class = schemes.get(scheme)
         self.scheme = scheme
-        self.table = table or TransportTable(self.alpha, delta_range=(0.0, D_TABLE_MAX))
+        self.table = table or TransportTable(self.alpha, delta_range=(0.0, D_FAR))
         if self.table.alpha != self.alpha:
             raise ValueError(f"table.alpha = {self.table.alpha!r} must equal alpha = {self.alpha!r}")
         self.kernel_data = self.table.kernel_data

@@ -10,12 +10,12 @@ from pde_helpers import relative_error, run_mode
 
 from confgas.theory import shear_mode
 
-STEPPERS = [("runge-kutta", {}), ("imex", {"tableau": "ars443"}), ("imex", {"tableau": "ark3"}),
-            ("imex", {"tableau": "ark4"})]
+TABLEAUX = ["ars443", "ark3", "ark4", "ext4", "ext5"]
+STEPPERS = [("runge-kutta", {}), *(("imex", {"tableau": t}) for t in TABLEAUX)]
 
 
 @pytest.mark.parametrize("scheme", ["spectral", "fd"])
-@pytest.mark.parametrize("solver, options", STEPPERS, ids=["rk45", "ars443", "ark3", "ark4"])
+@pytest.mark.parametrize("solver, options", STEPPERS, ids=["rk45", *TABLEAUX])
 def test_shear_mode_closed_form(scheme, solver, options):
     """alpha = 0.8 from Delta*(0) = 0.01, k = 0.5 (> k_perp at late times), s <= 30.  Spectral:
     nonlinear ~1e-6, time error ~ 1e-11 x steps / 1e-3 <~ 3e-6; measured 1.3-1.4e-6 for all
