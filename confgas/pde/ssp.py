@@ -103,7 +103,7 @@ class _SSPSolver:
             """The error of a stage whose input ``u`` is unphysical: :meth:`ConfinedGasPDE.check
             <confgas.pde.model.ConfinedGasPDE.check>` names the cause and cell."""
             pde.check(u, t, grid)
-            return UnphysicalStateError(f"{eq.CAUSES.get(status, 'unphysical state')} in an SSP-RK3 stage",
+            return UnphysicalStateError(f"{eq.CAUSES.get(status, 'unphysical state')} in a time-step stage",
                                         time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
 
         def ssp_step(u, t, dt, dt_max, out, tableau, parts=parts):
@@ -161,8 +161,7 @@ class _SSPSolver:
         def strang(u, t, dt, dt_max, out, pending):
             """``H(dt) P(pending + dt/2)`` into ``out``: the Strang step with the second half of the
             previous step's P (``pending``) merged into this one's first (``dt < 0``: |dt| x the
-            bound of H at ``u``); returns as :func:`ssp_step`, an unphysical P stage as a too
-            large step."""
+            bound of H at ``u``); returns as :func:`ssp_step`."""
             if dt < 0.0:
                 status, where, bound, _ = disc.step_bounds(u, *reference(t))
                 if status != eq.OK:
@@ -170,8 +169,8 @@ class _SSPSolver:
                 dt = -dt * bound / SSP43[1]
             dt = min(dt, dt_max)
             status, where = dissipate(u, t - pending, pending + 0.5 * dt, half)
-            if status != eq.OK:
-                return weno.STEP_TOO_LARGE, where, t, u, dt
+            if status != eq.OK:       # even the positive fallback: a cell beyond the table, say so
+                return status, where, t, u, dt
             status, where, t_fail, u_fail, _ = ssp_step(half, t, dt, dt, out, SSP43)
             return status, where, t_fail, u_fail, dt
 
