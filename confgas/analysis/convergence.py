@@ -180,8 +180,10 @@ def compare(records, md_modes, s, n_particles):
         with np.errstate(invalid="ignore"):           # inf - inf: neither run departs
             departure = np.where(np.isinf(a["departure"]) & np.isinf(b["departure"]), 0.0,
                                  np.abs(a["departure"] - b["departure"]))
+        common = min(a["s_end"], b["s_end"]) + 1e-9        # extremes over the time both runs reached
+        t_min, n_max = ([r["extremes"][r["extremes_time"] <= common, col] for r in (a, b)] for col in (0, 1))
         pairs.append(dict(coarse=coarse, fine=fine, s_stop=s_stop, diff=diff, departure=departure,
-                          t_min=a["t_min"] / b["t_min"] - 1, n_max=a["n_max"] / b["n_max"] - 1))
+                          t_min=t_min[0].min() / t_min[1].min() - 1, n_max=n_max[0].max() / n_max[1].max() - 1))
     return runs, pairs
 
 
