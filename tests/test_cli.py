@@ -14,9 +14,6 @@ from confgas import cli
 
 TOOLS = ["confgas", "confgas.md", "confgas.pde", "confgas.analysis"]
 HEAVY = ("numba", "scipy", "pde", "h5py", "matplotlib")
-# the three subpackages' __init__ import their kernels (numba) before __main__ runs: --help there
-# needs lazy package __init__s (module __getattr__), outside this CLI's files
-EAGER_INIT = pytest.mark.xfail(strict=True, reason="the package __init__ imports numba/py-pde before __main__")
 
 
 def test_overrides_are_dotted_toml_keys():
@@ -118,7 +115,7 @@ def test_md_restart_of_a_finished_run_refuses_and_leaves_it(tmp_path, capsys):
 HELP_SECONDS = 1.0
 
 
-@pytest.mark.parametrize("tool", [TOOLS[0], *(pytest.param(t, marks=EAGER_INIT) for t in TOOLS[1:])])
+@pytest.mark.parametrize("tool", TOOLS)
 def test_help_is_fast_and_imports_no_solver(tool):
     code = (f"import runpy, sys; sys.argv = ['{tool}', '--help']\n"
             f"try: runpy.run_module('{tool}', run_name='__main__', alter_sys=True)\n"

@@ -1,5 +1,7 @@
 """Scenes, comparisons and reports: the top floor, where theory, PDE and MD meet."""
 
-from .scene import load_scene, packaged_scenes, run_scene
+from ..lazy import attributes
 
-__all__ = ["load_scene", "packaged_scenes", "run_scene"]
+_PUBLIC = {"load_scene": "scene", "packaged_scenes": "scene", "run_scene": "scene"}
+__all__ = sorted(_PUBLIC)
+__getattr__ = attributes(__name__, _PUBLIC)   # imported on first use: --help loads no solver

@@ -5,19 +5,8 @@ imposed Fourier mode; ``observables`` computes T, a2 and the Fourier components 
 ``storage`` writes H5MD files and checkpoints; ``scene.run_scene`` runs a TOML scene.
 """
 
-from pathlib import Path
+from ..lazy import attributes
 
-from numba.core.registry import CPUDispatcher
-
-from ..numba_cache import refresh
-from . import collision, kernels
-from .engine import EDMD, EventLog
-from .initial import ImposedMode, random_state
-
-# the event kernels inline collision.collide: recompile them when collision.py changes (Numba's
-# cache checks only kernels.py itself).  initial._place and collision.collide embed no other file.
-_KERNELS = [f for f in vars(kernels).values()
-            if isinstance(f, CPUDispatcher) and f.py_func.__module__ == kernels.__name__]
-refresh(_KERNELS, [Path(collision.__file__)])
-
-__all__ = ["EDMD", "EventLog", "ImposedMode", "random_state"]
+_PUBLIC = {"EDMD": "engine", "EventLog": "engine", "ImposedMode": "initial", "random_state": "initial"}
+__all__ = sorted(_PUBLIC)
+__getattr__ = attributes(__name__, _PUBLIC)   # imported on first use: --help loads no solver

@@ -38,10 +38,14 @@ and ``dt = [bucket width]``; geometry tuple ``geo = (L, ncell, w)``; kernels tak
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 from numba import njit
+from numba.core.registry import CPUDispatcher
 
+from ..numba_cache import refresh
+from . import collision
 from .collision import collide
 
 INF = math.inf
@@ -359,3 +363,9 @@ def run_events(f, k, cells, bucket, cal, dt, L, ncell, w, alpha, delta, now, n_c
             predict_crossing(s, now, f, k, ncell, w)
             schedule(s, f, k, bucket, cal, dt)
     return 0, now, done, -1, -1, 0.0
+
+
+# the stale-cache guard (confgas.numba_cache): these kernels inline collision.collide, so they are
+# recompiled when collision.py changes (Numba's cache checks only this file)
+refresh([f for f in list(globals().values()) if isinstance(f, CPUDispatcher) and f.py_func.__module__ == __name__],
+        [Path(collision.__file__)])

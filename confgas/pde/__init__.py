@@ -9,20 +9,9 @@ tracker), :mod:`.run` (``run``, ``run_scene``), :mod:`.reader` (``open_run``: a 
 ``__main__`` (CLI).
 """
 
-from pathlib import Path
+from ..lazy import attributes
 
-from ..numba_cache import refresh
-from . import equations, fd, fv, imex, reference, schemes, spectral, ssp, transport, weno
-from .model import ConfinedGasPDE, make_grid, make_state
-from .modes import MODE_FIELDS, mode_amplitude, mode_amplitudes
-from .reader import open_run
-from .run import run_scene
-
-_THEORY = Path(__file__).parent.parent / "theory"
-refresh([equations.primitives, transport.local_coefficients, fd.rhs, fv.rhs, spectral._nodal_fluxes,
-         imex.implicit_operator, reference._integrate,
-         weno.rhs, weno.positive_euler_step],
-        [_THEORY / f"{m}.py" for m in ("lookup", "closed_forms", "normal_solutions")])
-
-__all__ = ["MODE_FIELDS", "ConfinedGasPDE", "make_grid", "make_state", "mode_amplitude", "mode_amplitudes",
-           "open_run", "run_scene"]
+_PUBLIC = {"ConfinedGasPDE": "model", "make_grid": "model", "make_state": "model", "MODE_FIELDS": "modes",
+           "mode_amplitude": "modes", "mode_amplitudes": "modes", "open_run": "reader", "run_scene": "run"}
+__all__ = sorted(_PUBLIC)
+__getattr__ = attributes(__name__, _PUBLIC, first=".model")   # imported on first use: --help loads no solver

@@ -18,18 +18,26 @@ unphysical intermediate stage returns NaN, so adaptive steppers reject the step.
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 from pde import CartesianGrid, FieldCollection, ScalarField, VectorField
 from pde.pdes.base import PDEBase
 
 from ..errors import UnphysicalStateError
+from ..numba_cache import refresh
 from ..params import check_alpha, check_positive
 from ..theory import D_FAR, TransportTable, heating_tail, lookup
 from . import equations as eq
-from . import fd, fv, imex, schemes, spectral, ssp, weno  # noqa: F401  (fd, fv, spectral, weno register their schemes)
+from . import fd, fv, imex, reference, schemes, spectral, ssp, transport, weno  # noqa: F401  (schemes register)
 from .modes import check_wavevector
 from .reference import Reference, delta_h
+
+# the stale-cache guard (confgas.numba_cache), before any kernel loads from Numba's cache: every
+# kernel module is imported by now, and every solve goes through this module
+refresh([eq.primitives, transport.local_coefficients, fd.rhs, fv.rhs, spectral._nodal_fluxes,
+         imex.implicit_operator, reference._integrate, weno.rhs, weno.positive_euler_step],
+        [Path(__file__).parent.parent / "theory" / f"{m}.py" for m in ("lookup", "closed_forms", "normal_solutions")])
 
 
 def make_grid(box, shape) -> CartesianGrid:
