@@ -32,26 +32,12 @@ def build_parser():
     return parser
 
 
-def check_restartable(out):
-    """Refuse ``--restart`` unless ``out`` holds an interrupted run with a checkpoint."""
-    part, checkpoint, final = out / "md.h5.part", out / "md_checkpoint.h5", out / "md.h5"
-    if part.exists() and checkpoint.exists():
-        return
-    if final.exists() and not part.exists():
-        raise ValueError(f"--restart: {final} is a finished run, there is nothing to continue (a finished run "
-                         "is not extended); drop --restart to reuse it, add --rerun to run it again")
-    raise ValueError(f"--restart: no interrupted run with a checkpoint in {out} (md.h5.part and "
-                     "md_checkpoint.h5); drop --restart to start the run")
-
-
 def run(args):
     if args.scene == "list":
         print(cli.listing())
         return
     scene, name = cli.read_scene(args.scene, "md/scenes", args.set, table="md")
     out = cli.output_dir(args.out, name)
-    if args.restart:
-        check_restartable(out)
     from .scene import run_scene
 
     reuse = [] if args.rerun else [out, *sorted(p for p in out.parent.glob("*") if p.is_dir() and p != out)]

@@ -155,6 +155,19 @@ def _check_restart(md, saved, tau, checkpoint):
         raise ValueError(f"restart: tau_max = {md['tau_max']} is below the checkpoint's tau = {tau}")
 
 
+def check_restartable(out):
+    """Refuse a restart unless ``out`` holds an interrupted run with a checkpoint."""
+    part, checkpoint, final = out / "md.h5.part", out / "md_checkpoint.h5", out / "md.h5"
+    if part.exists() and checkpoint.exists():
+        return
+    if final.exists() and not part.exists():
+        raise ValueError(f"restart: {final} is a finished run, there is nothing to continue (a finished "
+                         "run is not extended); run without restart to reuse it (CLI: drop --restart; "
+                         "--rerun runs it again)")
+    raise ValueError(f"restart: no interrupted run with a checkpoint in {out} (md.h5.part and "
+                     "md_checkpoint.h5); run without restart to start it")
+
+
 def run_scene(scene: dict, outdir: Path, *, restart: bool = False, progress: bool = True, reuse=()) -> Path:
     """Run the MD of ``scene`` (see module docstring), write ``outdir/md.h5`` and the requested
     PNG figures; return the path of the HDF5 file.  If a finished run file in one of the ``reuse``
@@ -164,33 +177,34 @@ def run_scene(scene: dict, outdir: Path, *, restart: bool = False, progress: boo
     With ``restart=True`` and an interrupted run in ``outdir`` (``md.h5.part`` and
     ``md_checkpoint.h5``), the run continues from the checkpoint, bit for bit.  The scene must
     be the one the checkpoint was written with (its md section is stored there), except that
-    ``tau_max`` may change as long as it is not below the checkpoint's tau; otherwise
-    ``ValueError``.
+    ``tau_max`` may change as long as it is not below the checkpoint's tau; otherwise, and if
+    ``outdir`` holds a finished run or none, ``ValueError``.
     """
     md = md_section(scene)
     outdir = Path(outdir)
     path, checkpoint = outdir / "md.h5", outdir / "md_checkpoint.h5"
-    resume = restart and checkpoint.exists() and path.with_name(path.name + ".part").exists()
-    existing = None if resume else find_run(md, reuse)
+    if restart:
+        check_restartable(outdir)
+    existing = None if restart else find_run(md, reuse)
     if existing is not None:
         outdir.mkdir(parents=True, exist_ok=True)
         plots.draw(existing, md, outdir)
         return existing
-    if resume:
+    if restart:
         sim, counters = read_checkpoint(checkpoint)
         _check_restart(md, checkpoint_scene(checkpoint), sim.tau, checkpoint)
     else:
         sim, counters = build(md), {"samples": None, "snapshots": 0}
-    with open_run_file(path, resume=resume) as h5:
+    with open_run_file(path, resume=restart) as h5:
         writer = H5MDWriter(h5, sim, {**md, "mode": md.get("mode"), "fingerprint": fingerprint(md)}, resume_samples=counters["samples"],
                             resume_snapshots=counters["snapshots"], flush_every=md["flush_every"])
-        if resume:
+        if restart:
             h5["parameters"].attrs["tau_max"] = md["tau_max"]
         with tqdm(total=md["tau_max"], initial=sim.tau, unit="tau", disable=not progress,
                   bar_format="{l_bar}{bar}| tau {n:.1f}/{total:.0f} [{elapsed}<{remaining}]") as bar:
             try:
                 for target, actions in _schedule(md, sim.N):
-                    if target <= sim.collisions and resume:
+                    if target <= sim.collisions and restart:
                         continue  # done before the checkpoint
                     sim.run(target - sim.collisions)
                     bar.update(sim.tau - bar.n)

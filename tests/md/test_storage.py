@@ -195,3 +195,15 @@ def test_checkpoint_every_zero_writes_no_checkpoint(tmp_path):
     run_scene({"md": dict(N=50, density=0.05, alpha=0.9, delta_star0=0.1, tau_max=4, sample_every=1,
                           checkpoint_every=0)}, tmp_path, progress=False)
     assert (tmp_path / "md.h5").exists() and not (tmp_path / "md_checkpoint.h5").exists()
+
+
+def test_restart_refuses_a_finished_run_and_an_empty_folder(tmp_path):
+    """The library, not only the CLI: restart=True on a finished run (which it would start over
+    before) or on a folder without an interrupted run is a ValueError, and the run file stays."""
+    path = run_scene(SMALL, tmp_path / "done", progress=False)
+    before = path.stat().st_mtime_ns
+    with pytest.raises(ValueError, match="is a finished run"):
+        run_scene(SMALL, tmp_path / "done", restart=True, progress=False)
+    assert path.stat().st_mtime_ns == before
+    with pytest.raises(ValueError, match="no interrupted run"):
+        run_scene(SMALL, tmp_path / "empty", restart=True, progress=False)
