@@ -196,8 +196,9 @@ def run_scene(scene: dict, outdir: Path, *, restart: bool = False, progress: boo
     else:
         sim, counters = build(md), {"samples": None, "snapshots": 0}
     with open_run_file(path, resume=restart) as h5:
-        writer = H5MDWriter(h5, sim, {**md, "mode": md.get("mode"), "fingerprint": fingerprint(md)}, resume_samples=counters["samples"],
-                            resume_snapshots=counters["snapshots"], flush_every=md["flush_every"])
+        writer = H5MDWriter(h5, sim, {**md, "mode": md.get("mode"), "fingerprint": fingerprint(md)},
+                            resume_samples=counters["samples"], resume_snapshots=counters["snapshots"],
+                            flush_every=md["flush_every"])
         if restart:
             h5["parameters"].attrs["tau_max"] = md["tau_max"]
         with tqdm(total=md["tau_max"], initial=sim.tau, unit="tau", disable=not progress,
