@@ -202,10 +202,10 @@ def scale_section(quick, peer_only=False):
         u_end, seconds, nfev = peer_spectral.solve(SCALE["alpha"], SCALE["d0"], state.data, [SCALE["box"]] * 2,
                                                    SCALE["t_end"], 2e-7)
         err = np.abs(mode_amplitudes(u_end, state.grid, probes) - ref).max() / a
-        ours = scale_run(n, "imex", "ark4", 2e-7)
+        ours = scale_run(n, "imex", "ext4", 2e-7)
         peer_rows.append((n, seconds, nfev, err, ours[1], np.abs(ours[0] - ref).max() / a))
     lines += ["", "Peer in the same run (`peer_spectral.py`: scipy DOP853 + numpy FFT, whole-array numpy "
-              "right-hand side, atol 2e-7) against confgas IMEX ARK4 at tolerance 2e-7:", "",
+              "right-hand side, atol 2e-7) against confgas IMEX ext4 (the default) at tolerance 2e-7:", "",
               "| grid | peer [s] | peer RHS evaluations | peer error | confgas [s] | confgas error | speed-up |",
               "|---|---|---|---|---|---|---|"]
     lines += [f"| {n}^2 | {ps:.2f} | {nf} | {pe:.1e} | {cs:.2f} | {ce:.1e} | {ps / cs:.1f}x |"
