@@ -7,6 +7,12 @@ needs Delta*_H(s), which obeys ``d ln Delta*_H/ds = zeta*(Delta*_H, a2(Delta*_H)
 integrated once (classical RK4 in ``ln Delta*`` on a uniform grid of step ``H_REF``, with the same
 table lookups the PDE uses) and evaluated by cubic Hermite interpolation with the exact slopes.
 The error of both steps is < 1e-11 relative for every alpha and Delta*(0) the table covers.
+
+This is deliberately not :func:`confgas.theory.homogeneous`, which integrates the augmented system
+(Delta* with the normal-solution ODEs) for a trajectory independent of the table: the PDE needs
+the table's own zeta*, the one its local coefficients use, so that the homogeneous state is an
+exact fixed point of every discretisation (the two agree to the table's interpolation error,
+``tests/pde/test_pde_homogeneous.py``).
 """
 
 import math
