@@ -24,11 +24,12 @@ is applied alone).  H: the four-stage SSP(4,3) of Spiteri & Ruuth (SIAM J. Numer
 (2002); third order, SSP coefficient 2, so twice the step of one limited Euler step for 4/3 of
 SSP-RK3's evaluations), on the Euler part alone, so its time-step condition has no diffusive
 limit; step ``cfl`` x that bound.  P: RKL2 super-time-stepping (:mod:`.rkl`) with as many stages as
-its stability needs (forward-Euler limit :data:`FE_DIFFUSION_NUMBER` h^2/max(nu, chi)); an
-unphysical P stage halves the step.  Second order in time; the diffusive limit ~h^2 is replaced
-by the advective one ~h, at the cost of ~2 sqrt(dt/dt_FE) evaluations of P per step (cheaper than
-one of H).  Positivity: H keeps N > 0 and T~ > 0 as above; P changes no N and its stages are
-checked.
+its stability needs (forward-Euler limit :data:`FE_DIFFUSION_NUMBER` h^2/max(nu, chi)).  Second
+order in time; the diffusive limit ~h^2 is replaced by the advective one ~h, at the cost of
+~2 sqrt(dt/dt_FE) evaluations of P per step (each ~1/3 of one of H).  Positivity: H keeps N > 0
+and T~ > 0 as above; P moves no mass, and if an RKL2 stage is unphysical (RKL2 is not a convex
+combination of Euler steps) that P step is redone by SSP-RK3 steps of the dissipative Euler step
+limited against the zero flux, which keeps T~ > 0 for any step.
 """
 
 import functools
