@@ -88,9 +88,9 @@ class Discretisation:
 
     def ifft(self, f_hat, band=None):
         """Inverse of :meth:`fft` over the last two axes; from :data:`PER_FIELD_MIN` cells one
-        field at a time (scipy's batched ``irfft2`` is ~1.5-3x slower at 128^2-512^2, as fast
-        below: ``benchmarks/bench_fft.py``), where with ``band`` the columns from ``band`` on are
-        taken as zero and the transform along x skips them."""
+        field at a time, where with ``band`` the columns from ``band`` on are taken as zero and the
+        transform along x skips them (scipy's batched ``irfft2`` of 8 fields is 1.0-1.7x slower at
+        128^2-512^2 on an idle machine, 1.5-3x under load; as fast below: ``benchmarks/bench_fft.py``)."""
         if self.shape[0] * self.shape[1] < PER_FIELD_MIN:
             return sfft.irfft2(f_hat, s=self.shape, axes=(-2, -1), workers=self.workers)
         out = np.empty(f_hat.shape[:-2] + self.shape)
