@@ -274,6 +274,8 @@ class ConfinedGasPDE(PDEBase):
             solver = imex.solver_class()
         elif solver in ("ssp-rk3", ssp.SOLVER_NAME):
             solver = ssp.solver_class()
+        elif solver in ("ssp-rk3-rkl2", ssp.SPLIT_SOLVER_NAME):
+            solver = ssp.solver_class(split=True)
         t_end = t_range if np.isscalar(t_range) else t_range[1]
         self.reference.extend(float(t_end) + 1.0)
         self.last_rhs_failure = None

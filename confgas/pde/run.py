@@ -44,6 +44,8 @@ SCENE_KEYS = {
     "solver": (Literal[schemes.SOLVERS], None,
                "imex (default for schemes with a linearisation: spectral, fd); ssp-rk3 (default and only "
                "positivity-preserving one for weno; step from its time-step condition, tolerance unused); "
+               "ssp-rk3-rkl2 (weno: Strang split, RKL2 super-time-stepped dissipation, no diffusive step "
+               "limit; 2nd order in time, ~16x faster in the clustering regime); "
                "runge-kutta (py-pde RK45; the only one for fv)"),
     "imex_scheme": (str, None, "tableau of confgas.pde.imex.TABLEAUX (default: DEFAULT_TABLEAU)"),
     "tolerance": (POSITIVE, 1e-8, "absolute error per step of adaptive stepping (the fields are O(1): use ~1e-6 "

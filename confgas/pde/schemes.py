@@ -19,7 +19,8 @@ from . import equations as eq
 WORKERS = os.cpu_count() or 1   # threads of scipy.fft
 PER_FIELD_MIN = 128 * 128       # inverse transforms field by field from this many cells (Discretisation.ifft)
 SCHEMES = {}                    # name -> Discretisation subclass
-SOLVERS = ("imex", "runge-kutta", "ssp-rk3")   # confgas.pde.imex, py-pde's RK45, confgas.pde.ssp
+SOLVERS = ("imex", "runge-kutta", "ssp-rk3", "ssp-rk3-rkl2")   # imex, py-pde's RK45, ssp (unsplit, split)
+POSITIVE_SOLVERS = ("ssp-rk3", "ssp-rk3-rkl2")                 # need a positivity-limited Euler step
 
 
 def register(cls):
@@ -49,8 +50,8 @@ def solver_for(scheme, solver=None):
     if solver == "imex" and not linearised:
         raise ValueError(f'solver "imex" needs the linearised scheme as its implicit part; scheme "{scheme}" has '
                          'none (its linearisation is state dependent): use solver "runge-kutta"')
-    if solver == "ssp-rk3" and not positive:
-        raise ValueError(f'solver "ssp-rk3" needs a positivity-limited Euler step; scheme "{scheme}" has none: '
+    if solver in POSITIVE_SOLVERS and not positive:
+        raise ValueError(f'solver "{solver}" needs a positivity-limited Euler step; scheme "{scheme}" has none: '
                          'use scheme "weno"')
     return solver
 

@@ -2,6 +2,7 @@
 Euler part, RKL2 on the dissipative part, Strang splitting."""
 
 import numpy as np
+import pytest
 from pde_helpers import K0, rarefaction, smooth_nonlinear_run, temperature
 
 from confgas.pde import ConfinedGasPDE, initial, make_grid, ssp
@@ -83,3 +84,20 @@ def test_limited_dissipative_step_keeps_t_positive_for_any_step():
     assert disc.positive_euler_step(u, dt, d_h, 0.0, out, weno.DISSIPATIVE)[0] == eq.OK
     assert temperature(out).min() > 0
     assert np.array_equal(out[0], u[0])
+
+
+def test_split_solver_by_name_through_solve_and_the_scheme_rule():
+    """``solver="ssp-rk3-rkl2"`` in ``ConfinedGasPDE.solve`` is the split solver (the same final
+    state as its class, bit for bit), and a scheme without a positivity-limited Euler step refuses it
+    with a message naming weno."""
+    from confgas.pde import schemes
+
+    pde = ConfinedGasPDE(0.8, 0.02, scheme="weno")
+    grid = make_grid([2 * np.pi / K0] * 2, (8, 8))
+    state = initial.with_modes(grid, [dict(k=K0, rho=0.05)])
+    by_name = pde.solve(state, 1.0, tracker=None, solver="ssp-rk3-rkl2")
+    by_class = pde.solve(state, 1.0, tracker=None, solver=ssp.solver_class(split=True))
+    np.testing.assert_array_equal(by_name.data, by_class.data)
+    assert schemes.solver_for("weno", "ssp-rk3-rkl2") == "ssp-rk3-rkl2"
+    with pytest.raises(ValueError, match="weno"):
+        schemes.solver_for("spectral", "ssp-rk3-rkl2")
