@@ -375,7 +375,7 @@ class ExtrapolationStepper(Stepper):
     complex spectra of 4 fields (~(16 K + 48) N^2 bytes on an N^2 grid)."""
 
     def _setup(self, shape):
-        self.rate0 = np.empty(shape, dtype=complex)
+        self.rate0 = None           # F(x0), set by begin (the extrapolation stores no stage rates)
 
     def _first_rate(self, rate0):
         self.rate0 = rate0

@@ -8,7 +8,7 @@ from pde_helpers import CASES, linear_reference, relative_error, run_mode
 
 from confgas.errors import UnphysicalStateError
 from confgas.pde import ConfinedGasPDE, fv, initial, make_grid
-from confgas.pde.run import run, run_scene
+from confgas.pde.run import run
 from confgas.theory import steady_state
 
 
@@ -52,18 +52,6 @@ def test_fv_damps_the_density_checkerboard(axes):
     rate = pde.make_rhs(grid)(u, 0.0)
     expected = -sum(2 / grid.discretization[a] for a in axes) * 1e-6 * cb
     assert np.abs(rate[0] - expected).max() < 1e-6 * np.abs(expected).max()
-
-
-def test_fv_is_selectable_in_a_scene(tmp_path):
-    """``scheme = "fv"`` in a scene's ``[pde]`` table runs the fv scheme (recorded in the file);
-    with ``solver = "imex"`` the run is refused."""
-    scene = {"alpha": 0.9, "delta_star0": 1e-3,
-             "pde": {"t_end": 1.0, "grid": [8, 8], "scheme": "fv", "progress": False,
-                     "modes": [{"k": [0.2, 0.0], "rho": 1e-3}]}}
-    with h5py.File(run_scene(scene, tmp_path)) as h5:
-        assert h5["pde"].attrs["scheme"] == "fv" and h5["pde"].attrs["status"] == "complete"
-    with pytest.raises(ValueError, match="imex"):
-        run_scene({**scene, "pde": {**scene["pde"], "solver": "imex"}}, tmp_path / "imex")
 
 
 def test_fv_rejects_imex():

@@ -96,3 +96,18 @@ def test_run_scene_refuses_fields_with_modes_or_random(tmp_path, extra):
     with pytest.raises(ValueError, match=f"'fields' together with \\['{next(iter(extra))}'\\]"):
         run_scene(dict(alpha=0.9, delta_star0=1e-3, pde=cfg), tmp_path)
     assert not (tmp_path / "pde.h5").exists()
+
+
+@pytest.mark.parametrize("scheme, default, refused", [("fv", "runge-kutta", "imex"), ("weno", "ssp-rk3", "imex"),
+                                                      ("fv", "runge-kutta", "ssp-rk3")])
+def test_scheme_is_selectable_in_a_scene(tmp_path, scheme, default, refused):
+    """``scheme`` in a scene's ``[pde]`` table runs that scheme with its default solver (recorded
+    in the file); a solver the scheme cannot take is refused, naming what to use instead."""
+    scene = {"alpha": 0.9, "delta_star0": 1e-3,
+             "pde": {"t_end": 1.0, "grid": [8, 8], "scheme": scheme, "progress": False,
+                     "modes": [{"k": [0.2, 0.0], "rho": 1e-3}]}}
+    with h5py.File(run_scene(scene, tmp_path)) as h5:
+        attrs = h5["pde"].attrs
+        assert attrs["scheme"] == scheme and attrs["solver"] == default and attrs["status"] == "complete"
+    with pytest.raises(ValueError, match="runge-kutta" if refused == "imex" else "weno"):
+        run_scene({**scene, "pde": {**scene["pde"], "solver": refused}}, tmp_path / "refused")

@@ -246,16 +246,3 @@ def test_weno_runs_the_cooling_clustering_case_spectral_cannot(tmp_path):
     assert out[0].max() > 5
 
 
-def test_weno_scene_runs_ssp_rk3_by_default(tmp_path):
-    """``scheme = "weno"`` in a scene's ``[pde]`` table runs with ``"ssp-rk3"`` unless told
-    otherwise (recorded in the file); ``"ssp-rk3"`` with another scheme is refused."""
-    import h5py
-
-    from confgas.pde.run import run_scene
-    scene = {"alpha": 0.9, "delta_star0": 1e-3,
-             "pde": {"t_end": 1.0, "grid": [8, 8], "scheme": "weno", "progress": False,
-                     "modes": [{"k": [0.2, 0.0], "rho": 1e-3}]}}
-    with h5py.File(run_scene(scene, tmp_path)) as h5:
-        assert h5["pde"].attrs["solver"] == "ssp-rk3" and h5["pde"].attrs["status"] == "complete"
-    with pytest.raises(ValueError, match="weno"):
-        run_scene({**scene, "pde": {**scene["pde"], "scheme": "fv", "solver": "ssp-rk3"}}, tmp_path / "fv")
