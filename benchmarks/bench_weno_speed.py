@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 
 from confgas.analysis import spontaneous
-from confgas.analysis.convergence import DELTA_STAR0
 from confgas.analysis.md_data import read_md, s_of_tau
 from confgas.pde import ConfinedGasPDE, initial, make_grid, ssp, weno
 from confgas.pde import equations as eq
@@ -31,7 +30,7 @@ def start(n, workdir):
     """(pde, state, s_end) of the seed-1 run on n^2."""
     sec = {**spontaneous.DEFAULTS, "seed": 1, "snapshots": []}
     sec.pop("pde")
-    md_path = spontaneous.run_md(sec, 0.7, DELTA_STAR0, Path(workdir))
+    md_path = spontaneous.run_md(sec, 0.7, spontaneous.SEED_DELTA_STAR, Path(workdir))
     md = read_md(md_path)
     box_l = md.box * sec["density"]
     fields, d_start = spontaneous.start_fields(md_path, {**sec, "pde": {"grid": [n, n]}}, box_l)

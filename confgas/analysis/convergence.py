@@ -32,7 +32,6 @@ from .md_data import read_md, s_of_tau
 from .modes import FIELDS
 from .pde_data import read_modes, resample
 
-DELTA_STAR0 = 7.0710678118654756e-05    # the seed's Delta = 1e-4 v0(0)/sqrt 2 (compare_spontaneous.toml)
 GOAL = 0.05                             # grid difference goal, fraction of the peak |w_perp|
 DISSOLVED = 0.5                         # clusters dissolved: max n/n_H - 1 below this fraction of its peak
 
@@ -43,13 +42,6 @@ def dissolve_time(s, n_max):
     s, excess = np.asarray(s), np.asarray(n_max) - 1.0
     above = np.flatnonzero(excess >= DISSOLVED * excess.max())
     return float(s[min(above[-1] + 1, len(s) - 1)])
-
-
-def first_departures(model, md, noise):
-    """First ``s`` index per field at which |model - md| > ``noise`` (fields on the last axis),
-    as in :func:`.spontaneous.run_spontaneous`; -1 where it never does."""
-    dev = np.abs(model - md) > noise
-    return np.where(dev.any(axis=0), np.argmax(dev, axis=0), -1)
 
 
 def grid_difference(coarse, fine, s, s_stop, scale):
@@ -156,13 +148,13 @@ def compare(records, md_modes, s, n_particles):
     """Grid comparison of one seed: ``records`` {n: run record}, ``md_modes`` (len(s), 2, 4)
     (directions x, y).  Returns per grid the amplitudes on ``s``, departures and extremes, and per
     pair of successive grids the differences (fractions of the finer run's peak |w_perp|)."""
-    noise = 2 * 2 * spontaneous.SIGMA / math.sqrt(n_particles)
+    noise = spontaneous.noise_level(n_particles)
     runs, pairs = {}, []
     for n, rec in sorted(records.items()):
         s_end = rec["s_pde"][-1]
         reach = s <= s_end + 1e-9
         modes = resample(s[reach], rec["s_pde"], rec["modes"])              # (len, 2, 4)
-        first = np.stack([first_departures(modes[:, j], md_modes[reach, j], noise) for j in range(2)])
+        first = np.stack([spontaneous.first_departures(modes[:, j], md_modes[reach, j], noise) for j in range(2)])
         runs[n] = dict(modes=modes, reach=reach, departure=np.where(first >= 0, s[np.maximum(first, 0)], np.inf),
                        peak_w_perp=float(np.abs(modes[:, :, FIELDS.index("w_perp")]).max()),
                        t_min=float(rec["extremes"][:, 0].min()), n_max=float(rec["extremes"][:, 1].max()),
@@ -187,8 +179,8 @@ def compare(records, md_modes, s, n_particles):
     return runs, pairs
 
 
-def run_convergence(outdir, seeds=(1, 2, 3, 4), grids=(64, 128, 256), *, alpha=0.7, delta_star0=DELTA_STAR0,
-                    spontaneous_table=None, cfl=0.9, run=True, partial=False):
+def run_convergence(outdir, seeds=(1, 2, 3, 4), grids=(64, 128, 256), *, alpha=0.7,
+                    delta_star0=spontaneous.SEED_DELTA_STAR, spontaneous_table=None, cfl=0.9, run=True, partial=False):
     """Run (or reuse) every seed x grid, compare the grids; write ``convergence.h5``,
     ``convergence.md`` and ``convergence.png`` in ``outdir``; return {seed: (runs, pairs)}.
 

@@ -70,7 +70,7 @@ def _md_started(seed, grid, t_end, solver="runge-kutta", **options):
 
         outdir = Path(outdir)
         sec = {**sp.DEFAULTS, "seed": seed, "tau_max": 10.5, "pde": {"grid": grid}}
-        md_path = sp.run_md(sec, 0.7, SEED_DELTA_STAR, outdir)
+        md_path = sp.run_md(sec, 0.7, sp.SEED_DELTA_STAR, outdir)
         box_l = read_md(md_path).box * sec["density"]
         fields, d_start = sp.start_fields(md_path, sec, box_l)
         pde = ConfinedGasPDE(0.7, d_start, **options)
@@ -98,11 +98,11 @@ def _md_overlap(_):
 
 # issue 9: a new user's cooling state at alpha = 0.7 whose shear flow turns hypersonic as T_H falls
 COLD_FRONT = [dict(k=[0.2, 0.0], rho=0.2, w_perp=0.2)]
-SEED_DELTA_STAR = 1e-4 / math.sqrt(2)   # Delta*(0) of the seed's MD (Sec. 4)
 
 
 def cases(quick=False):
     """The matrix: theory extremes, the PDE's stiff cases, MD extremes and bad input."""
+    from .spontaneous import SEED_DELTA_STAR  # the seed's MD (Sec. 4); imported with the cases
     out = []
     for alpha in (0.3, 0.6, 0.99, 1.0):
         for d0 in (1e-8, 2.0):

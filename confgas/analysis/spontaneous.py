@@ -37,6 +37,19 @@ DEFAULTS = dict(N=2000, density=0.05, seed=1, tau_max=150.0, sample_every=0.5, t
                 snapshots=[],
                 pde=dict(grid=[64, 64], scheme="spectral", solver="runge-kutta", tolerance=1e-7))
 SIGMA = np.array([1.0, 1 / math.sqrt(2), 1 / math.sqrt(2), 1.0])   # per-particle spread of each field
+SEED_DELTA_STAR = 1e-4 / math.sqrt(2)   # Delta*(0) of the seed's MD (Sec. 4: Delta = 1e-4 v0(0)/sqrt 2)
+
+
+def noise_level(n_particles):
+    """Twice the single-mode noise 2 sigma_f/sqrt(N) of each field (module docstring)."""
+    return 2 * 2 * SIGMA / math.sqrt(n_particles)
+
+
+def first_departures(model, md, noise):
+    """First sample index per field (last axis) at which |model - md| > ``noise``; -1 where it
+    never does."""
+    dev = np.abs(model - md) > noise
+    return np.where(dev.any(axis=0), np.argmax(dev, axis=0), -1)
 
 
 def check(sec):
@@ -116,7 +129,7 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     pde_path = pde_run_scene({"pde": cfg}, outdir / "pde")
     s_pde, pde_raw = read_modes(pde_path)
     results, rows = {}, []
-    noise = 2 * 2 * SIGMA / math.sqrt(sec["N"])      # twice the single-mode noise level
+    noise = noise_level(sec["N"])
     grp = h5.create_group("compare/spontaneous")
     for j, direction in enumerate("xy"):
         md_modes = md.modes(direction)[after]
@@ -128,8 +141,8 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         for key, value in results[direction].items():
             sub[key] = value
         for other in ("pde", "linear"):
-            dev = np.abs(results[direction][other] - md_modes) > noise
-            first = [float(s[np.argmax(d)]) if d.any() else math.inf for d in dev.T]
+            first = [float(s[i]) if i >= 0 else math.inf
+                     for i in first_departures(results[direction][other], md_modes, noise)]
             rms = np.sqrt(np.mean(np.abs(results[direction][other] - md_modes) ** 2, axis=0))
             sub[f"first_departure_{other}"] = first
             sub[f"rms_{other}"] = rms

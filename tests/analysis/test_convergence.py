@@ -4,7 +4,7 @@ import h5py
 import numpy as np
 import pytest
 
-from confgas.analysis import convergence
+from confgas.analysis import convergence, spontaneous
 from confgas.analysis.modes import FIELDS
 
 W = FIELDS.index("w_perp")
@@ -29,7 +29,7 @@ def test_first_departures_and_grid_difference():
     difference is the max over s <= s_stop only, in units of the scale."""
     md = np.zeros((5, 2))
     model = np.array([[0, 0], [0.05, 0], [0.2, 0], [0, 0], [0.3, 0.01]])
-    assert list(convergence.first_departures(model, md, np.array([0.1, 0.1]))) == [2, -1]
+    assert list(spontaneous.first_departures(model, md, np.array([0.1, 0.1]))) == [2, -1]
     s = np.arange(5.0)
     assert list(convergence.grid_difference(model, md, s, 2.0, 0.5)) == [0.4, 0.0]
 
