@@ -25,6 +25,12 @@ the h^2/24 F'' term of the Shu–Osher flux function).  ``F`` is
   their mean instead, so no face has negative viscosity or conductivity.
 * the zeta_1 source uses the fourth-order central div omega.
 
+Implementation: the kernels work on fields padded with G periodic ghost layers in one work array
+per discretisation (:func:`work_array`, allocated once), in sweeps along rows with unit stride and
+no allocation; both face states of a cell come from one set of WENO-Z smoothness indicators
+(:func:`weno5z_pair`), and the small scalar helpers are inlined so that Numba vectorises the
+reconstruction.  Results agree with the cell-by-cell formulation to round-off (1e-14).
+
 So the scheme is fourth order in smooth flow (fifth in the Euler part's interpolation); at shocks
 the WENO weights fall back to the smoothest stencil.  Sum N is conserved to round-off, sum M
 changes only by (zeta*_H/2) sum M (a difference of face fluxes, like :mod:`.fd`).
@@ -75,25 +81,63 @@ BISECTIONS = 50      # of the limiter's theta (the admissible set is convex: an 
 ALL, EULER, DISSIPATIVE = 0, 1, 2   # parts of du/ds: all; Euler fluxes and sources; dissipative fluxes
 
 
-@njit(cache=True)
-def weno5z(a, b, c, d, e):
-    """WENO-Z interpolation at the face between the point values ``c`` and ``d`` from the five
-    values ``a .. e`` (upwind side ``c``); linear weights (1, 10, 5)/16 give the fifth-order
+G = 3                # ghost layers of the padded work arrays (the widest reach: 2 cells beyond a face's neighbour)
+# slots of the work array (work_array), each padded to (nx + 2G, ny + 2G): the primitive fields, the
+# prefactors, d omega_f/dx_b (slot DW + 2 b + f), the face states at the lower and upper faces, the face
+# fluxes F and G, the state u, the Rusanov speeds per axis, r_a then dt/W_a per axis, r_S, sources, div omega
+P, C, DW, QM, QP, F, GF, U, S, CW, RS, SRC, DIV = 0, 4, 9, 13, 17, 21, 25, 29, 33, 35, 37, 38, 42
+N_SLOTS = 43
+
+
+def work_array(nx, ny):
+    """The work array of the kernels on an nx x ny grid (allocated once per discretisation)."""
+    return np.zeros((N_SLOTS, nx + 2 * G, ny + 2 * G))
+
+
+@njit(cache=True, error_model="numpy")
+def fill(a):
+    """Periodic ghost layers of the padded fields ``a[m, nx + 2G, ny + 2G]`` from their interior
+    (nx, ny >= G)."""
+    m, px, py = a.shape
+    nx, ny = px - 2 * G, py - 2 * G
+    for f in range(m):
+        for i in range(G, G + nx):
+            for g in range(G):
+                a[f, i, g] = a[f, i, g + ny]
+                a[f, i, G + ny + g] = a[f, i, G + g]
+        for g in range(G):
+            for j in range(py):
+                a[f, g, j] = a[f, g + nx, j]
+                a[f, G + nx + g, j] = a[f, G + g, j]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def weno5z_pair(a, b, c, d, e):
+    """WENO-Z interpolation at the two faces of the cell of point value ``c`` from the five values
+    ``a .. e``: ``(value at the face toward a, value at the face toward e)``.  The two share the
+    smoothness indicators (mirrored).  Linear weights (1, 10, 5)/16 give the fifth-order
     interpolant (3, -20, 90, 60, -5)/128."""
-    p0 = (3.0 * a - 10.0 * b + 15.0 * c) / 8.0
-    p1 = (-b + 6.0 * c + 3.0 * d) / 8.0
-    p2 = (3.0 * c + 6.0 * d - e) / 8.0
     b0 = 13.0 / 12.0 * (a - 2.0 * b + c) ** 2 + 0.25 * (a - 4.0 * b + 3.0 * c) ** 2
     b1 = 13.0 / 12.0 * (b - 2.0 * c + d) ** 2 + 0.25 * (b - d) ** 2
     b2 = 13.0 / 12.0 * (c - 2.0 * d + e) ** 2 + 0.25 * (3.0 * c - 4.0 * d + e) ** 2
     tau = abs(b0 - b2)
-    a0 = (1.0 + (tau / (b0 + EPS_WENO)) ** 2) / 16.0
-    a1 = 10.0 * (1.0 + (tau / (b1 + EPS_WENO)) ** 2) / 16.0
-    a2 = 5.0 * (1.0 + (tau / (b2 + EPS_WENO)) ** 2) / 16.0
-    return (a0 * p0 + a1 * p1 + a2 * p2) / (a0 + a1 + a2)
+    z0 = 1.0 + (tau / (b0 + EPS_WENO)) ** 2
+    z1 = 10.0 * (1.0 + (tau / (b1 + EPS_WENO)) ** 2)
+    z2 = 1.0 + (tau / (b2 + EPS_WENO)) ** 2
+    up = ((z0 * (3.0 * a - 10.0 * b + 15.0 * c) + z1 * (-b + 6.0 * c + 3.0 * d) + 5.0 * z2 * (3.0 * c + 6.0 * d - e))
+          / (8.0 * (z0 + z1 + 5.0 * z2)))
+    down = ((z2 * (3.0 * e - 10.0 * d + 15.0 * c) + z1 * (-d + 6.0 * c + 3.0 * b) + 5.0 * z0 * (3.0 * c + 6.0 * b - a))
+            / (8.0 * (z2 + z1 + 5.0 * z0)))
+    return down, up
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def weno5z(a, b, c, d, e):
+    """WENO-Z interpolation at the face between the point values ``c`` and ``d`` (upwind side ``c``)."""
+    return weno5z_pair(a, b, c, d, e)[1]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def hllc(a, nl, wxl, wyl, tl, nr, wxr, wyr, tr):
     """HLLC flux of the Euler part along axis ``a`` between two primitive states (gamma = 2,
     p = N T~/2, c = sqrt(T~); Davis wave speeds)."""
@@ -118,167 +162,179 @@ def hllc(a, nl, wxl, wyl, tl, nr, wxr, wyr, tr):
     return fn + s * (f - n), fmx + s * (smx - n * wx), fmy + s * (smy - n * wy), fe + s * (se - e)
 
 
-@njit(cache=True)
-def _face_state(prim, wx, wy, i, j, di, dj, sign, q):
-    """Fill ``q`` with the WENO-Z face state of cell (i, j) on its ``sign`` side along (di, dj),
-    scaled toward the cell's state if its N or T~ is below FACE_FLOOR of the cell's
-    (``wx``, ``wy``: :func:`wrap` tables)."""
-    im2, jm2 = wx[3 - 2 * sign * di, i], wy[3 - 2 * sign * dj, j]
-    im1, jm1 = wx[3 - sign * di, i], wy[3 - sign * dj, j]
-    ip1, jp1 = wx[3 + sign * di, i], wy[3 + sign * dj, j]
-    ip2, jp2 = wx[3 + 2 * sign * di, i], wy[3 + 2 * sign * dj, j]
+@njit(cache=True, error_model="numpy")
+def _weno_faces(p, di, dj, qm, qp):
+    """Face states of every interior cell along (di, dj) from the padded primitive fields ``p``:
+    ``qp`` at its upper face, ``qm`` at its lower, by WENO-Z; each side scaled toward the cell's
+    state where its N or T~ falls below FACE_FLOOR of the cell's (Zhang–Shu linear scaling);
+    ghosts filled."""
+    _, px, py = p.shape
     for f in range(4):
-        q[f] = weno5z(prim[f, im2, jm2], prim[f, im1, jm1], prim[f, i, j], prim[f, ip1, jp1], prim[f, ip2, jp2])
-    theta = 1.0
-    for f in (0, 3):
-        c = prim[f, i, j]
-        if q[f] < FACE_FLOOR * c:
-            theta = min(theta, (1.0 - FACE_FLOOR) * c / (c - q[f]))
-    if theta < 1.0:
-        for f in range(4):
-            q[f] = prim[f, i, j] + theta * (q[f] - prim[f, i, j])
+        for i in range(G, px - G):
+            for j in range(G, py - G):
+                qm[f, i, j], qp[f, i, j] = weno5z_pair(p[f, i - 2 * di, j - 2 * dj], p[f, i - di, j - dj], p[f, i, j],
+                                                       p[f, i + di, j + dj], p[f, i + 2 * di, j + 2 * dj])
+    for q in (qm, qp):
+        for i in range(G, px - G):
+            for j in range(G, py - G):
+                theta = 1.0
+                for f in (0, 3):
+                    if q[f, i, j] < FACE_FLOOR * p[f, i, j]:
+                        theta = min(theta, (1.0 - FACE_FLOOR) * p[f, i, j] / (p[f, i, j] - q[f, i, j]))
+                if theta < 1.0:
+                    for f in range(4):
+                        q[f, i, j] = p[f, i, j] + theta * (q[f, i, j] - p[f, i, j])
+        fill(q)
 
 
-@njit(cache=True)
-def wrap(n):
-    """Periodic neighbour table: ``wrap(n)[3 + d, i] = (i + d) % n`` for d = -3 .. 3 (a load
-    instead of an integer division in the stencil loops)."""
-    table = np.empty((7, n), dtype=np.int64)
-    for d in range(-3, 4):
-        for i in range(n):
-            table[3 + d, i] = (i + d) % n
-    return table
+@njit(cache=True, error_model="numpy")
+def _hllc_fluxes(a, qm, qp, f):
+    """``f[:, i, j]``: HLLC between the face states of interior cell (i, j) and its upper neighbour along ``a``."""
+    _, px, py = f.shape
+    di, dj = (1, 0) if a == 0 else (0, 1)
+    for i in range(G, px - G):
+        for j in range(G, py - G):
+            k, l = i + di, j + dj
+            f[0, i, j], f[1, i, j], f[2, i, j], f[3, i, j] = hllc(a, qp[0, i, j], qp[1, i, j], qp[2, i, j], qp[3, i, j],
+                                                                  qm[0, k, l], qm[1, k, l], qm[2, k, l], qm[3, k, l])
 
 
-@njit(cache=True)
-def central_derivatives(prim, dx, dy, dw):
-    """``dw[b, f]``: fourth-order central d omega_f/dx_b per cell (f = 0: x, 1: y)."""
-    nx, ny = prim.shape[1], prim.shape[2]
-    wx, wy = wrap(nx), wrap(ny)
-    for f in range(2):
-        for i in range(nx):
-            im2, im1, ip1, ip2 = wx[1, i], wx[2, i], wx[4, i], wx[5, i]
-            for j in range(ny):
-                jm2, jm1, jp1, jp2 = wy[1, j], wy[2, j], wy[4, j], wy[5, j]
-                dw[0, f, i, j] = (prim[1 + f, im2, j] - 8 * prim[1 + f, im1, j]
-                                  + 8 * prim[1 + f, ip1, j] - prim[1 + f, ip2, j]) / (12 * dx)
-                dw[1, f, i, j] = (prim[1 + f, i, jm2] - 8 * prim[1 + f, i, jm1]
-                                  + 8 * prim[1 + f, i, jp1] - prim[1 + f, i, jp2]) / (12 * dy)
-
-
-@njit(cache=True)
-def _dissipative_flux(prim, coef, dw, wx, wy, a, i, j, dx, dy):
-    """Stress, heat and Dufour fluxes through the face between cell (i, j) and its upper
+@njit(cache=True, error_model="numpy", inline="always")
+def _dissipative_flux(p, c, dw, a, i, j, h):
+    """Stress, heat and Dufour fluxes through the face between the padded cell (i, j) and its upper
     neighbour along axis ``a``, fourth order (module docstring)."""
     di, dj = (1, 0) if a == 0 else (0, 1)
-    h = dx if a == 0 else dy
-    c0 = (wx[3 - di, i], wy[3 - dj, j])
-    c1 = (i, j)
-    c2 = (wx[3 + di, i], wy[3 + dj, j])
-    c3 = (wx[3 + 2 * di, i], wy[3 + 2 * dj, j])
+    i0, j0, i2, j2, i3, j3 = i - di, j - dj, i + di, j + dj, i + 2 * di, j + 2 * dj
 
-    def interp(v0, v1, v2, v3):
-        return (-v0 + 9.0 * v1 + 9.0 * v2 - v3) / 16.0
+    def value(v, s):
+        return (-v[s, i0, j0] + 9.0 * v[s, i, j] + 9.0 * v[s, i2, j2] - v[s, i3, j3]) / 16.0
 
-    def value(f):
-        return interp(prim[f, c0[0], c0[1]], prim[f, c1[0], c1[1]], prim[f, c2[0], c2[1]], prim[f, c3[0], c3[1]])
-
-    def prefactor(f):
-        lo, hi = coef[f, c1[0], c1[1]], coef[f, c2[0], c2[1]]
-        v = interp(coef[f, c0[0], c0[1]], lo, hi, coef[f, c3[0], c3[1]])
+    def prefactor(s):
+        lo, hi, v = c[s, i, j], c[s, i2, j2], value(c, s)
         return v if v >= 0.5 * min(lo, hi) else 0.5 * (lo + hi)
 
-    def normal(f):
-        return (prim[f, c0[0], c0[1]] - 27.0 * prim[f, c1[0], c1[1]] + 27.0 * prim[f, c2[0], c2[1]]
-                - prim[f, c3[0], c3[1]]) / (24.0 * h)
+    def normal(s):
+        return (p[s, i0, j0] - 27.0 * p[s, i, j] + 27.0 * p[s, i2, j2] - p[s, i3, j3]) / (24.0 * h)
 
-    def tangential(f):
-        b = 1 - a
-        return interp(dw[b, f, c0[0], c0[1]], dw[b, f, c1[0], c1[1]], dw[b, f, c2[0], c2[1]], dw[b, f, c3[0], c3[1]])
-
+    tx, ty = value(dw, 2 * (1 - a)), value(dw, 2 * (1 - a) + 1)     # d omega_x, d omega_y along the face
     if a == 0:
-        dwxx, dwyx, dwxy, dwyy = normal(1), normal(2), tangential(0), tangential(1)
+        dwxx, dwyx, dwxy, dwyy = normal(1), normal(2), tx, ty
     else:
-        dwxy, dwyy, dwxx, dwyx = normal(1), normal(2), tangential(0), tangential(1)
-    _, gmx, gmy, ge = eq.flux(a, 0.0, value(1), value(2), 0.0, prefactor(0), prefactor(1), prefactor(2),
-                              dwxx, dwxy, dwyx, dwyy, normal(3), normal(0))
-    return gmx, gmy, ge
+        dwxy, dwyy, dwxx, dwyx = normal(1), normal(2), tx, ty
+    return eq.flux(a, 0.0, value(p, 1), value(p, 2), 0.0, prefactor(0), prefactor(1), prefactor(2),
+                   dwxx, dwxy, dwyx, dwyy, normal(3), normal(0))[1:]
 
 
-@njit(cache=True)
-def _axis_fluxes(prim, coef, dw, a, dx, dy, parts, g):
-    """``g[:, i, j]``: the face flux G (module docstring) of ``parts`` (ALL, EULER or DISSIPATIVE)
-    through the upper face along ``a``."""
-    nx, ny = prim.shape[1], prim.shape[2]
-    di, dj = (1, 0) if a == 0 else (0, 1)
-    ql, qr = np.empty(4), np.empty(4)
-    f = np.zeros((4, nx, ny))
-    wx, wy = wrap(nx), wrap(ny)
-    for i in range(nx):
-        for j in range(ny):
-            if parts != DISSIPATIVE:
-                k, l = wx[3 + di, i], wy[3 + dj, j]
-                _face_state(prim, wx, wy, i, j, di, dj, 1, ql)
-                _face_state(prim, wx, wy, k, l, di, dj, -1, qr)
-                f[0, i, j], f[1, i, j], f[2, i, j], f[3, i, j] = hllc(a, ql[0], ql[1], ql[2], ql[3],
-                                                                      qr[0], qr[1], qr[2], qr[3])
-            if parts != EULER:
-                gmx, gmy, ge = _dissipative_flux(prim, coef, dw, wx, wy, a, i, j, dx, dy)
-                f[1, i, j] += gmx
-                f[2, i, j] += gmy
-                f[3, i, j] += ge
+@njit(cache=True, error_model="numpy")
+def _add_dissipative_fluxes(p, c, dw, a, h, f):
+    """``f[1:, i, j] +=`` the dissipative fluxes through the upper face along ``a`` of interior cell (i, j)."""
+    _, px, py = f.shape
+    for i in range(G, px - G):
+        for j in range(G, py - G):
+            gmx, gmy, ge = _dissipative_flux(p, c, dw, a, i, j, h)
+            f[1, i, j] += gmx
+            f[2, i, j] += gmy
+            f[3, i, j] += ge
+
+
+@njit(cache=True, error_model="numpy")
+def _corrected(f, di, dj, g):
+    """``g = (26 F_i - F_{i-1} - F_{i+1})/24`` along (di, dj) on the interior (``f``'s ghosts filled)."""
+    _, px, py = f.shape
     for v in range(4):
-        for i in range(nx):
-            for j in range(ny):
-                lo, hi = f[v, wx[3 - di, i], wy[3 - dj, j]], f[v, wx[3 + di, i], wy[3 + dj, j]]
-                g[v, i, j] = (26.0 * f[v, i, j] - lo - hi) / 24.0
+        for i in range(G, px - G):
+            for j in range(G, py - G):
+                g[v, i, j] = (26.0 * f[v, i, j] - f[v, i - di, j - dj] - f[v, i + di, j + dj]) / 24.0
 
 
-@njit(cache=True)
-def _fluxes_and_sources(u, dx, dy, d_h, zeta_h, kd, parts, prim, coef, gx, gy, src):
-    """Primitive fields, prefactors, face fluxes and sources (zero for DISSIPATIVE) of ``parts``
-    of du/ds at ``u``; ``(status, cell)``."""
-    status, where = fd.cell_fields(u, d_h, kd, prim, coef)
+@njit(cache=True, error_model="numpy")
+def _face_fluxes(work, a, h, parts):
+    """Slots GF: the face flux G (module docstring) of ``parts`` (ALL, EULER or DISSIPATIVE) through
+    the upper face along ``a`` of every interior cell (slots F: the flux at the face centre, HLLC
+    between the face states plus the dissipative flux)."""
+    di, dj = (1, 0) if a == 0 else (0, 1)
+    f = work[F:F + 4]
+    if parts != DISSIPATIVE:
+        _weno_faces(work[P:P + 4], di, dj, work[QM:QM + 4], work[QP:QP + 4])
+        _hllc_fluxes(a, work[QM:QM + 4], work[QP:QP + 4], f)
+    else:
+        f[...] = 0.0
+    if parts != EULER:
+        _add_dissipative_fluxes(work[P:P + 4], work[C:C + eq.N_COEF], work[DW:DW + 4], a, h, f)
+    fill(f)
+    _corrected(f, di, dj, work[GF:GF + 4])
+
+
+@njit(cache=True, error_model="numpy")
+def _subtract_divergence(g, a, h, out):
+    """``out -= (G_{i+1/2} - G_{i-1/2})/h`` along ``a`` (``g``: padded; its ghosts filled first)."""
+    _, nx, ny = out.shape
+    di, dj = (1, 0) if a == 0 else (0, 1)
+    fill(g)
+    for v in range(4):
+        for i in range(G, G + nx):
+            for j in range(G, G + ny):
+                out[v, i - G, j - G] -= (g[v, i, j] - g[v, i - di, j - dj]) / h
+
+
+@njit(cache=True, error_model="numpy")
+def _fields(u, dx, dy, d_h, zeta_h, kd, parts, work):
+    """Primitive fields, prefactors and the fourth-order central d omega/dx_b of ``u`` into the
+    padded slots of ``work`` (ghosts filled), and the sources of ``parts`` (zero for DISSIPATIVE);
+    ``(status, cell)``."""
+    _, nx, ny = u.shape
+    status, where = fd.cell_fields(u, d_h, kd, work[P:P + 4, G:G + nx, G:G + ny],
+                                   work[C:C + eq.N_COEF, G:G + nx, G:G + ny])
     if status != eq.OK:
         return status, where
-    nx, ny = prim.shape[1], prim.shape[2]
-    dw = np.empty((2, 2, nx, ny))
-    central_derivatives(prim, dx, dy, dw)
-    _axis_fluxes(prim, coef, dw, 0, dx, dy, parts, gx)
-    _axis_fluxes(prim, coef, dw, 1, dx, dy, parts, gy)
+    fill(work[P:P + 4])
+    fill(work[C:C + eq.N_COEF])
+    for f in range(2):
+        for i in range(G, G + nx):
+            for j in range(G, G + ny):
+                work[DW + f, i, j] = (work[P + 1 + f, i - 2, j] - 8 * work[P + 1 + f, i - 1, j]
+                                      + 8 * work[P + 1 + f, i + 1, j] - work[P + 1 + f, i + 2, j]) / (12 * dx)
+                work[DW + 2 + f, i, j] = (work[P + 1 + f, i, j - 2] - 8 * work[P + 1 + f, i, j - 1]
+                                          + 8 * work[P + 1 + f, i, j + 1] - work[P + 1 + f, i, j + 2]) / (12 * dy)
+    fill(work[DW:DW + 4])
+    src = work[SRC:SRC + 4, G:G + nx, G:G + ny]
     src[...] = 0.0
     if parts != DISSIPATIVE:
-        eq.add_sources(u, coef, dw[0, 0] + dw[1, 1], zeta_h, src)
+        div = work[DIV, G:G + nx, G:G + ny]
+        div[...] = work[DW, G:G + nx, G:G + ny] + work[DW + 3, G:G + nx, G:G + ny]
+        eq.add_sources(u, work[C:C + eq.N_COEF, G:G + nx, G:G + ny], div, zeta_h, src)
     return eq.OK, -1
 
 
-@njit(cache=True)
-def rhs(u, out, dx, dy, d_h, zeta_h, kd, parts=ALL):
+@njit(cache=True, error_model="numpy")
+def rhs(u, out, dx, dy, d_h, zeta_h, kd, work, parts=ALL):
     """Fill ``out`` with the ``parts`` (ALL, EULER: Euler fluxes and sources, DISSIPATIVE) of
-    du/ds (unlimited fluxes); return ``(status, flat index of first bad cell)``."""
+    du/ds (unlimited fluxes; ``work``: :func:`work_array`); return ``(status, flat index of first
+    bad cell)``."""
     _, nx, ny = u.shape
-    prim, coef = np.empty((4, nx, ny)), np.empty((eq.N_COEF, nx, ny))
-    gx, gy, src = np.empty((4, nx, ny)), np.empty((4, nx, ny)), np.empty((4, nx, ny))
-    status, where = _fluxes_and_sources(u, dx, dy, d_h, zeta_h, kd, parts, prim, coef, gx, gy, src)
+    status, where = _fields(u, dx, dy, d_h, zeta_h, kd, parts, work)
     if status != eq.OK:
         return status, where
-    fd.flux_divergence(gx, gy, dx, dy, out)
-    out += src
+    out[...] = 0.0
+    for a, h in ((0, dx), (1, dy)):
+        _face_fluxes(work, a, h, parts)
+        _subtract_divergence(work[GF:GF + 4], a, h, out)
+    out += work[SRC:SRC + 4, G:G + nx, G:G + ny]
     return eq.OK, -1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def _admissible(n, mx, my, e, eps_n, eps_e):
     return n >= eps_n and e - 0.5 * (mx * mx + my * my) / n >= eps_e
 
 
-@njit(cache=True)
-def limiter_theta(u, c, low, high):
+@njit(cache=True, error_model="numpy")
+def limiter_theta(u0, u1, u2, u3, c, l0, l1, l2, l3, h0, h1, h2, h3):
     """Largest theta in [0, 1] with ``u + c (low + theta (high - low))`` admissible (N and the
     internal energy >= EPS, or >= their values at theta = 0 if smaller); bisection, since the
     admissible set is convex."""
-    a0, a1, a2, a3 = u[0] + c * low[0], u[1] + c * low[1], u[2] + c * low[2], u[3] + c * low[3]
-    b0, b1, b2, b3 = c * (high[0] - low[0]), c * (high[1] - low[1]), c * (high[2] - low[2]), c * (high[3] - low[3])
+    a0, a1, a2, a3 = u0 + c * l0, u1 + c * l1, u2 + c * l2, u3 + c * l3
+    b0, b1, b2, b3 = c * (h0 - l0), c * (h1 - l1), c * (h2 - l2), c * (h3 - l3)
     eps_n = min(EPS, a0)
     eps_e = min(EPS, a3 - 0.5 * (a1 * a1 + a2 * a2) / a0)
     if _admissible(a0 + b0, a1 + b1, a2 + b2, a3 + b3, eps_n, eps_e):
@@ -293,20 +349,49 @@ def limiter_theta(u, c, low, high):
     return lo
 
 
-@njit(cache=True)
-def source_step(u, s):
+@njit(cache=True, error_model="numpy")
+def _limit(u, p, cw, g, a, h, parts):
+    """``g`` along ``a`` (padded, like the state ``u``, the primitive fields ``p`` and ``cw``: dt/W_a
+    per cell): every interior face's G replaced by ``G_L + theta (G - G_L)``, theta the largest
+    keeping both cells' parts admissible (:func:`limiter_theta`; G_L the Rusanov flux, zero for
+    DISSIPATIVE).  A face whose unlimited parts have N and internal energy >= EPS on both sides
+    keeps theta = 1 (as limiter_theta would) without G_L."""
+    _, px, py = g.shape
+    di, dj = (1, 0) if a == 0 else (0, 1)
+    for i in range(G, px - G):
+        for j in range(G, py - G):
+            k, l = i + di, j + dj
+            g0, g1, g2, g3 = g[0, i, j], g[1, i, j], g[2, i, j], g[3, i, j]
+            cl, cr = -cw[a, i, j] / h, cw[a, k, l] / h
+            ul0, ul1, ul2, ul3 = u[0, i, j], u[1, i, j], u[2, i, j], u[3, i, j]
+            ur0, ur1, ur2, ur3 = u[0, k, l], u[1, k, l], u[2, k, l], u[3, k, l]
+            if (_admissible(ul0 + cl * g0, ul1 + cl * g1, ul2 + cl * g2, ul3 + cl * g3, EPS, EPS)
+                    and _admissible(ur0 + cr * g0, ur1 + cr * g1, ur2 + cr * g2, ur3 + cr * g3, EPS, EPS)):
+                continue
+            l0, l1, l2, l3 = 0.0, 0.0, 0.0, 0.0
+            if parts != DISSIPATIVE:
+                l0, l1, l2, l3 = fv.rusanov(a, p[0, i, j], p[1, i, j], p[2, i, j], p[3, i, j],
+                                            p[0, k, l], p[1, k, l], p[2, k, l], p[3, k, l])
+            theta = min(limiter_theta(ul0, ul1, ul2, ul3, cl, l0, l1, l2, l3, g0, g1, g2, g3),
+                        limiter_theta(ur0, ur1, ur2, ur3, cr, l0, l1, l2, l3, g0, g1, g2, g3))
+            g[0, i, j], g[1, i, j] = l0 + theta * (g0 - l0), l1 + theta * (g1 - l1)
+            g[2, i, j], g[3, i, j] = l2 + theta * (g2 - l2), l3 + theta * (g3 - l3)
+
+
+@njit(cache=True, error_model="numpy")
+def source_step(n, mx, my, e, s_mx, s_my, s_e):
     """Largest tau with ``u + tau s`` admissible (s: the sources, which leave N unchanged): the
     root of the concave quadratic 2 N (E + tau s_E) - |M + tau s_M|^2 (inf if none)."""
-    f0 = 2.0 * u[0] * u[3] - u[1] * u[1] - u[2] * u[2]
-    b = 2.0 * (u[0] * s[3] - u[1] * s[1] - u[2] * s[2])
-    q = s[1] * s[1] + s[2] * s[2]
+    f0 = 2.0 * n * e - mx * mx - my * my
+    b = 2.0 * (n * s_e - mx * s_mx - my * s_my)
+    q = s_mx * s_mx + s_my * s_my
     if q == 0.0:
         return math.inf if b >= 0.0 else -f0 / b
     root = math.sqrt(b * b + 4.0 * q * f0)
     return (b + root) / (2.0 * q) if b >= 0.0 else 2.0 * f0 / (root - b)   # no cancellation
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def diffusive_time(prim, coef, dx, dy):
     """``min(dx, dy)^2 / max(nu, chi)``: the time scale of the dissipative part (viscosity
     nu = eta/N, heat diffusivity chi = 2 kappa/N of each cell's prefactors)."""
@@ -317,46 +402,43 @@ def diffusive_time(prim, coef, dx, dy):
     return min(dx, dy) ** 2 / nu
 
 
-@njit(cache=True)
-def _face_rates(u, prim, src, dx, dy, rx, ry, rs):
-    """Per cell: ``rx = max Rusanov speed of its two x faces / dx`` (``ry`` likewise) and
-    ``rs = 1/source_step`` (module docstring); returns ``max(2 rx + 2 ry + rs)``, the inverse
-    of the largest dt of the time-step condition."""
-    nx, ny = prim.shape[1], prim.shape[2]
-    sx, sy = np.empty((nx, ny)), np.empty((nx, ny))
-    for i in range(nx):
-        for j in range(ny):
-            c = math.sqrt(prim[3, i, j])
-            sx[i, j], sy[i, j] = abs(prim[1, i, j]) + c, abs(prim[2, i, j]) + c
+@njit(cache=True, error_model="numpy")
+def _face_rates(u, dx, dy, work):
+    """Per interior cell: slots CW, CW + 1 = ``r_x`` (the largest Rusanov speed of its two x faces
+    over dx), ``r_y``, and RS = ``r_S = 1/source_step`` (module docstring); returns
+    ``max(2 r_x + 2 r_y + r_S)``, the inverse of the largest dt of the time-step condition."""
+    _, px, py = work.shape
+    for i in range(px):
+        for j in range(py):
+            c = math.sqrt(work[P + 3, i, j])
+            work[S, i, j], work[S + 1, i, j] = abs(work[P + 1, i, j]) + c, abs(work[P + 2, i, j]) + c
     worst = 0.0
-    wx, wy = wrap(nx), wrap(ny)
-    for i in range(nx):
-        for j in range(ny):
-            rx[i, j] = max(sx[wx[2, i], j], sx[i, j], sx[wx[4, i], j]) / dx
-            ry[i, j] = max(sy[i, wy[2, j]], sy[i, j], sy[i, wy[4, j]]) / dy
-            rs[i, j] = 1.0 / source_step(u[:, i, j], src[:, i, j])
-            worst = max(worst, 2.0 * rx[i, j] + 2.0 * ry[i, j] + rs[i, j])
+    for i in range(G, px - G):
+        for j in range(G, py - G):
+            rx = max(work[S, i - 1, j], work[S, i, j], work[S, i + 1, j]) / dx
+            ry = max(work[S + 1, i, j - 1], work[S + 1, i, j], work[S + 1, i, j + 1]) / dy
+            rs = 1.0 / source_step(u[0, i - G, j - G], u[1, i - G, j - G], u[2, i - G, j - G], u[3, i - G, j - G],
+                                   work[SRC + 1, i, j], work[SRC + 2, i, j], work[SRC + 3, i, j])
+            work[CW, i, j], work[CW + 1, i, j], work[RS, i, j] = rx, ry, rs
+            worst = max(worst, 2.0 * rx + 2.0 * ry + rs)
     return worst
 
 
-@njit(cache=True)
-def step_bounds(u, dx, dy, d_h, zeta_h, kd):
+@njit(cache=True, error_model="numpy")
+def step_bounds(u, dx, dy, d_h, zeta_h, kd, work):
     """``(status, cell, largest dt of the time-step condition of EULER, diffusive_time)`` at
     ``u``, without the fluxes."""
     _, nx, ny = u.shape
-    prim, coef, src = np.empty((4, nx, ny)), np.empty((eq.N_COEF, nx, ny)), np.zeros((4, nx, ny))
-    status, where = fd.cell_fields(u, d_h, kd, prim, coef)
+    status, where = _fields(u, dx, dy, d_h, zeta_h, kd, EULER, work)
     if status != eq.OK:
         return status, where, math.nan, math.nan
-    dw = np.empty((2, 2, nx, ny))
-    central_derivatives(prim, dx, dy, dw)
-    eq.add_sources(u, coef, dw[0, 0] + dw[1, 1], zeta_h, src)
-    rx, ry, rs = np.empty((nx, ny)), np.empty((nx, ny)), np.empty((nx, ny))
-    return eq.OK, -1, 1.0 / _face_rates(u, prim, src, dx, dy, rx, ry, rs), diffusive_time(prim, coef, dx, dy)
+    worst = _face_rates(u, dx, dy, work)
+    return eq.OK, -1, 1.0 / worst, diffusive_time(work[P:P + 4, G:G + nx, G:G + ny],
+                                                  work[C:C + eq.N_COEF, G:G + nx, G:G + ny], dx, dy)
 
 
-@njit(cache=True)
-def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, parts=ALL):
+@njit(cache=True, error_model="numpy")
+def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, work, parts=ALL):
     """``out = u + dt du/ds`` of ``parts`` (:func:`rhs`) with the positivity-limited fluxes (module
     docstring); ``dt < 0`` means ``|dt|`` times the largest step of the time-step condition at
     ``u`` (and, for ALL, of diffusive stability).  Returns ``(status, cell, dt)``;
@@ -364,53 +446,40 @@ def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, parts=ALL):
     0``) limits against the zero flux, so it keeps N, T~ > 0 for any dt (stability is the
     caller's)."""
     _, nx, ny = u.shape
-    prim, coef = np.empty((4, nx, ny)), np.empty((eq.N_COEF, nx, ny))
-    gx, gy, src = np.empty((4, nx, ny)), np.empty((4, nx, ny)), np.empty((4, nx, ny))
-    status, where = _fluxes_and_sources(u, dx, dy, d_h, zeta_h, kd, parts, prim, coef, gx, gy, src)
+    status, where = _fields(u, dx, dy, d_h, zeta_h, kd, parts, work)
     if status != eq.OK:
         return status, where, dt
-    rx, ry, rs = np.empty((nx, ny)), np.empty((nx, ny)), np.empty((nx, ny))
-    worst = _face_rates(u, prim, src, dx, dy, rx, ry, rs)
     if parts == DISSIPATIVE:          # G_L = 0: every part is u at theta = 0, for any weights (1/5 here)
-        rx[...], ry[...] = 5.0 * dt, 5.0 * dt
-        worst = 0.0
-    elif dt < 0.0:
-        bound = 1.0 / worst
-        if parts == ALL:
-            bound = min(bound, DIFFUSION_NUMBER * diffusive_time(prim, coef, dx, dy))
-        dt = -dt * bound
-    for i in range(nx):
-        for j in range(ny):
-            if parts == DISSIPATIVE:
-                break
-            r = 2.0 * rx[i, j] + 2.0 * ry[i, j] + rs[i, j]
-            if dt * r > 1.0:
-                return STEP_TOO_LARGE, i * ny + j, dt
-            slack = (1.0 - dt * r) / 5.0         # spread over the five parts: all weights > 0
-            rx[i, j] = dt / (dt * rx[i, j] + slack)   # dt / W_x of the cell
-            ry[i, j] = dt / (dt * ry[i, j] + slack)
-    low = np.empty(4)
-    wx, wy = wrap(nx), wrap(ny)
-    for a, g, h, cw in ((0, gx, dx, rx), (1, gy, dy, ry)):
-        di, dj = (1, 0) if a == 0 else (0, 1)
-        for i in range(nx):
-            for j in range(ny):
-                k, l = wx[3 + di, i], wy[3 + dj, j]
-                if parts == DISSIPATIVE:
-                    low[:] = 0.0
-                else:
-                    low[0], low[1], low[2], low[3] = fv.rusanov(a, prim[0, i, j], prim[1, i, j], prim[2, i, j],
-                                                                prim[3, i, j], prim[0, k, l], prim[1, k, l],
-                                                                prim[2, k, l], prim[3, k, l])
-                theta = min(limiter_theta(u[:, i, j], -cw[i, j] / h, low, g[:, i, j]),
-                            limiter_theta(u[:, k, l], cw[k, l] / h, low, g[:, i, j]))
-                for f in range(4):
-                    g[f, i, j] = low[f] + theta * (g[f, i, j] - low[f])
-    fd.flux_divergence(gx, gy, dx, dy, out)
+        work[CW:CW + 2] = 5.0 * dt
+    else:
+        worst = _face_rates(u, dx, dy, work)
+        if dt < 0.0:
+            bound = 1.0 / worst
+            if parts == ALL:
+                bound = min(bound, DIFFUSION_NUMBER * diffusive_time(work[P:P + 4, G:G + nx, G:G + ny],
+                                                                     work[C:C + eq.N_COEF, G:G + nx, G:G + ny], dx, dy))
+            dt = -dt * bound
+        for i in range(G, G + nx):
+            for j in range(G, G + ny):
+                rx, ry = work[CW, i, j], work[CW + 1, i, j]
+                r = 2.0 * rx + 2.0 * ry + work[RS, i, j]
+                if dt * r > 1.0:
+                    return STEP_TOO_LARGE, (i - G) * ny + j - G, dt
+                slack = (1.0 - dt * r) / 5.0         # spread over the five parts: all weights > 0
+                work[CW, i, j] = dt / (dt * rx + slack)   # dt / W_x of the cell
+                work[CW + 1, i, j] = dt / (dt * ry + slack)
+        fill(work[CW:CW + 2])
+    work[U:U + 4, G:G + nx, G:G + ny] = u
+    fill(work[U:U + 4])
+    out[...] = 0.0
+    for a, h in ((0, dx), (1, dy)):
+        _face_fluxes(work, a, h, parts)
+        _limit(work[U:U + 4], work[P:P + 4], work[CW:CW + 2], work[GF:GF + 4], a, h, parts)
+        _subtract_divergence(work[GF:GF + 4], a, h, out)
     for f in range(4):
         for i in range(nx):
             for j in range(ny):
-                out[f, i, j] = u[f, i, j] + dt * (out[f, i, j] + src[f, i, j])
+                out[f, i, j] = u[f, i, j] + dt * (out[f, i, j] + work[SRC + f, G + i, G + j])
     return eq.OK, -1, dt
 
 
@@ -423,19 +492,23 @@ class WENO(Discretisation):
     name = "weno"
     linearised = False
 
+    def __init__(self, grid, kernel_data, **kwargs):
+        super().__init__(grid, kernel_data, **kwargs)
+        self.work = work_array(*self.shape)
+
     def rate(self, u, out, d_h, zeta_h):
         dx, dy = self.grid.discretization
-        return rhs(u, out, dx, dy, d_h, zeta_h, self.kd)
+        return rhs(u, out, dx, dy, d_h, zeta_h, self.kd, self.work)
 
     def positive_euler_step(self, u, dt, d_h, zeta_h, out, parts=ALL):
         dx, dy = self.grid.discretization
-        return positive_euler_step(u, dt, dx, dy, d_h, zeta_h, self.kd, out, parts)
+        return positive_euler_step(u, dt, dx, dy, d_h, zeta_h, self.kd, out, self.work, parts)
 
     def dissipative_rate(self, u, out, d_h):
         """The DISSIPATIVE part of du/ds (:func:`rhs`) into ``out``; ``(status, cell)``."""
         dx, dy = self.grid.discretization
-        return rhs(u, out, dx, dy, d_h, 0.0, self.kd, DISSIPATIVE)
+        return rhs(u, out, dx, dy, d_h, 0.0, self.kd, self.work, DISSIPATIVE)
 
     def step_bounds(self, u, d_h, zeta_h):
         dx, dy = self.grid.discretization
-        return step_bounds(u, dx, dy, d_h, zeta_h, self.kd)
+        return step_bounds(u, dx, dy, d_h, zeta_h, self.kd, self.work)

@@ -78,9 +78,9 @@ def test_limiter_theta_keeps_the_part_admissible():
     (the admissible set is convex, so this is the boundary, to 2^-50)."""
     u = np.array([1.0, 0.0, 0.0, 0.5])
     low = np.zeros(4)
-    assert weno.limiter_theta(u, 1.0, low, np.array([0.1, 0.0, 0.0, 0.01])) == 1.0
+    assert weno.limiter_theta(*u, 1.0, *low, 0.1, 0.0, 0.0, 0.01) == 1.0
     high = np.array([0.0, 0.0, 0.0, -1.0])                     # drains the energy at theta ~ 0.5
-    theta = weno.limiter_theta(u, 1.0, low, high)
+    theta = weno.limiter_theta(*u, 1.0, *low, *high)
 
     def internal(th):
         v = u + th * high
