@@ -18,6 +18,7 @@ import functools
 import math
 
 import numpy as np
+from numba import njit
 
 
 def stages(tau, tau_fe):
@@ -52,6 +53,15 @@ def coefficients(s):
     return mu, nu, mu_t, gamma_t, c
 
 
+@njit(cache=True)
+def _combine(mu, nu, mu_t, gamma_t, prev, prev2, u, lj, l0, out):
+    """``out = mu prev + nu prev2 + (1 - mu - nu) u + mu_t lj + gamma_t l0`` elementwise (1-D
+    arrays; ``out`` may be ``prev2``)."""
+    w = 1.0 - mu - nu
+    for k in range(out.size):
+        out[k] = mu * prev[k] + nu * prev2[k] + w * u[k] + mu_t * lj[k] + gamma_t * l0[k]
+
+
 def step(rate, u, t, tau, s, out):
     """One s-stage RKL2 step of length ``tau`` from ``u`` at time ``t`` into ``out``.
 
@@ -59,18 +69,18 @@ def step(rate, u, t, tau, s, out):
     status is returned (``out`` is then undefined), else 0.
     """
     mu, nu, mu_t, gamma_t, c = coefficients(s)
-    l0 = np.empty_like(u)
+    l0, lj = np.empty_like(u), np.empty_like(u)
     status = rate(u, t, l0)
     if status:
         return status
-    prev2, prev = u, u + mu_t[1] * tau * l0
-    lj = np.empty_like(u)
+    prev2, prev, spare = u, u + mu_t[1] * tau * l0, np.empty_like(u)
     for k in range(2, s + 1):
         status = rate(prev, t + c[k - 1] * tau, lj)
         if status:
             return status
-        new = (mu[k] * prev + nu[k] * prev2 + (1.0 - mu[k] - nu[k]) * u + mu_t[k] * tau * lj
-               + gamma_t[k] * tau * l0)
+        new = spare if prev2 is u else prev2          # Y_k overwrites Y_{k-2} (never u)
+        _combine(mu[k], nu[k], mu_t[k] * tau, gamma_t[k] * tau, prev.reshape(-1), prev2.reshape(-1), u.reshape(-1),
+                 lj.reshape(-1), l0.reshape(-1), new.reshape(-1))
         prev2, prev = prev, new
     out[...] = prev
     return 0

@@ -20,16 +20,19 @@ sources, P the dissipative (stress, heat, Dufour) fluxes (:data:`confgas.pde.wen
     u_new = P(dt/2) o H(dt) o P(dt/2) u,
 
 with the P halves of successive steps merged (P(a) P(b) = P(a + b); only the interval's last half
-is applied alone).  H: the four-stage SSP(4,3) of Spiteri & Ruuth (SIAM J. Numer. Anal. 40, 469
-(2002); third order, SSP coefficient 2, so twice the step of one limited Euler step for 4/3 of
-SSP-RK3's evaluations), on the Euler part alone, so its time-step condition has no diffusive
-limit; step ``cfl`` x that bound.  P: RKL2 super-time-stepping (:mod:`.rkl`) with as many stages as
-its stability needs (forward-Euler limit :data:`FE_DIFFUSION_NUMBER` h^2/max(nu, chi)).  Second
-order in time; the diffusive limit ~h^2 is replaced by the advective one ~h, at the cost of
-~2 sqrt(dt/dt_FE) evaluations of P per step (each ~1/3 of one of H).  Positivity: H keeps N > 0
-and T~ > 0 as above; P moves no mass, and if an RKL2 stage is unphysical (RKL2 is not a convex
-combination of Euler steps) that P step is redone by SSP-RK3 steps of the dissipative Euler step
-limited against the zero flux, which keeps T~ > 0 for any step.
+is applied alone).  H: the nine-stage SSP(9,3) of Ketcheson (SIAM J. Sci. Comput. 30, 2113 (2008);
+third order, SSP coefficient 6: six times the step of one limited Euler step for nine
+evaluations, half of SSP-RK3's evaluations per unit time), on the Euler part alone, so its
+time-step condition has no diffusive limit; step ``cfl`` x that bound.  At that step the scheme is
+also linearly stable: for linear advection (upwind-5 interpolation with the flux correction) SSP(9,3)
+is stable to dt (|w_x| + c)/h_x + dt (|w_y| + c)/h_y <= 3.01, the bound gives <= 3 (SSP(16,3),
+coefficient 12, would be unstable at its bound 6: stable to 4.33).  P: RKL2 super-time-stepping
+(:mod:`.rkl`) with as many stages as its stability needs (forward-Euler limit
+:data:`FE_DIFFUSION_NUMBER` h^2/max(nu, chi)).  Second order in time; the diffusive limit ~h^2 is
+replaced by the advective one ~h, at the cost of ~2 sqrt(dt/dt_FE) evaluations of P per step
+(each ~0.6 of one of H).  Positivity: H keeps N > 0 and T~ > 0 as above; P moves no mass, and if
+an RKL2 stage is unphysical (RKL2 is not a convex combination of Euler steps) that P step is redone
+by SSP-RK3 steps of the dissipative Euler step limited against the zero flux, which keeps T~ > 0 for any step.
 """
 
 import functools
@@ -42,9 +45,25 @@ from . import rkl, weno
 
 SOLVER_NAME = "confgas-ssp-rk3"             # py-pde registry names (unique to this package)
 SPLIT_SOLVER_NAME = "confgas-ssp-rk3-rkl2"
-# SSP tableaux (stages, h): stage = a u + b E(previous stage, h dt) at s + c dt, E the limited Euler step
-SSP33 = (((0.0, 1.0, 0.0), (0.75, 0.25, 1.0), (1.0 / 3.0, 2.0 / 3.0, 0.5)), 1.0)    # Shu-Osher, SSP coefficient 1
-SSP43 = (((0.0, 1.0, 0.0), (0.0, 1.0, 0.5), (2.0 / 3.0, 1.0 / 3.0, 1.0), (0.0, 1.0, 0.5)), 0.5)   # coefficient 2
+def _tableau(stages, h):
+    """An SSP method as ``ssp_step`` (:class:`_SSPSolver`) takes it: ``stages`` of ``(a_u, a_q, b,
+    save)``, stage k = a_u u + a_q q + b E(stage k-1, h dt), E the limited Euler step, q the
+    output of the stage marked ``save``; the coefficients are >= 0 and sum to 1 (convex
+    combinations of Euler steps of length h dt: SSP coefficient 1/h).  Returns ``(((a_u, a_q, b,
+    save, c), ...), h)``, c the time of each stage's input in units of dt (the stages applied to
+    du/ds = 1)."""
+    rows, y, q = [], 0.0, 0.0
+    for a_u, a_q, b, save in stages:
+        rows.append((a_u, a_q, b, save, y))
+        y = a_q * q + b * (y + h)
+        q = y if save else q
+    return tuple(rows), h
+
+
+SSP33 = _tableau(((0.0, 0.0, 1.0, False), (0.75, 0.0, 0.25, False), (1.0 / 3.0, 0.0, 2.0 / 3.0, False)), 1.0)
+# SSP(9,3) (Ketcheson, SIAM J. Sci. Comput. 30, 2113 (2008): SSP(n^2,3), n = 3): SSP coefficient 6
+SSP93 = _tableau(((0.0, 0.0, 1.0, True),) + ((0.0, 0.0, 1.0, False),) * 4 + ((0.0, 0.6, 0.4, False),)
+                 + ((0.0, 0.0, 1.0, False),) * 3, 1.0 / 6.0)
 FE_DIFFUSION_NUMBER = 0.14   # forward-Euler limit of P: dt <= 0.14 h^2/max(nu, chi); its largest eigenvalue is
                              # 10.9 chi/h^2 (measured, homogeneous state: the heat-flux stencil's symbol
                              # 2 (56/24)^2), ~12.7 nu/h^2 for the stress (weno.DIFFUSION_NUMBER): 2/12.7 = 0.157,
@@ -93,7 +112,7 @@ class _SSPSolver:
             self.info["rkl_stages"] = OnlineStatistics()
             self.info["p_fallbacks"] = 0
         stage, new = np.empty_like(state.data), np.empty_like(state.data)
-        half = np.empty_like(state.data)
+        half, saved = np.empty_like(state.data), np.empty_like(state.data)
         parts = weno.EULER if self.split else weno.ALL
 
         def reference(t):
@@ -113,7 +132,7 @@ class _SSPSolver:
             of the failed stage, dt)``."""
             stages, fraction = tableau
             current = u
-            for a, b, c in stages:
+            for a_u, a_q, b, save, c in stages:
                 status, where, step = disc.positive_euler_step(current, dt * fraction if dt > 0 else dt,
                                                                *reference(t + c * max(dt, 0.0)), stage, parts)
                 if status == eq.OK and dt < 0:              # the first stage set the step
@@ -124,7 +143,13 @@ class _SSPSolver:
                                                                     stage, parts)
                 if status != eq.OK:
                     return status, where, t + c * max(dt, 0.0), current, (dt if dt > 0 else step / fraction)
-                out[...] = a * u + b * stage
+                np.multiply(stage, b, out=out)
+                if a_u:
+                    out += a_u * u
+                if a_q:
+                    out += a_q * saved
+                if save:
+                    saved[...] = out
                 current = out
             return eq.OK, -1, t, u, dt
 
@@ -167,12 +192,12 @@ class _SSPSolver:
                 status, where, bound, _ = disc.step_bounds(u, *reference(t))
                 if status != eq.OK:
                     return status, where, t, u, dt
-                dt = -dt * bound / SSP43[1]
+                dt = -dt * bound / SSP93[1]
             dt = min(dt, dt_max)
             status, where = dissipate(u, t - pending, pending + 0.5 * dt, half)
             if status != eq.OK:       # even the positive fallback: a cell beyond the table, say so
                 return status, where, t, u, dt
-            status, where, t_fail, u_fail, _ = ssp_step(half, t, dt, dt, out, SSP43)
+            status, where, t_fail, u_fail, _ = ssp_step(half, t, dt, dt, out, SSP93)
             return status, where, t_fail, u_fail, dt
 
         def plain(u, t, dt, dt_max, out, pending):
