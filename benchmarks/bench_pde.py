@@ -21,6 +21,8 @@ Prints Markdown tables and writes ``benchmarks/results/bench_pde.{md,png}``:
 """
 
 import argparse
+import contextlib
+import dataclasses
 import os
 import subprocess
 import sys
@@ -36,7 +38,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from pde import trackers  # noqa: E402
 
-from confgas.pde import ConfinedGasPDE, initial, make_grid, mode_amplitudes  # noqa: E402
+from confgas.pde import ConfinedGasPDE, imex, initial, make_grid, mode_amplitudes  # noqa: E402
 from confgas.theory import linear_modes  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results"
@@ -148,17 +150,33 @@ def scale_case(n):
     return pde, state, [(k, 0), (0, k), (2 * k, 0), (k, k), (3 * k, 0)]
 
 
-def scale_run(n, solver, tableau, tol):
-    """Final amplitudes, stepping seconds, steps and peak memory growth [MB] of one run."""
+@contextlib.contextmanager
+def exact_l0(tableau, exact=True):
+    """With ``exact``, IMEX ``tableau`` without the density diffusion in L0 (the solver before
+    it: L0 the exact linearisation at every wavenumber)."""
+    saved = imex.TABLEAUX[tableau] if tableau else None
+    if exact:
+        imex.TABLEAUX[tableau] = dataclasses.replace(saved, density_diffusion=False)
+    try:
+        yield
+    finally:
+        if exact:
+            imex.TABLEAUX[tableau] = saved
+
+
+def scale_run(n, solver, tableau, tol, exact=False):
+    """Final amplitudes, stepping seconds, steps and peak memory growth [MB] of one run (with
+    ``exact``, see :func:`exact_l0`)."""
     import tracemalloc
     pde, state, probes = scale_case(n)
     options = dict(tableau=tableau) if solver == "imex" else {}
-    pde.solve(state, 0.05, tracker=None, solver=solver, adaptive=True, tolerance=tol, **options)   # warm-up
-    tracemalloc.start()
-    final, info = pde.solve(state, SCALE["t_end"], tracker=None, solver=solver, adaptive=True, tolerance=tol,
-                            ret_info=True, **options)
-    peak = tracemalloc.get_traced_memory()[1] / 2 ** 20
-    tracemalloc.stop()
+    with exact_l0(tableau, exact):
+        pde.solve(state, 0.05, tracker=None, solver=solver, adaptive=True, tolerance=tol, **options)   # warm-up
+        tracemalloc.start()
+        final, info = pde.solve(state, SCALE["t_end"], tracker=None, solver=solver, adaptive=True, tolerance=tol,
+                                ret_info=True, **options)
+        peak = tracemalloc.get_traced_memory()[1] / 2 ** 20
+        tracemalloc.stop()
     return (mode_amplitudes(final.data, state.grid, probes), info["controller"]["profiler"]["solver"],
             info["solver"]["steps"], peak)
 
@@ -168,9 +186,10 @@ def scale_section(quick, peer_only=False):
     comparison with ``peer_only``)."""
     import peer_spectral
     grids = [] if peer_only else [64, 128] if quick else [64, 128, 256, 512]
-    # (solver, tableau, tolerances, largest grid): tolerances that reach ~1e-6 of the amplitude
-    runs = [("imex", "ark4", [2e-6], 256), ("imex", "ars443", [6e-7], 512), ("imex", "ext4", [5e-7], 512),
-            ("imex", "ext5", [1e-6], 512), ("runge-kutta", None, [2e-7], 64)]
+    # (solver, tableau, tolerances, largest grid, exact L0): tolerances that reach ~1e-6 of the amplitude
+    runs = [("imex", "ark4", [2e-6], 128, False), ("imex", "ars443", [6e-7], 256, False),
+            ("imex", "ext4", [5e-7], 512, True), ("imex", "ext4", [5e-7], 512, False),
+            ("imex", "ext5", [1e-6, 2e-6], 512, False), ("runge-kutta", None, [2e-7], 64, False)]
     ref = scale_run(128, "imex", "ark4", 1e-11)[0]
     check = scale_run(96, "imex", "ark4", 1e-11)[0]
     a = SCALE["amplitude"]
@@ -185,13 +204,13 @@ def scale_section(quick, peer_only=False):
              "|---|---|---|---|---|---|---|---|"]
     rows = []
     for n in grids:
-        for solver, tableau, tols, n_max in runs:
+        for solver, tableau, tols, n_max, exact in runs:
             if n > n_max:
                 continue
             for tol in tols:
-                amps, seconds, steps, peak = scale_run(n, solver, tableau, tol)
+                amps, seconds, steps, peak = scale_run(n, solver, tableau, tol, exact)
                 err = np.abs(amps - ref).max() / a
-                label = f"imex {tableau}" if tableau else "rk45 (py-pde)"
+                label = (f"imex {tableau}" + (", exact L0" if exact else "")) if tableau else "rk45 (py-pde)"
                 rows.append((n, label, tol, steps, seconds, err))
                 lines.append(f"| {n}^2 | {label} | {tol:.0e} | {steps} | {seconds:.2f} | {seconds / steps:.4f} | "
                              f"{err:.1e} | {peak:.0f} |")
@@ -202,10 +221,11 @@ def scale_section(quick, peer_only=False):
         u_end, seconds, nfev = peer_spectral.solve(SCALE["alpha"], SCALE["d0"], state.data, [SCALE["box"]] * 2,
                                                    SCALE["t_end"], 2e-7)
         err = np.abs(mode_amplitudes(u_end, state.grid, probes) - ref).max() / a
-        ours = scale_run(n, "imex", "ext4", 2e-7)
+        ours = scale_run(n, "imex", imex.DEFAULT_TABLEAU, 2e-7)
         peer_rows.append((n, seconds, nfev, err, ours[1], np.abs(ours[0] - ref).max() / a))
     lines += ["", "Peer in the same run (`peer_spectral.py`: scipy DOP853 + numpy FFT, whole-array numpy "
-              "right-hand side, atol 2e-7) against confgas IMEX ext4 (the default) at tolerance 2e-7:", "",
+              f"right-hand side, atol 2e-7) against confgas IMEX {imex.DEFAULT_TABLEAU} (the default) at tolerance "
+              "2e-7:", "",
               "| grid | peer [s] | peer RHS evaluations | peer error | confgas [s] | confgas error | speed-up |",
               "|---|---|---|---|---|---|---|"]
     lines += [f"| {n}^2 | {ps:.2f} | {nf} | {pe:.1e} | {cs:.2f} | {ce:.1e} | {ps / cs:.1f}x |"
@@ -216,39 +236,43 @@ def scale_section(quick, peer_only=False):
 
 
 def step_limit_section(k=12.6, methods=("ars443", "ark4", "ext4", "ext5")):
-    """The largest stable fixed step of each IMEX method for a perturbation at wavenumber ``k``
-    (the top of a 128^2 grid of side 20) on a uniform state moving at speed w: the real solver on
-    an 8^2 grid of side 2 pi/k, unstable where the k-mode of a 1e-9 perturbation grows 10x in ten
-    steps (every mode at this k is damped in the equations)."""
+    """The largest stable fixed step of each IMEX method (and, where L0 diffuses the density, of
+    the method with the exact L0) for a perturbation at wavenumber ``k`` (the top of a 128^2 grid
+    of side 20) on a uniform state moving at speed w: the real solver on an 8^2 grid of side
+    2 pi/k, unstable where the k-mode of a 1e-9 perturbation grows 10x in ten steps (every mode at
+    this k is damped in the equations)."""
     from confgas.pde import mode_amplitudes as modes
     steps = 0.025 * 2 ** (np.arange(17) / 2)   # 0.025 ... 6.4
     lines = ["## What limits the step on fine grids", "", step_limit_section.__doc__.split("\n\n")[0].replace(
-        "\n   ", "") + ".", "", "| method | " + " | ".join(f"w = {w}" for w in (0.0, 0.25, 0.5)) + " |",
-        "|---|---|---|---|"]
+        "\n   ", "") + ".", "", "| method | " + " | ".join(f"w = {w}" for w in (0.0, 0.25, 0.5, 1.0)) + " |",
+        "|---|---|---|---|---|"]
     pde = ConfinedGasPDE(SCALE["alpha"], SCALE["d0"])
     grid = make_grid([2 * np.pi / k] * 2, (8, 8))
     homogeneous = initial.with_modes(grid, [])
     pert = initial.with_modes(grid, [dict(k=k, rho=1e-9, w_par=1e-9, theta=1e-9)]).data - homogeneous.data
     for name in methods:
-        row = []
-        for w in (0.0, 0.25, 0.5):
-            base = initial.from_primitives(grid, 0.0, w, 0.0, 0.0).data
-            stable = 0.0
-            for dt in steps:
-                state = homogeneous.copy()
-                state.data[...] = base + pert
-                start = np.abs(modes(state.data, grid, [(k, 0)])).max()
-                try:
-                    out = pde.solve(state, 10 * dt, tracker=None, solver="imex", adaptive=False, dt=dt, tableau=name)
-                    grown = np.abs(modes(out.data, grid, [(k, 0)])).max() > 10 * start
-                except Exception:
-                    grown = True
-                if grown:
-                    break
-                stable = dt
-            row.append(f"{stable:.3g}" if stable < steps[-1] else f">= {steps[-1]:.3g}")
-        lines.append(f"| {name} | " + " | ".join(row) + " |")
-        print(lines[-1], flush=True)
+        for exact in (False, True) if imex.TABLEAUX[name].density_diffusion else (False,):
+            row = []
+            for w in (0.0, 0.25, 0.5, 1.0):
+                base = initial.from_primitives(grid, 0.0, w, 0.0, 0.0).data
+                stable = 0.0
+                for dt in steps:
+                    state = homogeneous.copy()
+                    state.data[...] = base + pert
+                    start = np.abs(modes(state.data, grid, [(k, 0)])).max()
+                    try:
+                        with exact_l0(name, exact):
+                            out = pde.solve(state, 10 * dt, tracker=None, solver="imex", adaptive=False, dt=dt,
+                                            tableau=name)
+                        grown = np.abs(modes(out.data, grid, [(k, 0)])).max() > 10 * start
+                    except Exception:
+                        grown = True
+                    if grown:
+                        break
+                    stable = dt
+                row.append(f"{stable:.3g}" if stable < steps[-1] else f">= {steps[-1]:.3g}")
+            lines.append(f"| {name}{', exact L0' if exact else ''} | " + " | ".join(row) + " |")
+            print(lines[-1], flush=True)
     return lines
 
 

@@ -43,15 +43,27 @@ the max norm in physical space (absolute, on the O(1) scaled fields).  Steps fol
 ``dt_new = dt min(4, max(0.2, 0.9 err^(-1/(q+1))))`` with q the embedded order; rejected steps
 do not grow.
 
-What limits the step on fine grids is then the explicit advection of the finest modes by the
-flow (sound is implicit): for a mode at k = 12.6/l (the top of a 128^2 grid of side 20 l) on a
-uniform state moving at speed w, every method is stable at w = 0 for all dt <= 6.4, while at
-w = 0.25 and 0.5 the largest stable steps are 0.4, 0.2 (ARS(4,4,3)) and 0.4-0.57, 0.28 (ARK4,
-ext4, ext5) (``benchmarks/results/bench_pde_scale.md``): an advective limit dt w k_max <~ 1.3-1.8,
-so ~N steps on an N^2 grid once it binds, where per right-hand side ARS(4,4,3) (4 per step) goes
-furthest; below it the step is set by accuracy, where the higher orders go furthest.  The default
-``ext4`` is the fastest at 64^2-256^2 on the research-grid benchmark (2.8x ARS(4,4,3) at 128^2,
-1.4x at 256^2, at equal error; ARK4 misses the error there or is stability-limited).
+Stabilisation of the density (add and subtract of a coefficient that is zero).  The density
+has no diffusion, and at large k its longitudinal mode relaxes only at the k-independent rate
+~ T/nu (the other modes at eta k^2, kappa k^2): explicit advection of the density at the top of
+the band by the flow then limits the step to dt w k_max <~ 1.3-1.8, so ~N steps on an N^2 grid
+(measured: 143 steps at 256^2, 292 at 512^2 for ext4 on the research-grid case, 89 at 128^2).
+``L0`` therefore also diffuses the density, ``d_rho lap min(1, |lap|/K_RHO^2)`` with
+``d_rho = kappa0``, for the extrapolations and ARS(4,4,3) (:attr:`Tableau.density_diffusion`),
+and the explicit remainder takes it back: the equations are unchanged, and a W-method keeps its
+order for any L0 (the extrapolated linearly implicit Euler expands in powers of h whatever L0,
+Hairer & Wanner IV.9).  The advection of a high-k density mode then enters each substep as
+h w k/(1 + h d_rho k^2) < w/(d_rho k), bounded whatever h; the added and subtracted diffusion
+cancels in the stiff limit (r = 0 in the tests above: |R| -> 1, marginal), and the physical
+relaxation ~ T/nu damps what is left.  Below K_RHO = 5/l (wavelengths above ~1.3 l), where the advective limit
+does not bind, L0 stays the exact linearisation, and the temporal error is that of the exact
+L0 (measured: the same steps and error on 32^2 ... 512^2).  Measured with the real solver: a
+zero-mean flow (modes of 0.2, box 10 l, 128^2) at dt = 0.6 (dt w k_max ~ 3) blows up without
+it and stays bounded with it, and the research-grid case then takes 39 ext5 steps on every grid
+from 32^2 to 512^2 (``tests/pde/test_pde_imex.py``, ``benchmarks/results/bench_pde_scale.md``).
+Not lifted: a uniform flow U (a Galilean frame) still limits dt to about twice the old value,
+as L0 is linearised about rest in the conservative variables (a grid-scale mode at k = 12.6
+moving at w = 0.25, 0.5, 1: stable to dt = 0.8, 0.4, 0.1 for ext4, against 0.4, 0.2, 0.1).
 
 Tableaux: ARS(4,4,3) of Ascher, Ruuth & Spiteri, Appl. Numer. Math. 25, 151 (1997), order 3,
 with an embedded order-2 solution from its first four stages (minimal-norm weights); ARK3(2)4L[2]SA
@@ -70,7 +82,8 @@ from numba import njit
 from . import transport
 
 SOLVER_NAME = "confgas-imex"   # py-pde registry name (unique to this package)
-DEFAULT_TABLEAU = "ext4"       # unconditionally stable with the bounded L0, the fastest at 64^2-256^2 (docstring)
+DEFAULT_TABLEAU = "ext5"       # unconditionally stable with the bounded L0, the fastest at 32^2-512^2 (docstring)
+K_RHO = 5.0                    # [1/l] L0 diffuses the density at wavenumbers beyond ~K_RHO (docstring)
 U_H = np.array([1.0, 0.0, 0.0, 0.5])
 
 
@@ -90,6 +103,7 @@ class Tableau:
     e_im: np.ndarray
     filter_error: bool   # filter the error estimate by (I - gamma dt L0)^-1
     r_max: float         # largest local/implicit coefficient ratio with a large stable z (docstring)
+    density_diffusion: bool = False   # L0 diffuses the density (docstring; ARS(4,4,3) yes, ARK no: r = 0)
 
     @property
     def c(self):
@@ -121,6 +135,7 @@ class Extrapolation:
     name: str
     order: int
     r_max: float         # largest local/implicit coefficient ratio with |R| <= 1 for all z (docstring)
+    density_diffusion: bool = True    # L0 diffuses the density (docstring)
 
     @property
     def embedded_order(self):
@@ -152,7 +167,7 @@ def _ars443():
         return w
 
     return Tableau("ars443", 3, 2, a_ex, a_im, None, None, a_ex[-1] - order2([0, 1, 2, 3]),
-                   a_im[-1] - order2([1, 2, 3]), True, 1.5)
+                   a_im[-1] - order2([1, 2, 3]), True, 1.5, density_diffusion=True)
 
 
 def _kennedy_carpenter(name, order, r_max, a_ex, a_im_low, gamma, b, b_hat):
@@ -220,11 +235,12 @@ def longitudinal_block(gk, lap, pc, c, a):
     """L on (rho, w_L, theta) at one wavevector, w_L = e.w the longitudinal velocity: (2.18)–(2.20)
     with the discretisation's symbols (gradient i gk e, Laplacian ``lap``) plus its
     pressure-coupling term ``pc (rho + theta)/2`` in d rho/ds (zero if spectral,
-    :func:`confgas.pde.fd.symbols`); ``c`` = (zeta, eta, kappa, mu, zeta1, psi).  The transverse
-    w_T = e_perp.w decouples with rate zeta/2 + eta lap."""
-    z, eta, kap, mu, z1, psi = c[0], c[1], c[2], c[3], c[4], c[5]
+    :func:`confgas.pde.fd.symbols`) and a density diffusion ``d_rho lap min(1, |lap|/K_RHO^2) rho``
+    (not in the equations: the stepper's stabilisation, module docstring); ``c`` = (zeta, eta,
+    kappa, mu, zeta1, psi, d_rho).  The transverse w_T = e_perp.w decouples with rate zeta/2 + eta lap."""
+    z, eta, kap, mu, z1, psi, d_rho = c[0], c[1], c[2], c[3], c[4], c[5], c[6]
     ig = 1j * gk
-    a[0, 0], a[0, 1], a[0, 2] = 0.5 * pc, -ig, 0.5 * pc
+    a[0, 0], a[0, 1], a[0, 2] = 0.5 * pc + d_rho * lap * min(1.0, -lap / K_RHO ** 2), -ig, 0.5 * pc
     a[1, 0], a[1, 1], a[1, 2] = -0.5 * ig, 0.5 * z + eta * lap, -0.5 * ig
     a[2, 0], a[2, 1], a[2, 2] = mu * lap - z, -(1 + z1) * ig, kap * lap - psi
 
@@ -287,16 +303,18 @@ def combine(x0, base, h, w_ex, w_im, fe, fi, n, out):
                 out[f, p, q] = acc
 
 
-def operator_rates(pde, s, bounds=None, r_max=1.0):
-    """Coefficients (zeta, eta0, kappa0, mu, zeta1, psi) of L0 at Delta*_H(s); with ``bounds`` =
-    (nu_min, nu_max, chi_min, chi_max) of the state's kinematic viscosity and heat diffusivity,
-    ``eta0 = max(nu_max/r_max, nu_min)`` and likewise kappa0 (module docstring)."""
+def operator_rates(pde, s, bounds=None, r_max=1.0, density_diffusion=False):
+    """Coefficients (zeta, eta0, kappa0, mu, zeta1, psi, d_rho) of L0 at Delta*_H(s), the exact
+    linearisation (d_rho = 0) by default; with ``bounds`` = (nu_min, nu_max, chi_min, chi_max) of
+    the state's kinematic viscosity and heat diffusivity, ``eta0 = max(nu_max/r_max, nu_min)`` and
+    likewise kappa0, and with ``density_diffusion`` d_rho = kappa0 (module docstring)."""
     r = pde.homogeneous_rates(s)
     eta, kappa = r["eta"], r["kappa"]
     if bounds is not None:
         nu_lo, nu_hi, chi_lo, chi_hi = bounds
         eta, kappa = max(nu_hi / r_max, nu_lo), max(chi_hi / r_max, chi_lo)
-    return np.array([r["zeta"], eta, kappa, r["mu"], r["zeta1"], r["psi"]])
+    d_rho = kappa if density_diffusion else 0.0
+    return np.array([r["zeta"], eta, kappa, r["mu"], r["zeta1"], r["psi"], d_rho])
 
 
 # ------------------------------------------------------------------ the stepper
@@ -330,7 +348,7 @@ class Stepper:
             pde.check(u0, t, self.grid)
             raise pde.stage_failure("at the start of a step")
         bounds = transport.diffusivities(u0, pde.delta_h(t), pde.kernel_data)
-        coef = operator_rates(pde, t, bounds, self.tab.r_max)
+        coef = operator_rates(pde, t, bounds, self.tab.r_max, self.tab.density_diffusion)
         self._start = (x0, u0, t, coef)
         self._first_rate(rate0)
 
@@ -429,8 +447,8 @@ def solver_class():
             backend: only ``"numpy"`` (the kernels are compiled by themselves).
             adaptive: adapt the step to ``tolerance`` (absolute max-norm error per step).
             tolerance: error per step for adaptive stepping.
-            tableau: ``"ars443"`` (:data:`DEFAULT_TABLEAU`), ``"ark3"``, ``"ark4"``, ``"ext4"`` or
-                ``"ext5"`` (:data:`TABLEAUX`).
+            tableau: ``"ext5"`` (:data:`DEFAULT_TABLEAU`), ``"ext4"``, ``"ars443"``, ``"ark3"`` or
+                ``"ark4"`` (:data:`TABLEAUX`).
         """
 
         name = SOLVER_NAME

@@ -16,7 +16,19 @@ import scipy.fft as sfft
 
 from . import equations as eq
 
-WORKERS = os.cpu_count() or 1   # threads of scipy.fft
+
+def _fft_threads():
+    """Threads of scipy.fft: ``CONFGAS_FFT_THREADS``, default 1.  One thread because sweeps run one
+    process per core and a second FFT thread then only waits for a busy core: at 128^2 on the
+    2-core machine at load ~2.4, 2 threads made the IMEX stepping 2.2x slower in wall time and
+    1.2x in CPU time (a batched rfft2 of 6 fields: 0.10 against 0.06 ms of CPU a field)."""
+    raw = os.environ.get("CONFGAS_FFT_THREADS", "1")
+    if not raw.isdigit() or int(raw) < 1:
+        raise ValueError(f"CONFGAS_FFT_THREADS = {raw!r} must be an integer >= 1")
+    return int(raw)
+
+
+WORKERS = _fft_threads()        # threads of scipy.fft
 PER_FIELD_MIN = 128 * 128       # inverse transforms field by field from this many cells (Discretisation.ifft)
 SCHEMES = {}                    # name -> Discretisation subclass
 SOLVERS = ("imex", "runge-kutta", "ssp-rk3", "ssp-rk3-rkl2")   # imex, py-pde's RK45, ssp (unsplit, split)
@@ -63,7 +75,7 @@ class Discretisation:
     Args:
         grid: the periodic :class:`pde.CartesianGrid`.
         kernel_data: the transport table's ``kernel_data``.
-        workers: threads of the Fourier transforms (default: all cores).
+        workers: threads of the Fourier transforms (default :data:`WORKERS`).
     """
 
     name = ""

@@ -2,6 +2,7 @@
 control, its implicit operator is the linearisation of each discretisation, and the bounded
 implicit operator keeps large steps stable in strongly nonlinear states."""
 
+import dataclasses
 import subprocess
 import sys
 
@@ -232,9 +233,32 @@ def grid_scale_growth(tableau, w, dt, k=12.6, steps=10):
 
 
 @pytest.mark.parametrize("tableau", ["ars443", "ext4"])
-def test_step_limit_on_fine_grids_is_advective(tableau):
+def test_step_limit_of_a_uniform_flow_is_advective(tableau):
     """The module docstring's statement: a grid-scale mode (k = 12.6, every mode there is damped)
     stays bounded at dt = 3.2 on a state at rest, sound and diffusion being implicit, but grows
     at dt = 0.8 on the same state moving at w = 0.5 (dt w k = 5, beyond the advective limit)."""
     assert grid_scale_growth(tableau, 0.0, 3.2) < 1.0
     assert grid_scale_growth(tableau, 0.5, 0.8) > 10.0
+
+
+@pytest.mark.parametrize("tableau", ["ars443", "ext4", "ext5"])
+@pytest.mark.parametrize("density_diffusion", [False, True])
+def test_density_diffusion_in_L0_lifts_the_advective_limit(tableau, density_diffusion, monkeypatch):
+    """The module docstring's stabilisation: a zero-mean flow (density and shear modes of 0.2 in a
+    box of 10 l, 128^2, top of the band k = 27) at dt = 0.6 (dt |w| k_max ~ 3, beyond the explicit
+    advective limit of ~1.5) blows up in 20 steps with the exact linearisation as L0, and stays
+    bounded once L0 diffuses the density at k > K_RHO (modes 4 ... n/3 of the box then hold ~2e-8,
+    the harmonics the flow makes by s = 12; the 1e-6 threshold separates that from a blow-up)."""
+    monkeypatch.setitem(imex.TABLEAUX, tableau,
+                        dataclasses.replace(imex.TABLEAUX[tableau], density_diffusion=density_diffusion))
+    pde = ConfinedGasPDE(0.8, 0.02)
+    box, n, dt = 10.0, 128, 0.6
+    grid, k = make_grid([box, box], (n, n)), 2 * np.pi / box
+    state = pde.project(initial.with_modes(grid, [dict(k=(k, 0), rho=0.2), dict(k=(0, k), w_perp=0.2)]))
+    top = [(m * k, 0) for m in range(4, n // 3)]
+    try:
+        out = pde.solve(state, 20 * dt, tracker=None, solver="imex", adaptive=False, dt=dt, tableau=tableau)
+        top_size = np.abs(mode_amplitudes(out.data, grid, top)).max()
+    except Exception:   # UnphysicalStateError: the top modes blew up
+        top_size = np.inf
+    assert (top_size < 1e-6) == density_diffusion
