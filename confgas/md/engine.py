@@ -109,7 +109,7 @@ class EDMD:
 
     @property
     def nbytes(self):
-        """Memory held by the simulation state (O(N): two 64-byte rows per disk, cells, calendar)."""
+        """Memory held by the simulation state (O(N): a 64- and a 32-byte row per disk, cells, calendar)."""
         return sum(a.nbytes for a in self._st) + self._ids.nbytes
 
     @property
@@ -202,6 +202,9 @@ class EDMD:
         if missing:
             raise ValueError(f"state: no {missing} (a checkpoint of an older event-loop layout?); "
                              f"expected {list(kernels.STATE_FIELDS)}")
+        if np.shape(state["k"])[1:] != (kernels.K_COLUMNS,):
+            raise ValueError(f"state: k has shape {np.shape(state['k'])}, the event loop keeps "
+                             f"{kernels.K_COLUMNS} columns (a checkpoint of an older event-loop layout?)")
         self = cls.__new__(cls)
         self.alpha, self.delta = float(state["alpha"]), float(state["delta"])
         self.sync_every, self.collapse_tol = int(state["sync_every"]), float(state["collapse_tol"])

@@ -6,10 +6,11 @@ Scheme (one pending event per particle, O(N) memory):
   particle ``p`` stores its position at its own local time ``TLOC``.
 * The box is cut into ``ncell x ncell`` cells of side ``w >= sigma`` with ``ncell >= 4``, so a
   pair can touch only from the same or adjacent cells and the minimum image is the colliding
-  image. Each cell holds a linked list of its particles in the int32 array ``cells``: the first
-  particle of cell ``c`` is ``cells[c]``, the one after ``p`` is ``cells[ncell**2 + p]`` (``-1``
-  ends a list; ``PRV`` is the index in ``cells`` that points to ``p``). The cell index is
-  authoritative (it changes only at cell-crossing events), positions may sit a round-off outside.
+  image. Each cell holds a singly linked list of its particles in the int32 array ``cells``: the
+  first particle of cell ``c`` is ``cells[c]``, the one after ``p`` is ``cells[ncell**2 + p]``
+  (``-1`` ends a list); a particle leaving a cell is found by walking its list from the head (about
+  one disk per cell at the default cell size). The cell index is authoritative (it changes only
+  at cell-crossing events), positions may sit a round-off outside.
 * Each particle stores its earliest predicted collision (time ``TC``, ``PARTNER`` and the
   partner's collision counter ``PCOUNT`` at prediction time), its next cell crossing (``TX``,
   ``XDIR``) and its event time ``TEV = min(TC, TX)``.
@@ -29,10 +30,14 @@ Scheme (one pending event per particle, O(N) memory):
   O(log N); at N = 2000 the three cost about the same. The cost per collision still grows ~3x
   from N = 1e3 to 1e6 (cache misses on the disks' rows, calendar lists and cells).
 
-Memory layout: per-particle data are rows of a float array ``f`` (8 columns, one 64-byte cache
-line) X, Y, VX, VY, TLOC, TC, TX, TEV and of an int32 array ``k`` (16 columns, one line) CELL,
-PRV, COUNT, PARTNER, PCOUNT, XDIR, QSLOT, QNEXT, QPREV (calendar slot and list links); the cell
-lists' next pointers sit apart in ``cells`` (4 bytes a disk, read for every neighbour scanned).
+Memory layout: per-particle data are rows of a float array ``f`` (8 columns, 64 bytes) X, Y, VX,
+VY, TLOC, TC, TX, TEV and of an int32 array ``k`` (8 columns, 32 bytes) CELL, COUNT, PARTNER,
+PCOUNT, XDIR, QSLOT, QNEXT, QPREV (calendar slot and list links); the cell lists' next pointers
+sit apart in ``cells`` (4 bytes a disk, read for every neighbour scanned, beside 4 bytes a cell
+for the heads), the calendar's int32 heads in ``bucket`` (2N to 4N slots). Per disk: 96 bytes of
+rows, 4 of list links, 4 per cell and 8-16 of calendar heads; with the engine's 8-byte disk
+numbers 120-125 bytes at n = 0.05 and the default cell size (one cell a disk; was 160-170 with
+doubly linked cells, 64-byte int rows and int64 heads).
 State tuple ``st = (f, k, cells, bucket, cal, dt)`` with ``cal = [cur, particles in slots < nb]``
 and ``dt = [bucket width]``; geometry tuple ``geo = (L, ncell, w)``; kernels take them unpacked.
 """
@@ -50,7 +55,8 @@ from .collision import collide
 
 INF = math.inf
 X, Y, VX, VY, TLOC, TC, TX, TEV = range(8)  # columns of f
-CELL, PRV, COUNT, PARTNER, PCOUNT, XDIR, QSLOT, QNEXT, QPREV = range(9)  # columns of k
+CELL, COUNT, PARTNER, PCOUNT, XDIR, QSLOT, QNEXT, QPREV = range(8)  # columns of k
+K_COLUMNS = 8
 CUR, NLIST = range(2)  # entries of cal
 NOWHERE = -1  # QSLOT of a particle not in the calendar
 BUCKET_EVENTS = 2.0  # mean events per calendar bucket
@@ -62,10 +68,10 @@ def allocate_state(n, ncell):
     nb = 1 << max(2, (2 * n - 1).bit_length())  # calendar slots, a power of two >= 2n
     f = np.zeros((n, 8))
     f[:, TC] = f[:, TX] = f[:, TEV] = INF
-    k = np.full((n, 16), -1, np.int32)
+    k = np.full((n, K_COLUMNS), -1, np.int32)
     k[:, COUNT] = k[:, PCOUNT] = 0
     k[:, QSLOT] = NOWHERE
-    return (f, k, np.full(ncell * ncell + n, -1, np.int32), np.full(nb + 1, -1, np.int64), np.zeros(2, np.int64),
+    return (f, k, np.full(ncell * ncell + n, -1, np.int32), np.full(nb + 1, -1, np.int32), np.zeros(2, np.int64),
             np.ones(1))
 
 
@@ -207,20 +213,19 @@ def predict_crossing(p, now, f, k, ncell, w):
 # ---- cells ---------------------------------------------------------------------------------------
 @leaf
 def cell_insert(p, c, cells, k):
-    nxt = cells[c]
+    """Put p at the head of cell c's list."""
     nc = cells.shape[0] - k.shape[0]
-    k[p, CELL], k[p, PRV], cells[nc + p] = c, c, nxt
-    if nxt >= 0:
-        k[nxt, PRV] = nc + p
-    cells[c] = p
+    k[p, CELL], cells[nc + p], cells[c] = c, cells[c], p
 
 
 @leaf
 def cell_remove(p, cells, k):
-    nxt = cells[cells.shape[0] - k.shape[0] + p]
-    cells[k[p, PRV]] = nxt
-    if nxt >= 0:
-        k[nxt, PRV] = k[p, PRV]
+    """Take p out of its cell's list (walked from the head: ~1 disk per cell)."""
+    nc = cells.shape[0] - k.shape[0]
+    i = k[p, CELL]
+    while cells[i] != p:
+        i = nc + cells[i]
+    cells[i] = cells[nc + p]
 
 
 @njit(cache=True, error_model="numpy")
@@ -309,7 +314,7 @@ def run_events(f, k, cells, bucket, cal, dt, L, ncell, w, alpha, delta, now, n_c
     energy = 0.5 * np.sum(vel * vel) if collapse_tol > 0.0 else 0.0
     done = 0
     while done < n_coll:
-        p = bucket[cal[CUR] & (nb - 1)]
+        p = np.int64(bucket[cal[CUR] & (nb - 1)])
         if p < 0:  # current bucket empty
             status = next_bucket(f, k, bucket, cal, dt)
             if status == 2:

@@ -52,6 +52,16 @@ def test_restart_from_checkpoint_is_bit_for_bit(tmp_path):
     assert restarted.time == sim.time and restarted.collisions == sim.collisions
 
 
+def test_state_of_another_row_layout_is_refused():
+    """A checkpoint whose integer rows have another number of columns (the layout before the
+    singly linked cells had 16) would index the wrong fields: from_state refuses it."""
+    state = EDMD.random(50, 0.05, 1.0, seed=1).get_state()
+    EDMD.from_state(state)
+    state["k"] = np.zeros((50, 16), np.int32)
+    with pytest.raises(ValueError, match="older event-loop layout"):
+        EDMD.from_state(state)
+
+
 def test_chunked_runs_follow_one_trajectory():
     """Splitting run() into pieces (as sampling does) does not change the trajectory."""
     a = EDMD.random(200, 0.05, 1.0, seed=2, alpha=0.8, delta=0.01, sync_every=333)
