@@ -43,27 +43,32 @@ the max norm in physical space (absolute, on the O(1) scaled fields).  Steps fol
 ``dt_new = dt min(4, max(0.2, 0.9 err^(-1/(q+1))))`` with q the embedded order; rejected steps
 do not grow.
 
-Stabilisation of the density (add and subtract of a coefficient that is zero).  The density
-has no diffusion, and at large k its longitudinal mode relaxes only at the k-independent rate
-~ T/nu (the other modes at eta k^2, kappa k^2): explicit advection of the density at the top of
-the band by the flow then limits the step to dt w k_max <~ 1.3-1.8, so ~N steps on an N^2 grid
-(measured: 143 steps at 256^2, 292 at 512^2 for ext4 on the research-grid case, 89 at 128^2).
-``L0`` therefore also diffuses the density, ``d_rho lap min(1, |lap|/K_RHO^2)`` with
-``d_rho = kappa0``, for the extrapolations and ARS(4,4,3) (:attr:`Tableau.density_diffusion`),
-and the explicit remainder takes it back: the equations are unchanged, and a W-method keeps its
-order for any L0 (the extrapolated linearly implicit Euler expands in powers of h whatever L0,
-Hairer & Wanner IV.9).  The advection of a high-k density mode then enters each substep as
-h w k/(1 + h d_rho k^2) < w/(d_rho k), bounded whatever h; the added and subtracted diffusion
-cancels in the stiff limit (r = 0 in the tests above: |R| -> 1, marginal), and the physical
-relaxation ~ T/nu damps what is left.  Below K_RHO = 5/l (wavelengths above ~1.3 l), where the advective limit
-does not bind, L0 stays the exact linearisation, and the temporal error is that of the exact
-L0 (measured: the same steps and error on 32^2 ... 512^2).  Measured with the real solver: a
-zero-mean flow (modes of 0.2, box 10 l, 128^2) at dt = 0.6 (dt w k_max ~ 3) blows up without
-it and stays bounded with it, and the research-grid case then takes 39 ext5 steps on every grid
-from 32^2 to 512^2 (``tests/pde/test_pde_imex.py``, ``benchmarks/results/bench_pde_scale.md``).
-Not lifted: a uniform flow U (a Galilean frame) still limits dt to about twice the old value,
-as L0 is linearised about rest in the conservative variables (a grid-scale mode at k = 12.6
-moving at w = 0.25, 0.5, 1: stable to dt = 0.8, 0.4, 0.1 for ext4, against 0.4, 0.2, 0.1).
+Stabilisation of the density (add and subtract of a coefficient that is zero). The density has no
+diffusion, and at large k its longitudinal mode relaxes only at the k-independent rate ~ T/nu (the
+other modes at eta k^2, kappa k^2): explicit advection of the density at the top of the band by the
+flow then limits the step to dt w k_max <~ 1.3-1.8, so ~N steps on an N^2 grid (measured: 143 steps
+at 256^2, 292 at 512^2 for ext4 on the research-grid case, 89 at 128^2). ``L0`` therefore also
+diffuses the density, ``d_rho lap min(1, |lap|/K_RHO^2)`` with ``d_rho = kappa0``, for the
+extrapolations and ARS(4,4,3) (:attr:`Tableau.density_diffusion`), and the explicit remainder takes
+it back: the equations are unchanged, and a W-method keeps its order for any L0 (the extrapolated
+linearly implicit Euler expands in powers of h whatever L0, Hairer & Wanner IV.9). The advection of
+a high-k density mode then enters each substep as h w k/(1 + h d_rho k^2) < w/(d_rho k), bounded
+whatever h; the added and subtracted diffusion cancels in the stiff limit (r = 0 in the tests
+above: |R| -> 1, marginal), and the physical relaxation ~ T/nu damps what is left. Below K_RHO =
+5/l (wavelengths above ~1.3 l), where the advective limit does not bind, L0 stays the exact
+linearisation, and the temporal error is that of the exact L0 (measured: the same steps and error
+on 32^2 ... 512^2). Measured with the real solver: a zero-mean flow (modes of 0.2, box 10 l, 128^2)
+at dt = 0.6 (dt w k_max ~ 3) blows up without it and stays bounded with it, and the research-grid
+case then takes 39 ext5 steps on every grid from 32^2 to 512^2 (``tests/pde/test_pde_imex.py``,
+``benchmarks/results/bench_pde_scale.md``).
+
+Galilean frame. ``L0`` is the linearisation about the uniform state moving with the centre of mass
+of the state at the start of the step (:func:`frame_velocity`), so a mean flow U is advected
+implicitly (:func:`implicit_operator`); only the flow relative to it is explicit. With the density
+diffusion, a uniform flow still limits the step, at about 4x the old value (a grid-scale mode at k
+= 12.6 on a state moving at w = 0.25, 0.5, 1 grows less than 10x in ten steps up to dt = 3.2, 1.6,
+0.8 for ext4, against 0.4, 0.2, 0.1 with the exact L0 about rest): the diffusion added to the
+density mode slows its implicit advection as much as that of the relative flow.
 
 Tableaux: ARS(4,4,3) of Ascher, Ruuth & Spiteri, Appl. Numer. Math. 25, 151 (1997), order 3,
 with an embedded order-2 solution from its first four stages (minimal-norm weights); ARK3(2)4L[2]SA
@@ -247,10 +252,14 @@ def longitudinal_block(gk, lap, pc, c, a):
 
 @njit(cache=True)
 def implicit_operator(gk, ex, ey, lap, pc, mask, c, h, x, out, add=0.0):
-    """Per wavevector, on the conservative deviations (dN, dM_x, dM_y, dE = (rho + theta)/2):
-    ``y = L0 x`` if h == 0, else ``y = (I - h L0)^-1 x`` (Cramer's rule on the longitudinal
-    3x3 block, the transverse part scalar); the identity (h > 0) or 0 (h == 0) outside ``mask``.
-    ``out = y``, or with ``add`` != 0, ``out += add y``."""
+    """Per wavevector, on the conservative deviations (dN, dM, dE) from the uniform state moving
+    at the frame velocity U = (c[7], c[8]): ``y = L0 x`` if h == 0, else ``y = (I - h L0)^-1 x``,
+    with L0 = P_U (B - i k.U) P_U^-1, B the block of :func:`longitudinal_block` plus the transverse
+    scalar in (rho, w_L, w_T, theta) and P_U the Galilean map dN = rho, dM = w + U rho,
+    dE = (rho + theta)/2 + U.w + |U|^2 rho/2 (Cramer's rule on the longitudinal 3x3 block); the
+    identity (h > 0) or 0 (h == 0) outside ``mask``.  ``out = y``, or with ``add`` != 0, ``out += add y``."""
+    ux, uy = c[7], c[8]
+    u2 = ux * ux + uy * uy
     for i in range(x.shape[1]):
         a = np.empty((3, 3), dtype=np.complex128)
         for j in range(x.shape[2]):
@@ -261,10 +270,15 @@ def implicit_operator(gk, ex, ey, lap, pc, mask, c, h, x, out, add=0.0):
                 continue
             longitudinal_block(gk[i, j], lap[i, j], pc[i, j], c, a)
             e0, e1 = ex[i, j], ey[i, j]
-            rho, wx, wy = x[0, i, j], x[1, i, j], x[2, i, j]
-            th = 2.0 * x[3, i, j] - rho
+            shift = -1j * gk[i, j] * (e0 * ux + e1 * uy)       # advection by U
+            a[0, 0] += shift
+            a[1, 1] += shift
+            a[2, 2] += shift
+            rho = x[0, i, j]
+            wx, wy = x[1, i, j] - ux * rho, x[2, i, j] - uy * rho
+            th = 2.0 * (x[3, i, j] - ux * wx - uy * wy - 0.5 * u2 * rho) - rho
             wl, wt = e0 * wx + e1 * wy, e0 * wy - e1 * wx
-            dw = 0.5 * c[0] + c[1] * lap[i, j]
+            dw = 0.5 * c[0] + c[1] * lap[i, j] + shift
             if h == 0.0:
                 y0 = a[0, 0] * rho + a[0, 1] * wl + a[0, 2] * th
                 y1 = a[1, 0] * rho + a[1, 1] * wl + a[1, 2] * th
@@ -280,7 +294,9 @@ def implicit_operator(gk, ex, ey, lap, pc, mask, c, h, x, out, add=0.0):
                 y1 = (c01 * rho + (m00 * m22 - m02 * m20) * wl + (m02 * m10 - m00 * m12) * th) * inv
                 y2 = (c02 * rho + (m01 * m20 - m00 * m21) * wl + (m00 * m11 - m01 * m10) * th) * inv
                 yt = wt / (1.0 - h * dw)
-            v0, v1, v2, v3 = y0, e0 * y1 - e1 * yt, e1 * y1 + e0 * yt, 0.5 * (y0 + y2)
+            vx, vy = e0 * y1 - e1 * yt, e1 * y1 + e0 * yt
+            v0, v1, v2 = y0, vx + ux * y0, vy + uy * y0
+            v3 = 0.5 * (y0 + y2) + ux * vx + uy * vy + 0.5 * u2 * y0
             if add != 0.0:
                 v0, v1 = out[0, i, j] + add * v0, out[1, i, j] + add * v1
                 v2, v3 = out[2, i, j] + add * v2, out[3, i, j] + add * v3
@@ -303,18 +319,25 @@ def combine(x0, base, h, w_ex, w_im, fe, fi, n, out):
                 out[f, p, q] = acc
 
 
-def operator_rates(pde, s, bounds=None, r_max=1.0, density_diffusion=False):
-    """Coefficients (zeta, eta0, kappa0, mu, zeta1, psi, d_rho) of L0 at Delta*_H(s), the exact
-    linearisation (d_rho = 0) by default; with ``bounds`` = (nu_min, nu_max, chi_min, chi_max) of
-    the state's kinematic viscosity and heat diffusivity, ``eta0 = max(nu_max/r_max, nu_min)`` and
-    likewise kappa0, and with ``density_diffusion`` d_rho = kappa0 (module docstring)."""
+def operator_rates(pde, s, bounds=None, r_max=1.0, density_diffusion=False, frame=(0.0, 0.0)):
+    """Coefficients (zeta, eta0, kappa0, mu, zeta1, psi, d_rho, U_x, U_y) of L0 at Delta*_H(s),
+    the exact linearisation about rest (d_rho = 0, U = 0) by default; with ``bounds`` = (nu_min,
+    nu_max, chi_min, chi_max) of the state's kinematic viscosity and heat diffusivity,
+    ``eta0 = max(nu_max/r_max, nu_min)`` and likewise kappa0, with ``density_diffusion``
+    d_rho = kappa0, and ``frame`` the velocity U of the frame (module docstring)."""
     r = pde.homogeneous_rates(s)
     eta, kappa = r["eta"], r["kappa"]
     if bounds is not None:
         nu_lo, nu_hi, chi_lo, chi_hi = bounds
         eta, kappa = max(nu_hi / r_max, nu_lo), max(chi_hi / r_max, chi_lo)
     d_rho = kappa if density_diffusion else 0.0
-    return np.array([r["zeta"], eta, kappa, r["mu"], r["zeta1"], r["psi"], d_rho])
+    return np.array([r["zeta"], eta, kappa, r["mu"], r["zeta1"], r["psi"], d_rho, *frame])
+
+
+def frame_velocity(u):
+    """Velocity of the centre of mass of the conservative state ``u``: total momentum / mass."""
+    mass = u[0].sum()
+    return u[1].sum() / mass, u[2].sum() / mass
 
 
 # ------------------------------------------------------------------ the stepper
@@ -348,7 +371,7 @@ class Stepper:
             pde.check(u0, t, self.grid)
             raise pde.stage_failure("at the start of a step")
         bounds = transport.diffusivities(u0, pde.delta_h(t), pde.kernel_data)
-        coef = operator_rates(pde, t, bounds, self.tab.r_max, self.tab.density_diffusion)
+        coef = operator_rates(pde, t, bounds, self.tab.r_max, self.tab.density_diffusion, frame_velocity(u0))
         self._start = (x0, u0, t, coef)
         self._first_rate(rate0)
 

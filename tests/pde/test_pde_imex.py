@@ -233,12 +233,13 @@ def grid_scale_growth(tableau, w, dt, k=12.6, steps=10):
 
 
 @pytest.mark.parametrize("tableau", ["ars443", "ext4"])
-def test_step_limit_of_a_uniform_flow_is_advective(tableau):
-    """The module docstring's statement: a grid-scale mode (k = 12.6, every mode there is damped)
-    stays bounded at dt = 3.2 on a state at rest, sound and diffusion being implicit, but grows
-    at dt = 0.8 on the same state moving at w = 0.5 (dt w k = 5, beyond the advective limit)."""
+def test_large_steps_on_a_uniform_flow(tableau):
+    """A grid-scale mode (k = 12.6, every mode there is damped) stays bounded at dt = 3.2 on a
+    state at rest, sound and diffusion being implicit, and, L0 being linearised about the moving
+    frame, at dt = 0.8 on the same state moving at w = 0.5 (dt w k = 5), where L0 about rest was
+    stable only to dt = 0.4 (0.2 without the density diffusion; bench_pde_scale.md)."""
     assert grid_scale_growth(tableau, 0.0, 3.2) < 1.0
-    assert grid_scale_growth(tableau, 0.5, 0.8) > 10.0
+    assert grid_scale_growth(tableau, 0.5, 0.8) < 1.0
 
 
 @pytest.mark.parametrize("tableau", ["ars443", "ext4", "ext5"])
