@@ -12,12 +12,14 @@ Prints Markdown tables and writes ``benchmarks/results/bench_pde.{md,png}``:
   against a converged spectral reference (64^2, tolerance 1e-13);
 * stiffness: k = 2 (32^2) and Fig. 4 at 128^2, steps and mean step of RK against IMEX;
 * the largest amplitude at which the Fig. 4 modes follow the linear theory within 1 %;
-* research grids (``--scale``, or ``--only-scale``): the nonlinear case of issue 8 (alpha = 0.8,
+* research grids (``--only-scale``): the nonlinear case of issue 8 (alpha = 0.8,
   Delta*(0) = 0.02, box 20 l, a density mode along x and a shear mode along y of amplitude 0.2,
   s = 0 ... 20) on 64^2 ... 512^2 for every solver and tableau at several tolerances: steps,
   stepping time and the error of the mode amplitudes at s = 20 against a tight reference,
   the cost per step against N (with the N^2 log N line), and the peer ``peer_spectral.py``
-  (scipy DOP853 + numpy FFT) in the same run; written to ``results/bench_pde_scale.{md,png}``.
+  (scipy DOP853 + numpy FFT) in the same run, after the largest stable fixed step on a uniform
+  flow; written to ``results/bench_pde_scale.{md,png}`` (``--only-step-limit`` redoes that
+  section alone in the file).
 """
 
 import argparse
@@ -313,8 +315,17 @@ def main():
     parser.add_argument("--quick", action="store_true", help="fewer grids and tolerances")
     parser.add_argument("--only-scale", action="store_true", help="only the research-grid section")
     parser.add_argument("--only-peer", action="store_true", help="only the peer comparison of that section")
+    parser.add_argument("--only-step-limit", action="store_true",
+                        help="only the step-limit section, replaced in results/bench_pde_scale.md")
     args = parser.parse_args()
     RESULTS.mkdir(exist_ok=True)
+    if args.only_step_limit:
+        path = RESULTS / "bench_pde_scale.md"
+        text = path.read_text()
+        start = text.index("## What limits the step on fine grids")
+        end = text.index("\n## ", start + 1) + 1
+        path.write_text(text[:start] + "\n".join(step_limit_section()) + "\n\n" + text[end:])
+        return
     if args.only_peer:
         print("\n".join(scale_section(args.quick, peer_only=True)))
         return
