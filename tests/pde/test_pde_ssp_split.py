@@ -103,3 +103,43 @@ def test_split_solver_by_name_through_solve_and_the_scheme_rule():
     assert schemes.solver_for("weno", "ssp-rk3-rkl2") == "ssp-rk3-rkl2"
     with pytest.raises(ValueError, match="weno"):
         schemes.solver_for("spectral", "ssp-rk3-rkl2")
+
+
+def amplification(tableau, z):
+    """R(z) of an SSP tableau of confgas.pde.ssp: its stages applied to y' = z y / dt, y(0) = 1."""
+    stages, h = tableau
+    u = np.ones_like(z)
+    current, saved = u, u
+    for a_u, a_q, b, save, _ in stages:
+        current = a_u * u + a_q * saved + b * (current + h * z * current)
+        saved = current if save else saved
+    return current
+
+
+@pytest.mark.parametrize("tableau, order", [(ssp.SSP33, 3), (ssp.SSP93, 3)])
+def test_ssp_tableaux_are_convex_third_order_and_stable_at_their_bound(tableau, order):
+    """Every stage is a convex combination (coefficients >= 0, summing to 1), the stage times lie
+    in [0, 1] and du/ds = 1 advances by dt; R(z) - e^z ~ z^(order + 1) (local error ratio 16 per
+    halving, accepted 14-18).  Linear advection by the weno interpolant (upwind-5 with the flux
+    correction, symbol on 2000 k h in (0, pi]) at the SSP bound dt (|w| + c)/h = C/2 (C = 1/h, the
+    SSP coefficient) stays stable, |R| <= 1; SSP(9,3) is stable to 3.01, so 5 % beyond its bound
+    it is not (the check can fail)."""
+    stages, h = tableau
+    for a_u, a_q, b, _, _ in stages:
+        assert min(a_u, a_q, b) >= 0 and abs(a_u + a_q + b - 1) < 1e-15
+    y, q = 0.0, 0.0                                    # du/ds = 1 from u = 0: u_new = dt
+    for _, a_q, b, save, c in stages:
+        assert 0 <= c <= 1
+        y = a_q * q + b * (y + h)
+        q = y if save else q
+    assert abs(y - 1) < 1e-14
+    errors = [abs(amplification(tableau, np.array([z]))[0] - np.exp(z)) for z in (-0.1, -0.05)]
+    assert 2 ** (order + 1) * 0.875 < errors[0] / errors[1] < 2 ** (order + 1) * 1.125, errors
+    theta = np.linspace(1e-3, np.pi, 2000)
+    k = np.arange(-2, 3)
+    interp = (np.array([3, -20, 90, 60, -5]) / 128 * np.exp(1j * k * theta[:, None])).sum(axis=1)
+    symbol = -(1 - np.exp(-1j * theta)) * interp * (26 - 2 * np.cos(theta)) / 24     # h/|w| x du/ds
+    bound = 0.5 / h
+    assert np.abs(amplification(tableau, bound * symbol)).max() <= 1 + 1e-12
+    if tableau is ssp.SSP93:
+        assert np.abs(amplification(tableau, 1.05 * bound * symbol)).max() > 1
