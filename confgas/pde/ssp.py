@@ -64,10 +64,12 @@ SSP33 = _tableau(((0.0, 0.0, 1.0, False), (0.75, 0.0, 0.25, False), (1.0 / 3.0, 
 # SSP(9,3) (Ketcheson, SIAM J. Sci. Comput. 30, 2113 (2008): SSP(n^2,3), n = 3): SSP coefficient 6
 SSP93 = _tableau(((0.0, 0.0, 1.0, True),) + ((0.0, 0.0, 1.0, False),) * 4 + ((0.0, 0.6, 0.4, False),)
                  + ((0.0, 0.0, 1.0, False),) * 3, 1.0 / 6.0)
-FE_DIFFUSION_NUMBER = 0.14   # forward-Euler limit of P: dt <= 0.14 h^2/max(nu, chi); its largest eigenvalue is
-                             # 10.9 chi/h^2 (measured, homogeneous state: the heat-flux stencil's symbol
-                             # 2 (56/24)^2), ~12.7 nu/h^2 for the stress (weno.DIFFUSION_NUMBER): 2/12.7 = 0.157,
-                             # with a 10 % margin
+FE_DIFFUSION_NUMBER = 0.16   # forward-Euler limit of P: dt <= 0.16 h^2/max(nu, chi).  Its largest eigenvalue is
+                             # 10.89 chi/h^2 (power iteration at the homogeneous state: 2 (56/24)^2, the heat-flux
+                             # stencil), and chi = max(nu, chi) > 1.17 nu always (kappa*/eta* >= 2.46 on both
+                             # branches, alpha >= 0.3), so the stress (~12.7 nu/h^2) never sets it: 2/10.89 = 0.184,
+                             # over 1.125 (the face interpolation of the prefactors overshoots the cells' maximum
+                             # by at most 1/8) = 0.163
 
 
 class _SSPSolver:
