@@ -1,6 +1,6 @@
 """Benchmark of the event-driven MD (confgas.md) beside a compact C peer, in one run.
 
-    python benchmarks/bench_md.py [--quick]
+    python benchmarks/bench_md.py [--quick] [--scaling]
 
 Prints a table and writes ``benchmarks/results/bench_md.md`` and ``bench_md.png``:
 * collisions per CPU second, N = 2000, n = 0.05, tau 0 -> 200, elastic and the seed's run
@@ -8,8 +8,14 @@ Prints a table and writes ``benchmarks/results/bench_md.md`` and ``bench_md.png`
   heap; gcc -O3 -march=native -ffp-contract=off, at its best cell size) from the same initial
   state, best of 3 interleaved repeats; at one cell size both give the same final temperature
   (the same trajectory, collision by collision);
-* cost per collision (elastic, n = 0.05) for N = 1e3 ... 1e6, and state memory per disk;
-* sampling overhead of the seed scene (samples every tau = 0.25, N = 2000, tau 0 -> 400);
+* cost per collision (elastic, n = 0.05) for N = 1e3 ... 1e6, and state memory per disk, beside
+  the C peer's from the same initial state (its cost from the difference of two run lengths, so
+  that neither its set-up nor its first prediction of all events counts), and a profile at
+  N = 1e4 and the largest N: single kernel operations on random disks (a 3 x 3 neighbour scan, a
+  calendar filing, a cell move) and the cost with the disks numbered at random instead of along
+  the Morton curve; ``--scaling`` runs only this part;
+* sampling overhead of the seed scene (samples every tau = 0.25, N = 2000, tau 0 -> 400; best of
+  the repeats);
 * wall time of ``python -m confgas.md seed`` (Figs. 5-8 and T from one run).
 """
 
@@ -28,8 +34,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from numba import njit  # noqa: E402
 
-from confgas.md import EDMD, random_state  # noqa: E402
+from confgas.md import EDMD, kernels, random_state  # noqa: E402
 from confgas.md.scene import run_scene  # noqa: E402
 
 HERE = Path(__file__).parent
@@ -65,14 +72,124 @@ def seed_scene():
     return tomllib.loads((resources.files("confgas.md") / "scenes" / "seed.toml").read_text())["md"]
 
 
+def peer_cost(exe, tmp, size, collisions):
+    """The C peer's CPU time per collision, elastic, n = 0.05, cell size 4.47 (its best at
+    n = 0.05): difference of two runs from one state, so set-up and initial prediction drop out."""
+    pos, vel, box = random_state(size, 0.05, 1.0, seed=1)
+    state = Path(tmp) / "state.bin"
+    np.concatenate([pos.ravel(), vel.ravel()]).tofile(state)
+    short, long_ = (peer_rate(exe, state, size, box, 1.0, 0.0, c, PEER_CELLS[-1])
+                    for c in (collisions // 2, collisions // 2 + collisions))
+    return ((collisions // 2 + collisions) / long_[0] - (collisions // 2) / short[0]) / collisions
+
+
+def cost_vs_n(sizes, rows):
+    """Cost per collision against N (elastic, n = 0.05), confgas beside the C peer."""
+    costs, peer = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = build_peer(tmp)
+        for size in sizes:
+            sim = EDMD.random(size, 0.05, 1.0, seed=1, alpha=1.0)
+            sim.run(size // 2)
+            collisions = max(200_000, size)
+            t = time.process_time()
+            sim.run(collisions)
+            costs.append(1e6 * (time.process_time() - t) / collisions)
+            peer.append(1e6 * peer_cost(exe, tmp, size, collisions))
+            rows.append((f"N = {size:.0e}, alpha = 1", f"{costs[-1]:.2f} us/collision, {sim.nbytes / size:.0f} B/disk "
+                                                       f"(C peer {peer[-1]:.2f} us/collision)"))
+    rows.append((f"cost per collision, N = {sizes[-1]:.0e} / 1e3",
+                 f"{costs[-1] / costs[0]:.2f} (C peer {peer[-1] / peer[0]:.2f})"))
+    return costs, peer
+
+
+@njit
+def _operations(op, order, now, f, k, cells, bucket, cal, dt, L, ncell):
+    """Apply one kernel operation to each disk of ``order``: 0 a 3 x 3 scan from scratch, 1 a
+    calendar filing, 2 a cell move out of and back into its cell."""
+    for p in order:
+        if op == 0:
+            f[p, kernels.TC] = kernels.INF
+            kernels.scan(p, now, f, k, cells, L, ncell, -1, 1, -1, 1)
+        elif op == 1:
+            kernels.schedule(p, f, k, bucket, cal, dt)
+        else:
+            c = k[p, kernels.CELL]
+            kernels.cell_remove(p, cells, k)
+            kernels.cell_insert(p, c, cells, k)
+
+
+def profile(sizes, rows):
+    """Where the cost per collision grows: kernel operations on random disks (each event of a run
+    sits at a random place) at N = 1e4 and the largest N, and the Morton numbering's share."""
+    ops = ("3 x 3 scan", "calendar filing", "cell move")
+    times = {}
+    for size in (10**4, sizes[-1]):
+        sim = EDMD.random(size, 0.05, 1.0, seed=1, alpha=1.0)
+        sim.run(size // 2)
+        order = np.random.default_rng(0).integers(0, size, 1_000_000)
+        for op in range(len(ops)):
+            _operations(op, order[:10], sim._clock, *sim._st, *sim._geo[:2])
+            t = time.process_time()
+            _operations(op, order, sim._clock, *sim._st, *sim._geo[:2])
+            times[size, op] = 1e9 * (time.process_time() - t) / order.size
+    rows.append((f"profile, N = 1e4 -> {sizes[-1]:.0e} (random disks)",
+                 ", ".join(f"{name} {times[10**4, op]:.0f} -> {times[sizes[-1], op]:.0f} ns"
+                           for op, name in enumerate(ops))))
+    sims = {}
+    for label in ("Morton", "random"):
+        sim = EDMD.random(sizes[-1], 0.05, 1.0, seed=1, alpha=1.0)
+        if label == "random":  # renumber at random and predict again (what the engine does at a sync)
+            perm = np.random.default_rng(1).permutation(sim.N)
+            sim._st[0][:], sim._st[1][:], sim._ids = sim._st[0][perm], sim._st[1][perm], sim._ids[perm]
+            kernels.rebuild(*sim._st, *sim._geo)
+        sim.run(sim.N // 2)
+        sims[label] = sim
+    cost = {label: [] for label in sims}
+    for _ in range(2):
+        for label, sim in sims.items():
+            t = time.process_time()
+            sim.run(max(100_000, sim.N // 2))
+            cost[label].append(1e6 * (time.process_time() - t) / max(100_000, sim.N // 2))
+    rows.append((f"N = {sizes[-1]:.0e}, disks numbered along the Morton curve / at random",
+                 " / ".join(f"{min(c):.2f}" for c in cost.values()) + " us/collision (best of 2)"))
+
+
+def write_results(rows, sizes, costs, peer, rates):
+    width = max(len(r[0]) for r in rows)
+    print("\n".join(f"{a:<{width}}  {b}" for a, b in rows))
+    table = "\n".join(["| case | result |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows])
+    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "bench_md.md").write_text(
+        f"# confgas.md benchmark\n\n{table}\n\nMachine: {os.cpu_count()} cores shared with other jobs (load "
+        f"average {os.getloadavg()[0]:.1f} at the end); one core used; CPU time of each process.\n")
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    ax.semilogx(sizes, costs, "o-", label="confgas.md")
+    ax.semilogx(sizes, peer, "s--", label="C peer (edmd_peer.c)")
+    ax.set(xlabel="N (n = 0.05, alpha = 1)", ylabel="cost per collision (us)", ylim=(0, 1.3 * max(costs + peer)))
+    if rates:
+        ax.set_title("confgas.md: " + ", ".join(f"{c} {o / p:.2f}x C" for c, (o, p) in rates.items()) + " (N = 2000)",
+                     fontsize=8)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(RESULTS / "bench_md.png", dpi=120)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="N up to 1e5, one repeat")
+    parser.add_argument("--scaling", action="store_true", help="only the cost per collision against N")
     args = parser.parse_args()
-    rows, repeats = [], 1 if args.quick else 3
+    rows, repeats, rates = [], 1 if args.quick else 3, {}
+    sizes = [10**3, 10**4, 10**5] + ([] if args.quick else [10**6])
+    EDMD.random(1000, 0.05, 1.0, seed=1).run(100)  # load the kernels
+    if args.scaling:
+        costs, peer = cost_vs_n(sizes, rows)
+        profile(sizes, rows)
+        write_results(rows, sizes, costs, peer, rates)
+        return
     n, tau = 2000, 200
     pos, vel, box = random_state(n, 0.05, 1.0, seed=1)
-    EDMD(pos, vel, box).run(100)  # load the kernels
     with tempfile.TemporaryDirectory() as tmp:
         exe = build_peer(tmp)
         state = Path(tmp) / "state.bin"
@@ -85,7 +202,6 @@ def main():
                 for cell in PEER_CELLS:
                     rate = peer_rate(exe, state, n, box, alpha, delta, tau * n // 2, cell)
                     best.setdefault((case, cell), []).append(rate)
-    rates = {}
     for case in CASES:
         ours, t_ours = max(best[(case, "confgas")])
         cell, (peer, t_peer) = max(((c, max(best[(case, c)])) for c in PEER_CELLS), key=lambda x: x[1][0])
@@ -100,27 +216,19 @@ def main():
     t_peer = max(best[("seed run", cell)])[1]
     rows.append((f"seed run at cell size {cell} (both codes)", f"T/T0 at the end {t_ours:.10g} / {t_peer:.10g}"))
 
-    sizes = [10**3, 10**4, 10**5] + ([] if args.quick else [10**6])
-    costs = []
-    for size in sizes:
-        sim = EDMD.random(size, 0.05, 1.0, seed=1, alpha=1.0)
-        sim.run(size // 2)
-        collisions = max(200_000, size)
-        t = time.process_time()
-        sim.run(collisions)
-        costs.append(1e6 * (time.process_time() - t) / collisions)
-        rows.append((f"N = {size:.0e}, alpha = 1", f"{costs[-1]:.2f} us/collision, {sim.nbytes / size:.0f} B/disk"))
-    rows.append(("cost per collision, N = 1e6 / 1e3" if not args.quick else "N = 1e5 / 1e3",
-                 f"{costs[-1] / costs[0]:.2f}"))
+    costs, peer = cost_vs_n(sizes, rows)
+    profile(sizes, rows)
 
     md = seed_scene()
     md["plots"] = []
     with tempfile.TemporaryDirectory() as tmp:
         timing = {}
-        for label, every in (("sampled", md["sample_every"]), ("3 samples", 200.0)):
-            t = time.process_time()
-            run_scene({"md": {**md, "sample_every": every}}, Path(tmp) / label.replace(" ", ""), progress=False)
-            timing[label] = time.process_time() - t
+        for rep in range(repeats):  # best of the interleaved repeats: CPU time still varies with the load
+            for label, every in (("sampled", md["sample_every"]), ("3 samples", 200.0)):
+                t = time.process_time()
+                run_scene({"md": {**md, "sample_every": every}}, Path(tmp) / f"{label.replace(' ', '')}{rep}",
+                          progress=False)
+                timing[label] = min(timing.get(label, np.inf), time.process_time() - t)
         share = 1 - timing["3 samples"] / timing["sampled"]
         rows.append(("seed scene, samples every tau = 0.25 (1601)",
                      f"{timing['sampled']:.2f} s, with 3 samples {timing['3 samples']:.2f} s: "
@@ -130,20 +238,7 @@ def main():
                        check=True, capture_output=True)
         rows.append(("python -m confgas.md seed (Figs. 5-8 + T, one run)", f"{time.perf_counter() - t:.1f} s wall"))
 
-    width = max(len(r[0]) for r in rows)
-    print("\n".join(f"{a:<{width}}  {b}" for a, b in rows))
-    table = "\n".join(["| case | result |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows])
-    RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "bench_md.md").write_text(
-        f"# confgas.md benchmark\n\n{table}\n\nMachine: {os.cpu_count()} cores shared with other jobs (load "
-        f"average {os.getloadavg()[0]:.1f} at the end); one core used; CPU time of each process.\n")
-    fig, ax = plt.subplots(figsize=(5, 3.5))
-    ax.semilogx(sizes, costs, "o-")
-    ax.set(xlabel="N (n = 0.05, alpha = 1)", ylabel="cost per collision (us)", ylim=(0, 1.3 * max(costs)),
-           title="confgas.md: " + ", ".join(f"{c} {o / p:.2f}x C" for c, (o, p) in rates.items()) + " (N = 2000)")
-    ax.title.set_fontsize(8)
-    fig.tight_layout()
-    fig.savefig(RESULTS / "bench_md.png", dpi=120)
+    write_results(rows, sizes, costs, peer, rates)
 
 
 if __name__ == "__main__":

@@ -27,8 +27,22 @@ Scheme (one pending event per particle, O(N) memory):
   current bucket. ``dt`` is set at every :func:`rebuild` from the median time to the next event
   (~2 events per bucket); it sets only the cost, never the order of events. O(1) per event where
   a tournament tree (this engine's earlier calendar) or the C peer's lazy binary heap are
-  O(log N); at N = 2000 the three cost about the same. The cost per collision still grows ~3x
-  from N = 1e3 to 1e6 (cache misses on the disks' rows, calendar lists and cells).
+  O(log N); at N = 2000 the three cost about the same.
+
+Cost against N (elastic, n = 0.05, measured on a 2-core VM with 2 MB of L2 a core): the cost per
+collision grows 2.7-3.2x from N = 1e3 to 1e6, the C peer's 3.4-4.9x (benchmarks/bench_md.py),
+most of it between 1e4 and 1e5, where the state outgrows L2. A collision brings ~5 events (1
+collision, 3.75 cell crossings, 0.23 stale predictions) and ~6 calendar filings, each at a random
+place in the box, so beyond L2 nearly every row, cell head and calendar node an event touches is a
+miss (~80 ns each when they follow one another, ~25 ns when independent). At N = 1e6 against
+1e4, one at a time on random disks: a 3 x 3 scan 0.9-1.2 us against 0.3-0.5, a calendar filing
+0.18 against 0.04, a cell move 0.06-0.08 against 0.02. What only rearranges the memory an event
+touches did not change the cost at N = 1e6 beyond the run-to-run noise of 5-10 %: random instead
+of Morton numbering (and Morton numbering for the C peer), rows aligned to cache lines,
+prefetching the next events' rows, cell heads and first neighbours, cells as contiguous arrays of
+indices or of positions and velocities (one scan timed alone), cell sides 2.2-6 (4.47, the
+default, is the fastest at 1e4 and at 1e6), calendar buckets of 0.1-4 events (0.5 events: ~6 %
+faster at 1e6, ~5 % slower at 1e4).
 
 Memory layout: per-particle data are rows of a float array ``f`` (8 columns, 64 bytes) X, Y, VX,
 VY, TLOC, TC, TX, TEV and of an int32 array ``k`` (8 columns, 32 bytes) CELL, COUNT, PARTNER,
