@@ -153,26 +153,26 @@ def scale_case(n):
 
 
 @contextlib.contextmanager
-def exact_l0(tableau, exact=True):
-    """With ``exact``, IMEX ``tableau`` without the density diffusion in L0 (the solver before
+def bare_l0(tableau, bare=True):
+    """With ``bare``, IMEX ``tableau`` without the density diffusion in L0 (the solver before
     it: L0 the exact linearisation at every wavenumber)."""
     saved = imex.TABLEAUX[tableau] if tableau else None
-    if exact:
+    if bare:
         imex.TABLEAUX[tableau] = dataclasses.replace(saved, density_diffusion=False)
     try:
         yield
     finally:
-        if exact:
+        if bare:
             imex.TABLEAUX[tableau] = saved
 
 
-def scale_run(n, solver, tableau, tol, exact=False):
+def scale_run(n, solver, tableau, tol, bare=False):
     """Final amplitudes, stepping seconds, steps and peak memory growth [MB] of one run (with
-    ``exact``, see :func:`exact_l0`)."""
+    ``bare``, see :func:`bare_l0`)."""
     import tracemalloc
     pde, state, probes = scale_case(n)
     options = dict(tableau=tableau) if solver == "imex" else {}
-    with exact_l0(tableau, exact):
+    with bare_l0(tableau, bare):
         pde.solve(state, 0.05, tracker=None, solver=solver, adaptive=True, tolerance=tol, **options)   # warm-up
         tracemalloc.start()
         final, info = pde.solve(state, SCALE["t_end"], tracker=None, solver=solver, adaptive=True, tolerance=tol,
@@ -188,7 +188,7 @@ def scale_section(quick, peer_only=False):
     comparison with ``peer_only``)."""
     import peer_spectral
     grids = [] if peer_only else [64, 128] if quick else [64, 128, 256, 512]
-    # (solver, tableau, tolerances, largest grid, exact L0): tolerances that reach ~1e-6 of the amplitude
+    # (solver, tableau, tolerances, largest grid, bare L0): tolerances that reach ~1e-6 of the amplitude
     runs = [("imex", "ark4", [2e-6], 128, False), ("imex", "ars443", [6e-7], 256, False),
             ("imex", "ext4", [5e-7], 512, True), ("imex", "ext4", [5e-7], 512, False),
             ("imex", "ext5", [1e-6, 2e-6], 512, False), ("runge-kutta", None, [2e-7], 64, False)]
@@ -206,13 +206,14 @@ def scale_section(quick, peer_only=False):
              "|---|---|---|---|---|---|---|---|"]
     rows = []
     for n in grids:
-        for solver, tableau, tols, n_max, exact in runs:
+        for solver, tableau, tols, n_max, bare in runs:
             if n > n_max:
                 continue
             for tol in tols:
-                amps, seconds, steps, peak = scale_run(n, solver, tableau, tol, exact)
+                amps, seconds, steps, peak = scale_run(n, solver, tableau, tol, bare)
                 err = np.abs(amps - ref).max() / a
-                label = (f"imex {tableau}" + (", exact L0" if exact else "")) if tableau else "rk45 (py-pde)"
+                label = f"imex {tableau}" if tableau else "rk45 (py-pde)"
+                label += ", L0 without density diffusion" if bare else ""
                 rows.append((n, label, tol, steps, seconds, err))
                 lines.append(f"| {n}^2 | {label} | {tol:.0e} | {steps} | {seconds:.2f} | {seconds / steps:.4f} | "
                              f"{err:.1e} | {peak:.0f} |")
@@ -239,21 +240,21 @@ def scale_section(quick, peer_only=False):
 
 def step_limit_section(k=12.6, methods=("ars443", "ark4", "ext4", "ext5")):
     """The largest stable fixed step of each IMEX method (and, where L0 diffuses the density, of
-    the method with the exact L0) for a perturbation at wavenumber ``k`` (the top of a 128^2 grid
+    the method without it) for a perturbation at wavenumber ``k`` (the top of a 128^2 grid
     of side 20) on a uniform state moving at speed w: the real solver on an 8^2 grid of side
     2 pi/k, unstable where the k-mode of a 1e-9 perturbation grows 10x in ten steps (every mode at
     this k is damped in the equations)."""
     from confgas.pde import mode_amplitudes as modes
     steps = 0.025 * 2 ** (np.arange(17) / 2)   # 0.025 ... 6.4
     lines = ["## What limits the step on fine grids", "", step_limit_section.__doc__.split("\n\n")[0].replace(
-        "\n   ", "") + ".", "", "| method | " + " | ".join(f"w = {w}" for w in (0.0, 0.25, 0.5, 1.0)) + " |",
+        "\n   ", ""), "", "| method | " + " | ".join(f"w = {w}" for w in (0.0, 0.25, 0.5, 1.0)) + " |",
         "|---|---|---|---|---|"]
     pde = ConfinedGasPDE(SCALE["alpha"], SCALE["d0"])
     grid = make_grid([2 * np.pi / k] * 2, (8, 8))
     homogeneous = initial.with_modes(grid, [])
     pert = initial.with_modes(grid, [dict(k=k, rho=1e-9, w_par=1e-9, theta=1e-9)]).data - homogeneous.data
     for name in methods:
-        for exact in (False, True) if imex.TABLEAUX[name].density_diffusion else (False,):
+        for bare in (False, True) if imex.TABLEAUX[name].density_diffusion else (False,):
             row = []
             for w in (0.0, 0.25, 0.5, 1.0):
                 base = initial.from_primitives(grid, 0.0, w, 0.0, 0.0).data
@@ -263,7 +264,7 @@ def step_limit_section(k=12.6, methods=("ars443", "ark4", "ext4", "ext5")):
                     state.data[...] = base + pert
                     start = np.abs(modes(state.data, grid, [(k, 0)])).max()
                     try:
-                        with exact_l0(name, exact):
+                        with bare_l0(name, bare):
                             out = pde.solve(state, 10 * dt, tracker=None, solver="imex", adaptive=False, dt=dt,
                                             tableau=name)
                         grown = np.abs(modes(out.data, grid, [(k, 0)])).max() > 10 * start
@@ -273,7 +274,7 @@ def step_limit_section(k=12.6, methods=("ars443", "ark4", "ext4", "ext5")):
                         break
                     stable = dt
                 row.append(f"{stable:.3g}" if stable < steps[-1] else f">= {steps[-1]:.3g}")
-            lines.append(f"| {name}{', exact L0' if exact else ''} | " + " | ".join(row) + " |")
+            lines.append(f"| {name}{', L0 without density diffusion' if bare else ''} | " + " | ".join(row) + " |")
             print(lines[-1], flush=True)
     return lines
 
