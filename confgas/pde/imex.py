@@ -64,7 +64,9 @@ case then takes 39 ext5 steps on every grid from 32^2 to 512^2 (``tests/pde/test
 
 Galilean frame. ``L0`` is the linearisation about the uniform state moving with the centre of mass
 of the state at the start of the step (:func:`frame_velocity`), so a mean flow U is advected
-implicitly (:func:`implicit_operator`); only the flow relative to it is explicit. With the density
+implicitly (:func:`implicit_operator`); only the flow relative to it is explicit, and the rescaling
+terms zeta*_H M/2, zeta*_H E, which are not Galilean-covariant (O(zeta*_H U), non-stiff; the map is
+exact at zeta*_H = 0, tested). With the density
 diffusion, a uniform flow still limits the step, at about 4x the old value (a grid-scale mode at k
 = 12.6 on a state moving at w = 0.25, 0.5, 1 grows less than 10x in ten steps up to dt = 4.5, 1.6,
 0.8 for ext4, against 0.4, 0.2, 0.1 with the exact L0 about rest): the diffusion added to the

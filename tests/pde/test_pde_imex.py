@@ -200,6 +200,28 @@ def test_implicit_operator_is_the_linearised_rhs(scheme):
     assert np.abs(x - 0.3 * got - want).max() < 1e-12 * np.abs(want).max()
 
 
+@pytest.mark.parametrize("scheme", ["fd", "spectral"])
+def test_implicit_operator_in_the_moving_frame_is_the_linearised_rhs(scheme):
+    """L0 about the frame moving at U (the Galilean map of :func:`~confgas.pde.imex.implicit_operator`)
+    equals the central-difference linearisation of the compiled RHS about the uniform state moving
+    at U, as in the test above (measured 2.8e-9 spectral, 5.2e-9 fd; L0 about rest misses by 0.37,
+    0.40).  Elastic and Delta*_H = 1e-8, where zeta*_H vanishes: the rescaling terms zeta*_H M/2,
+    zeta*_H E are not Galilean-covariant and stay explicit (a 2 % mismatch at alpha = 0.9)."""
+    pde = ConfinedGasPDE(1.0, 1e-8, scheme=scheme)
+    grid = make_grid([20.0, 15.0], (16, 12))
+    disc = pde.discretisation(grid)
+    frame = (0.3, -0.2)
+    base = initial.from_primitives(grid, 0.0, *frame, 0.0).data
+    v = pde.project(initial.random_fields(grid, 0.3, 10.0, seed=7)).data - imex.U_H[:, None, None]
+    rhs = pde.make_rhs(grid)
+    e = 1e-4
+    want = disc.fft((rhs(base + e * v, 0.0) - rhs(base - e * v, 0.0)) / (2 * e))
+    got = np.empty_like(want)
+    imex.implicit_operator(*imex.operator_symbols(disc), imex.operator_rates(pde, 0.0, frame=frame), 0.0,
+                           disc.fft(v), got)
+    assert np.abs(got - want).max() < 1e-7 * np.abs(want).max()
+
+
 def test_solver_leaves_py_pde_registry_alone_and_refuses_other_pdes():
     """Importing confgas.pde registers nothing with py-pde (a fresh interpreter); the solver class,
     made on first use, refuses a PDE that is not a ConfinedGasPDE with a clear message."""
