@@ -66,13 +66,13 @@ Galilean frame. ``L0`` is the linearisation about the uniform state moving with 
 of the state at the start of the step (:func:`frame_velocity`), so a mean flow U is advected
 implicitly (:func:`implicit_operator`); only the flow relative to it is explicit, and the rescaling
 terms zeta*_H M/2, zeta*_H E, which are not Galilean-covariant (O(zeta*_H U), non-stiff; the map is
-exact at zeta*_H = 0, tested). With the density
-diffusion, a uniform flow still limits the step, at about 4x the old value (a grid-scale mode at k
-= 12.6 on a state moving at w = 0.25, 0.5, 1 grows less than 10x in ten steps up to dt = 4.5, 1.6,
-0.8 for ext4, against 0.4, 0.2, 0.1 with the exact L0 about rest): the diffusion added to the
-density mode slows its implicit advection as much as that of the relative flow (without it the
-frame alone keeps that mode bounded to dt >= 4.5 at w <= 1 for ext4: the density diffusion is the
-price of large steps in zero-mean flows, where the frame does nothing).
+exact at zeta*_H = 0, tested). With the density diffusion, a uniform flow still limits the step, at
+about 4x the old value (a grid-scale mode at k = 12.6 on a state moving at w = 0.25, 0.5, 1 grows
+less than 10x in ten steps up to dt = 4.5, 1.6, 0.8 for ext4, against 0.4, 0.2, 0.1 with the exact
+L0 about rest): the diffusion added to the density mode slows its implicit advection as much as
+that of the relative flow (without it the frame alone keeps that mode bounded to dt >= 4.5 at w <=
+1 for ext4: the density diffusion is the price of large steps in zero-mean flows, where the frame
+does nothing).
 
 Tableaux: ARS(4,4,3) of Ascher, Ruuth & Spiteri, Appl. Numer. Math. 25, 151 (1997), order 3,
 with an embedded order-2 solution from its first four stages (minimal-norm weights); ARK3(2)4L[2]SA
