@@ -26,9 +26,12 @@ evaluations, half of SSP-RK3's evaluations per unit time), on the Euler part alo
 time-step condition has no diffusive limit; step ``cfl`` x that bound.  At that step the scheme is
 also linearly stable: for linear advection (upwind-5 interpolation with the flux correction) SSP(9,3)
 is stable to dt (|w_x| + c)/h_x + dt (|w_y| + c)/h_y <= 3.01, the bound gives <= 3 (SSP(16,3),
-coefficient 12, would be unstable at its bound 6: stable to 4.33).  P: RKL2 super-time-stepping
-(:mod:`.rkl`) with as many stages as its stability needs (forward-Euler limit
-:data:`FE_DIFFUSION_NUMBER` h^2/max(nu, chi)).  Second order in time; the diffusive limit ~h^2 is
+coefficient 12, would be unstable at its bound 6: stable to 4.33).  The step is set by positivity,
+not by an error estimate: where that bound is loose against the flow's time scales (coarse grids in
+smooth flow) the time error dominates (test_pde_ssp_split; ``cfl`` lowers it), while in the
+clustering runs it stays ~10x below the grid differences (benchmarks/results/bench_weno_speed.md).
+P: RKL2 super-time-stepping (:mod:`.rkl`) with as many stages as its stability needs (forward-Euler
+limit :data:`FE_DIFFUSION_NUMBER` h^2/max(nu, chi)).  Second order in time; the diffusive limit ~h^2 is
 replaced by the advective one ~h, at the cost of ~2 sqrt(dt/dt_FE) evaluations of P per step
 (each ~0.6 of one of H).  Positivity: H keeps N > 0 and T~ > 0 as above; P moves no mass, and if
 an RKL2 stage is unphysical (RKL2 is not a convex combination of Euler steps) that P step is redone
