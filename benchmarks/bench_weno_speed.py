@@ -1,16 +1,27 @@
 """Speed of the weno scheme on the seed's clustering run (alpha = 0.7, n = 0.05, N = 2000, MD seed
-1, PDE from the MD at tau = 10): ssp-rk3 against the split solver confgas-ssp-rk3-rkl2.
+1, PDE from the MD at tau = 10): the split solver confgas-ssp-rk3-rkl2 of this tree against a
+baseline revision, measured in the same run.
 
-    .venv/bin/python benchmarks/bench_weno_speed.py [--grids 64 128] [--s 1.0]
+    .venv/bin/python benchmarks/bench_weno_speed.py [--grids 64 128] [--s 1.0] [--baseline REV]
+                                                    [--whole 64 128]
 
-Per grid and solver: CPU and wall seconds, steps and mean RKL2 stages over s in [0, S] from the
-MD start (compilation excluded), the CPU seconds projected to the whole run (tau 10 -> 150) in
-proportion, which limit sets ssp-rk3's step at the start (positivity/advective or diffusive), and
-the CPU milliseconds per kernel call.  Writes ``benchmarks/results/bench_weno_speed.md``.
+The MD start is coarse-grained once; each version (this tree, and ``git archive REV confgas``,
+default the revision before the fast kernels) runs in a subprocess of its own, alternately per grid
+so both see the same load.  Per grid and version: CPU ms per kernel call at the start state (and
+per cell), and the split solver over s in [0, S] (compilation excluded): CPU and wall seconds,
+steps, rejected steps, RKL2 stages per step, P fallbacks, the share of CPU in H (limited Euler
+steps) and P (RKL2), and which limit sets the step (the positivity bound of H; the diffusive
+forward-Euler limit sets only the RKL2 stage count).  ``--whole``: the whole run (tau 10 -> 150)
+of both versions on those grids, interrupted as the convergence runs sample it.  Writes
+``benchmarks/results/bench_weno_speed.md``.
 """
 
 import argparse
+import collections
+import inspect
 import json
+import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -18,90 +29,186 @@ from pathlib import Path
 
 import numpy as np
 
-from confgas.analysis import spontaneous
-from confgas.analysis.md_data import read_md, s_of_tau
-from confgas.pde import ConfinedGasPDE, initial, make_grid, ssp, weno
-from confgas.pde import equations as eq
-
 RESULTS = Path(__file__).parent / "results"
+ROOT = Path(__file__).resolve().parent.parent
+BASELINE = "32a4286"       # the last revision with the cell-by-cell kernels and SSP(4,3)
 
 
-def start(n, workdir):
-    """(pde, state, s_end) of the seed-1 run on n^2."""
+def prepare(n, workdir):
+    """The seed-1 start on n^2 into ``workdir/start<n>.npz`` (fields, Delta*, box, s_end)."""
+    from confgas.analysis import spontaneous
+    from confgas.analysis.md_data import read_md, s_of_tau
+
     sec = {**spontaneous.DEFAULTS, "seed": 1, "snapshots": []}
     sec.pop("pde")
-    md_path = spontaneous.run_md(sec, 0.7, spontaneous.SEED_DELTA_STAR, Path(workdir))
+    md_path = spontaneous.run_md(sec, 0.7, spontaneous.SEED_DELTA_STAR, Path(workdir) / "seed1")
     md = read_md(md_path)
     box_l = md.box * sec["density"]
     fields, d_start = spontaneous.start_fields(md_path, {**sec, "pde": {"grid": [n, n]}}, box_l)
     tau = md.tau[md.tau >= sec["tau_start"] - 1e-9]
-    pde = ConfinedGasPDE(0.7, d_start, scheme="weno")
-    grid = make_grid([box_l, box_l], (n, n))
-    return pde, initial.from_primitives(grid, *fields), float(s_of_tau(0.7, d_start, tau - tau[0])[-1])
+    path = Path(workdir) / f"start{n}.npz"
+    np.savez(path, fields=np.asarray(fields), d_start=d_start, box_l=box_l,
+             s_end=float(s_of_tau(0.7, d_start, tau - tau[0])[-1]))
+    return path
 
 
-def kernel_ms(pde, state):
-    """CPU ms per call of the kernels at the start state."""
-    u, grid = state.data.copy(), state.grid
-    dx, dy = grid.discretization
-    d_h = pde.delta_h(0.0)
-    z, kd, out = eq.reference_rate(d_h, pde.kernel_data), pde.kernel_data, np.empty_like(u)
-    calls = {"rate (all parts)": (weno.rhs, (u, out, dx, dy, d_h, z, kd, weno.ALL)),
-             "rate (Euler part)": (weno.rhs, (u, out, dx, dy, d_h, z, kd, weno.EULER)),
-             "rate (dissipative part)": (weno.rhs, (u, out, dx, dy, d_h, z, kd, weno.DISSIPATIVE)),
-             "limited Euler step (Euler part)": (weno.positive_euler_step, (u, -0.9, dx, dy, d_h, z, kd, out,
-                                                                             weno.EULER)),
-             "step bounds": (weno.step_bounds, (u, dx, dy, d_h, z, kd))}
-    result = {}
+def _clock(owner, name, part, spent):
+    """Replace ``owner.name`` by a wrapper adding its CPU seconds to ``spent[part]``."""
+    f = getattr(owner, name)
+
+    def timed(*args, **kwargs):
+        c = time.process_time()
+        try:
+            return f(*args, **kwargs)
+        finally:
+            spent[part] += time.process_time() - c
+    setattr(owner, name, timed)
+
+
+def _start(start):
+    from confgas.pde import ConfinedGasPDE, initial, make_grid
+
+    data = np.load(start)
+    n = data["fields"].shape[-1]
+    pde = ConfinedGasPDE(0.7, float(data["d_start"]), scheme="weno")
+    return data, n, pde, initial.from_primitives(make_grid([float(data["box_l"])] * 2, (n, n)), *data["fields"])
+
+
+def whole(start):
+    """The whole run (tau 10 -> 150) with the split solver, interrupted every 0.25 in s as
+    :func:`confgas.analysis.convergence.run_case` samples it (compilation excluded)."""
+    from pde import trackers
+
+    from confgas.pde import ssp
+
+    data, n, pde, state = _start(start)
+    solver = ssp.solver_class(split=True)
+    pde.solve(state, 1e-3, tracker=None, solver=solver)
+    wall, cpu = time.perf_counter(), time.process_time()
+    _, info = pde.solve(state, float(data["s_end"]), solver=solver, ret_info=True,
+                        tracker=trackers.CallbackTracker(lambda field, t: None, interrupts=0.25))
+    i = info["solver"]
+    return dict(n=n, cpu=time.process_time() - cpu, wall=time.perf_counter() - wall, steps=int(i["steps"]),
+                rejected=int(i["rejected"]), fallbacks=int(i["p_fallbacks"]), stages=float(i["rkl_stages"].mean))
+
+
+def worker(start, s_end):
+    """Kernel and solver timings of the importable confgas (either kernel API) at ``start``."""
+    from confgas.pde import equations as eq
+    from confgas.pde import rkl, ssp, weno
+
+    data, n, pde, state = _start(start)
+    u, (dx, dy) = state.data.copy(), state.grid.discretization
+    d_h, kd, out = pde.delta_h(0.0), pde.kernel_data, np.empty_like(state.data)
+    z = eq.reference_rate(d_h, kd)
+    work = (weno.work_array(n, n),) if "work" in inspect.signature(weno.rhs.py_func).parameters else ()
+    calls = {"rate (all parts)": (weno.rhs, (u, out, dx, dy, d_h, z, kd, *work, weno.ALL)),
+             "rate (Euler part)": (weno.rhs, (u, out, dx, dy, d_h, z, kd, *work, weno.EULER)),
+             "rate (dissipative part)": (weno.rhs, (u, out, dx, dy, d_h, z, kd, *work, weno.DISSIPATIVE)),
+             "limited Euler step (Euler part)": (weno.positive_euler_step,
+                                                 (u, -0.9, dx, dy, d_h, z, kd, out, *work, weno.EULER)),
+             "step bounds": (weno.step_bounds, (u, dx, dy, d_h, z, kd, *work))}
+    kernels = {}
     for name, (f, args) in calls.items():
         f(*args)
         c = time.process_time()
-        for _ in range(10):
+        for _ in range(20):
             f(*args)
-        result[name] = (time.process_time() - c) * 100
-    _, _, advective, diffusive = weno.step_bounds(u, dx, dy, d_h, z, kd)
-    result["limits"] = (advective, weno.DIFFUSION_NUMBER * diffusive)
-    return result
-
-
-def timed(pde, state, s_end, solver):
-    pde.solve(state, 1e-3, tracker=None, solver=solver)            # compile
+        kernels[name] = (time.process_time() - c) / 20 * 1e3
+    _, _, advective, diffusive = weno.step_bounds(u, dx, dy, d_h, z, kd, *work)
+    spent = collections.defaultdict(float)
+    _clock(weno.WENO, "positive_euler_step", "H", spent)
+    _clock(rkl, "step", "P", spent)
+    solver = ssp.solver_class(split=True)
+    pde.solve(state, 1e-3, tracker=None, solver=solver)                  # compile
+    spent.clear()
     wall, cpu = time.perf_counter(), time.process_time()
     _, info = pde.solve(state, s_end, tracker=None, solver=solver, ret_info=True)
-    stages = info["solver"].get("rkl_stages")
-    return dict(cpu=time.process_time() - cpu, wall=time.perf_counter() - wall, steps=int(info["solver"]["steps"]),
-                stages=float(stages.mean) if stages is not None else float("nan"))
+    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+    i = info["solver"]
+    steps = int(i["steps"])
+    return dict(n=n, kernels=kernels, advective=advective, diffusive=diffusive, cpu=cpu, wall=wall, steps=steps,
+                rejected=int(i["rejected"]), fallbacks=int(i["p_fallbacks"]), stages=float(i["rkl_stages"].mean),
+                dt=float(i["dt_statistics"]["mean"]), h=spent["H"] / cpu, p=spent["P"] / cpu,
+                s_total=float(data["s_end"]))
+
+
+def measure(start, s_end, tree, mode="--worker"):
+    """:func:`worker` (``mode="--whole"``: :func:`whole`) in a subprocess importing confgas from ``tree``."""
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    run = subprocess.run([sys.executable, __file__, mode, str(start), "--s", str(s_end)], env=env,
+                         capture_output=True, text=True, check=True, cwd=tree)
+    return json.loads(run.stdout.strip().splitlines()[-1])
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grids", type=int, nargs="+", default=[64, 128])
     parser.add_argument("--s", type=float, default=1.0, help="length of the measured interval in s")
+    parser.add_argument("--baseline", default=BASELINE, help="git revision to compare with")
+    parser.add_argument("--whole", type=int, nargs="*", default=[], help="grids of whole runs (both versions)")
+    parser.add_argument("--worker", type=Path, help=argparse.SUPPRESS)
+    parser.add_argument("--whole-run", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    lines = ["# weno speed on the seed's clustering run (benchmarks/bench_weno_speed.py)", "",
-             f"MD seed 1 (N = 2000, n = 0.05, alpha = 0.7), PDE from tau = 10; measured over s in [0, {args.s:g}] "
-             "(compilation excluded), projected to the whole run (tau 10 -> 150) in proportion (a lower bound: "
-             "the cluster flows later shorten the step). Shared 2-core machine, nice 15: CPU seconds carry over, "
-             "wall seconds depend on the load.", "",
-             "| grid | solver | CPU s | wall s | steps | RKL2 stages/step | projected CPU s (whole run) |",
-             "|---|---|---|---|---|---|---|"]
-    kernels = {}
-    with tempfile.TemporaryDirectory() as work:
+    if args.worker or args.whole_run:
+        print(json.dumps(worker(args.worker, args.s) if args.worker else whole(args.whole_run)))
+        return
+    rows, full = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        base = Path(tmp) / "baseline"
+        base.mkdir()
+        archive = subprocess.run(["git", "archive", args.baseline, "confgas"], cwd=ROOT, capture_output=True,
+                                 check=True).stdout
+        subprocess.run(["tar", "-x", "-C", str(base)], input=archive, check=True)
         for n in args.grids:
-            pde, state, s_end = start(n, work)
-            kernels[n] = kernel_ms(pde, state)
-            for label, solver in (("ssp-rk3", "ssp-rk3"), ("split (ssp-rk3-rkl2)", ssp.solver_class(split=True))):
-                r = timed(pde, state, args.s, solver)
+            start = prepare(n, tmp)
+            for label, tree in ((args.baseline, base), ("this tree", ROOT)):
+                r = measure(start, args.s, tree)
                 print(n, label, json.dumps(r), flush=True)
-                lines.append(f"| {n}^2 | {label} | {r['cpu']:.2f} | {r['wall']:.2f} | {r['steps']} | "
-                             f"{r['stages']:.1f} | {r['cpu'] * s_end / args.s:.0f} |")
-    lines += ["", "CPU ms per kernel call at the start state, and the two step limits of ssp-rk3 there "
-              "(positivity/advective: 1/max(2 r_x + 2 r_y + r_S); diffusive: 0.15 h^2/max(nu, chi)):", "",
-              "| grid | " + " | ".join(k for k in kernels[args.grids[0]] if k != "limits")
-              + " | advective limit | diffusive limit |", "|---|" + "---|" * (len(kernels[args.grids[0]]) + 1)]
-    for n, k in kernels.items():
-        lines.append(f"| {n}^2 | " + " | ".join(f"{v:.2f}" for key, v in k.items() if key != "limits")
-                     + f" | {k['limits'][0]:.3g} | {k['limits'][1]:.3g} |")
+                rows.append((label, r))
+        for n in args.whole:
+            start = prepare(n, tmp)
+            for label, tree in ((args.baseline, base), ("this tree", ROOT)):
+                r = measure(start, 0.0, tree, "--whole-run")
+                print(n, label, "whole run", json.dumps(r), flush=True)
+                full.append((label, r))
+    lines = ["# weno speed on the seed's clustering run (benchmarks/bench_weno_speed.py)", "",
+             f"MD seed 1 (N = 2000, n = 0.05, alpha = 0.7), PDE from tau = 10, split solver confgas-ssp-rk3-rkl2; "
+             f"{args.baseline} against this tree in the same run (subprocesses, alternately). Shared 2-core machine: "
+             "CPU seconds carry over, wall seconds depend on the load.", "",
+             "## Kernels at the start state (CPU ms per call; ns per cell in brackets)", "",
+             "| grid | version | " + " | ".join(rows[0][1]["kernels"]) + " |",
+             "|---|---|" + "---|" * len(rows[0][1]["kernels"])]
+    for label, r in rows:
+        cells = r["n"] ** 2
+        lines.append(f"| {r['n']}^2 | {label} | " + " | ".join(f"{v:.2f} ({v * 1e6 / cells:.0f})"
+                                                          for v in r["kernels"].values()) + " |")
+    from confgas.pde import ssp, weno
+
+    lines += ["", f"## Split solver over s in [0, {args.s:g}] (compilation excluded)", "",
+              "The step is H's positivity bound, cfl 0.9 x SSP coefficient x 1/max(2 r_x + 2 r_y + r_S) (the "
+              "advective limit of one limited Euler step in the second-to-last column; SSP coefficient 2 for "
+              "SSP(4,3) in the baseline, 6 for SSP(9,3) here); the diffusive forward-Euler limit sets only the "
+              f"RKL2 stage count (baseline 0.14, here {ssp.FE_DIFFUSION_NUMBER:g} x h^2/max(nu, chi); the last "
+              f"column is ssp-rk3's diffusive limit {weno.DIFFUSION_NUMBER:g} h^2/max(nu, chi) at the start, for "
+              "comparison). Projected: CPU x s_total/S (a lower bound: the cluster flows later shorten the step).",
+              "",
+              "| grid | version | CPU s | wall s | steps | mean dt | rejected | RKL2 stages/step | P fallbacks | "
+              "CPU in H / P | CPU ms/step | projected CPU s | advective limit (1 Euler step) | diffusive limit |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for label, r in rows:
+        lines.append(f"| {r['n']}^2 | {label} | {r['cpu']:.2f} | {r['wall']:.2f} | {r['steps']} | {r['dt']:.3g} | "
+                     f"{r['rejected']} | {r['stages']:.1f} | {r['fallbacks']} | {100 * r['h']:.0f} / "
+                     f"{100 * r['p']:.0f} % | {1e3 * r['cpu'] / r['steps']:.0f} | "
+                     f"{r['cpu'] * r['s_total'] / args.s:.0f} | "
+                     f"{r['advective']:.3g} | {weno.DIFFUSION_NUMBER * r['diffusive']:.3g} |")
+    if full:
+        lines += ["", "## Whole runs (tau 10 -> 150, interrupted every 0.25 in s as the convergence runs)", "",
+                  "| grid | version | steps | rejected | RKL2 stages/step | P fallbacks | CPU s | wall s |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for label, r in full:
+            lines.append(f"| {r['n']}^2 | {label} | {r['steps']} | {r['rejected']} | {r['stages']:.1f} | "
+                         f"{r['fallbacks']} | {r['cpu']:.1f} | {r['wall']:.1f} |")
     RESULTS.mkdir(exist_ok=True)
     (RESULTS / "bench_weno_speed.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
