@@ -156,14 +156,15 @@ def scale_case(n):
 def bare_l0(tableau, bare=True):
     """With ``bare``, IMEX ``tableau`` without the density diffusion in L0 (the solver before
     it: L0 the exact linearisation at every wavenumber)."""
-    saved = imex.TABLEAUX[tableau] if tableau else None
-    if bare:
-        imex.TABLEAUX[tableau] = dataclasses.replace(saved, density_diffusion=False)
+    if not bare:
+        yield
+        return
+    saved = imex.TABLEAUX[tableau]
+    imex.TABLEAUX[tableau] = dataclasses.replace(saved, density_diffusion=False)
     try:
         yield
     finally:
-        if bare:
-            imex.TABLEAUX[tableau] = saved
+        imex.TABLEAUX[tableau] = saved
 
 
 def scale_run(n, solver, tableau, tol, bare=False):

@@ -259,7 +259,8 @@ def test_large_steps_on_a_uniform_flow(tableau):
     """A grid-scale mode (k = 12.6, every mode there is damped) stays bounded at dt = 3.2 on a
     state at rest, sound and diffusion being implicit, and, L0 being linearised about the moving
     frame, at dt = 0.8 on the same state moving at w = 0.5 (dt w k = 5), where L0 about rest was
-    stable only to dt = 0.4 (0.2 without the density diffusion; bench_pde_scale.md)."""
+    stable only to dt = 0.4 (0.2 without the density diffusion; bench_pde_scale.md).  Bounded means
+    no growth over ten steps (measured 0.78 ars443, 0.87 ext4; about rest: 4e3, 3e5)."""
     assert grid_scale_growth(tableau, 0.0, 3.2) < 1.0
     assert grid_scale_growth(tableau, 0.5, 0.8) < 1.0
 
