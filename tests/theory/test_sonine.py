@@ -1,5 +1,7 @@
 """Homogeneous state beyond the first Sonine approximation (confgas.theory.sonine)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -38,8 +40,27 @@ def test_elastic_maxwellian_is_stationary():
     # vanishes (rounding only: the node sums cancel terms that grow like (j!)^2; measured
     # 3e-15, 5e-14, 6e-13, 1.5e-11 for j = 1..4, each >= 25x below the bound 1e-12 (j!)^2)
     mu = so.collisional_moments(1.0, 0.0, np.zeros(3))
-    np.testing.assert_array_less(np.abs(mu), 1e-12 * np.array([1, 2, 6, 24]) ** 2)
-    np.testing.assert_allclose(so.hcs(1.0, K=4).a, 0.0, atol=1e-13)
+    mu_bound = 1e-12 * np.array([1, 2, 6, 24]) ** 2
+    np.testing.assert_array_less(np.abs(mu), mu_bound)
+
+
+@pytest.mark.parametrize("K", [2, 3, 4, 5])
+def test_elastic_hcs_is_the_maxwellian(K):
+    # alpha = 1: the root a of F(0, a) = 0 is 0 up to the rounding of F, propagated through the
+    # problem's condition (not a bound read off one CPU; AMD EPYC gave |a_4| = 4.7e-13 at K = 4).
+    # With products dropped F is affine in a, F(a) = F0 + J a, so a = J^-1 (fvec - F0) with
+    # |fvec| < 1e-12 (the solver's acceptance) and |F0| <= |R^-1| |dm|, dm_j = -mu_j + j zeta* m0_j
+    # the moment rates of the Maxwellian, |mu_j| <= 1e-12 (j!)^2 (the bound above).
+    mu_bound = 1e-12 * np.array([math.factorial(j) for j in range(1, K + 1)], float) ** 2
+    m0, R = so._moment_map(K)
+    j = np.arange(2, K + 1)
+    dm_bound = mu_bound[1:] + j * mu_bound[0] * m0[2:]
+    f0_bound = np.abs(np.linalg.inv(R[2:])) @ dm_bound
+    f0 = so.sonine_rates(1.0, 0.0, np.zeros(K - 1))
+    np.testing.assert_array_less(np.abs(f0), f0_bound)
+    jac = np.array([so.sonine_rates(1.0, 0.0, e) - f0 for e in np.eye(K - 1)]).T   # exact: F is affine
+    a_bound = np.abs(np.linalg.inv(jac)) @ (f0_bound + 1e-12)
+    np.testing.assert_array_less(np.abs(so.hcs(1.0, K=K).a), a_bound)
 
 
 @pytest.mark.parametrize("alpha", [0.5, 0.7, 0.9])
