@@ -29,14 +29,14 @@ from ..numba_cache import refresh
 from ..params import check_alpha, check_positive
 from ..theory import D_FAR, TransportTable, heating_tail, lookup
 from . import equations as eq
-from . import fd, fv, imex, reference, schemes, spectral, ssp, transport, weno  # noqa: F401  (schemes register)
+from . import fd, fluctuating, fv, imex, noise, reference, schemes, spectral, ssp, transport, weno  # noqa: F401
 from .modes import check_wavevector
 from .reference import Reference, delta_h
 
 # the stale-cache guard (confgas.numba_cache), before any kernel loads from Numba's cache: every
 # kernel module is imported by now, and every solve goes through this module
 refresh([eq.primitives, transport.local_coefficients, fd.rhs, fv.rhs, spectral._nodal_fluxes,
-         imex.implicit_operator, reference._integrate, weno.rhs, weno.positive_euler_step],
+         imex.implicit_operator, reference._integrate, weno.rhs, weno.positive_euler_step, noise.stochastic_fluxes],
         [Path(__file__).parent.parent / "theory" / f"{m}.py" for m in ("lookup", "closed_forms", "normal_solutions")])
 
 
@@ -64,12 +64,21 @@ class ConfinedGasPDE(PDEBase):
             scheme with compact stencils and Rhie–Chow pressure coupling) or ``"fv"``
             (shock-capturing finite-volume scheme, MUSCL/Rusanov; explicit solvers only).
         table: a :class:`~confgas.theory.TransportTable` for ``alpha`` (built if omitted).
+        fluctuations: a :class:`~confgas.pde.noise.Noise`: the stochastic fluxes of fluctuating
+            hydrodynamics (docs/fluctuations.md), solved by ``solver="fluctuating"`` only; None
+            (default): the deterministic equations.
     """
 
     explicit_time_dependence = True
 
-    def __init__(self, alpha, delta_star0, *, scheme="spectral", table=None):
+    def __init__(self, alpha, delta_star0, *, scheme="spectral", table=None, fluctuations=None):
         super().__init__()
+        if fluctuations is not None and not isinstance(fluctuations, noise.Noise):
+            raise ValueError(f"fluctuations = {fluctuations!r} must be a confgas.pde.noise.Noise or None")
+        if fluctuations is not None and not schemes.get(scheme).fluctuating:
+            raise ValueError(f'fluctuations need a scheme with stochastic fluxes; scheme "{scheme}" has none: '
+                             'use scheme "spectral"')
+        self.fluctuations = fluctuations
         self.alpha = check_alpha(alpha)
         self.delta_star0 = float(check_positive("delta_star0", delta_star0))
         if self.delta_star0 >= D_FAR:
@@ -269,7 +278,11 @@ class ConfinedGasPDE(PDEBase):
         kernels are called from it), after extending the reference trajectory to the end time.
         ``solver="imex"`` is :mod:`confgas.pde.imex` (for schemes with a linearisation; options
         ``tableau``, ``adaptive``, ``tolerance``)."""
-        if solver in ("imex", imex.SOLVER_NAME):
+        if self.fluctuations is not None and solver not in ("fluctuating", fluctuating.SOLVER_NAME):
+            raise ValueError(f'solver = {solver!r} ignores the fluctuations of this model: use solver "fluctuating"')
+        if solver in ("fluctuating", fluctuating.SOLVER_NAME):
+            solver = fluctuating.solver_class()
+        elif solver in ("imex", imex.SOLVER_NAME):
             schemes.solver_for(self.scheme, "imex")
             solver = imex.solver_class()
         elif solver in ("ssp-rk3", ssp.SOLVER_NAME):

@@ -31,7 +31,7 @@ def _fft_threads():
 WORKERS = _fft_threads()        # threads of scipy.fft
 PER_FIELD_MIN = 128 * 128       # inverse transforms field by field from this many cells (Discretisation.ifft)
 SCHEMES = {}                    # name -> Discretisation subclass
-SOLVERS = ("imex", "runge-kutta", "ssp-rk3", "ssp-rk3-rkl2")   # imex, py-pde's RK45, ssp (unsplit, split)
+SOLVERS = ("imex", "runge-kutta", "ssp-rk3", "ssp-rk3-rkl2", "fluctuating")   # py-pde RK45; ssp split; stochastic
 POSITIVE_SOLVERS = ("ssp-rk3", "ssp-rk3-rkl2")                 # need a positivity-limited Euler step
 
 
@@ -59,8 +59,8 @@ def solver_for(scheme, solver=None):
         return "imex" if linearised else "ssp-rk3" if positive else "runge-kutta"
     if solver not in SOLVERS:
         raise ValueError(f"solver = {solver!r} must be one of {SOLVERS}")
-    if solver == "imex" and not linearised:
-        raise ValueError(f'solver "imex" needs the linearised scheme as its implicit part; scheme "{scheme}" has '
+    if solver in ("imex", "fluctuating") and not linearised:
+        raise ValueError(f'solver "{solver}" needs the linearised scheme as its implicit part; scheme "{scheme}" has '
                          'none (its linearisation is state dependent): use solver "runge-kutta"')
     if solver in POSITIVE_SOLVERS and not positive:
         raise ValueError(f'solver "{solver}" needs a positivity-limited Euler step; scheme "{scheme}" has none: '
@@ -81,6 +81,7 @@ class Discretisation:
     name = ""
     linearised = True      # has Fourier symbols (IMEX-capable)
     band_limited = False   # evolves only the modes of ``mask``
+    fluctuating = False    # has stochastic fluxes (:meth:`stochastic_increment_hat`)
 
     def __init__(self, grid, kernel_data, workers=WORKERS):
         self.grid = grid
@@ -146,6 +147,11 @@ class Discretisation:
         if status == eq.OK:
             out_hat[...] = self.fft(out)
         return status, where
+
+    def stochastic_increment_hat(self, u, d_h, z, var, amp, out_hat):
+        """Spectrum of the increment over one step from the stochastic fluxes
+        (:mod:`confgas.pde.noise`); only schemes with ``fluctuating``."""
+        raise ValueError(f'scheme "{self.name}" has no stochastic fluxes: use scheme "spectral"')
 
     def symbols(self):
         """(gx, gy, lap, pc): Fourier symbols of the linearised scheme (rfft2 layout); ``pc`` is a

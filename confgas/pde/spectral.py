@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from . import equations as eq
-from . import transport
+from . import noise, transport
 from .schemes import WORKERS, Discretisation, register
 
 
@@ -113,6 +113,7 @@ class Spectral(Discretisation):
 
     name = "spectral"
     band_limited = True
+    fluctuating = True
 
     def __init__(self, grid, kernel_data, workers=WORKERS):
         super().__init__(grid, kernel_data, workers)
@@ -126,6 +127,7 @@ class Spectral(Discretisation):
         self._flux = np.empty((6, nx, ny))
         self._grad_hat = np.empty((2, 4, nx, ny // 2 + 1), dtype=complex)
         self._rate_hat = np.empty((4, nx, ny // 2 + 1), dtype=complex)
+        self._no_deviation = np.zeros((4, nx, ny // 2 + 1), dtype=complex)
 
     def rate_hat(self, u, du_hat, d_h, zeta_h, out_hat):
         """Fill ``out_hat`` with the spectrum of du/ds from the state ``u`` and the spectrum
@@ -141,6 +143,23 @@ class Spectral(Discretisation):
         grad = self.ifft(self._grad_hat)
         _nodal_fluxes(prim, grad, coef, self._flux)
         _assemble(du_hat, self.fft(self._flux), self.ikx, self.iky, self._keep, zeta_h, self.e0, out_hat)
+        return eq.OK, -1
+
+    def stochastic_increment_hat(self, u, d_h, z, var, amp, out_hat):
+        """Spectrum of the state's increment over one step from the stochastic fluxes
+        (:func:`confgas.pde.noise.stochastic_fluxes`; ``z``, ``var``, ``amp`` as there) at the
+        state ``u``: minus their spectral divergence plus the energy noise, on the dealiased band
+        (so each resolved mode gets the noise of the continuum, docs/fluctuations.md#discretisation).
+        Returns ``(status, flat index of the first bad cell)``."""
+        prim, coef = self._prim, self._coef
+        status, where = eq.primitives(u, prim)
+        if status != eq.OK:
+            return status, where
+        status, where = transport.local_coefficients(prim, d_h, self.kd, coef)
+        if status != eq.OK:
+            return status, where
+        noise.stochastic_fluxes(prim, coef, z, var, amp, self._flux)
+        _assemble(self._no_deviation, self.fft(self._flux), self.ikx, self.iky, self._keep, 0.0, 0.0, out_hat)
         return eq.OK, -1
 
     def rate(self, u, out, d_h, zeta_h):

@@ -1,0 +1,112 @@
+"""Fluctuating hydrodynamics: Landau–Lifshitz stochastic fluxes of the scaled equations
+(docs/fluctuations.md).
+
+The scaled momentum and energy equations (docs/hydrodynamics.md#scaled-conservative-equations) get
+a stochastic stress ``S`` and heat flux ``q`` (``dM/ds = -div(... + S)``, ``dE/ds = -div(... + q + S.omega)``)
+and optionally a non-conserved noise ``xi`` in the energy equation, Gaussian and white in space
+and time, with the local-equilibrium covariances written in the seed's units
+(docs/fluctuations.md#covariances):
+
+    <S_ab S_cd'> = A_S n* T~ visc (d_ac d_bd + d_ad d_bc - d_ab d_cd) delta(x - x') delta(s - s')
+    <q_a q_b'>   = A_q n* T~^2 cond d_ab delta(x - x') delta(s - s')
+    <xi xi'>     = A_z n* T~ |sink| delta(x - x') delta(s - s')
+
+``visc``, ``cond``, ``sink`` are the cells' prefactors of :mod:`.transport`; ``n* = n_H sigma^2``
+sets the strength (a cell of area ``dV`` in units l^2 holds ``dV/n*`` particles), and the amplitude
+factors ``A_S``, ``A_q`` (default 1: local equilibrium) and ``A_z`` (default 0: no cooling noise)
+multiply the covariances.  ``S`` is symmetric and traceless (no bulk viscosity in the dilute gas):
+two independent components per cell, ``S_xx = -S_yy`` and ``S_xy``, each of variance
+``A_S n* T~ visc``.  ``xi`` is a shot-noise estimate of the collisional energy loss (jumps of the
+order of one particle's energy, at the rate of the sink), an ansatz to be fitted to the MD
+(docs/fluctuations.md#cooling-noise).
+
+On a grid the fluxes are independent per cell with variance ``covariance/(dV h)`` over a step of
+length ``h``; :func:`stochastic_fluxes` returns them integrated over the step (``x h``, so their
+divergence is the state's increment).
+"""
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from ..params import check_int, check_nonnegative, check_range
+
+MIN_PARTICLES_PER_CELL = 1.0    # below: the rms density fluctuation of a cell exceeds its mean
+WARN_PARTICLES_PER_CELL = 10.0  # below: rms relative fluctuation > 0.32 per cell, Gaussian noise
+                                # drives some of many cells to N <= 0 (docs/fluctuations.md#grids)
+N_NORMALS = 5                   # standard normals per cell and step: S_xx, S_xy, q_x, q_y, xi
+
+
+@dataclass(frozen=True)
+class Noise:
+    """Strength and amplitudes of the stochastic fluxes (module docstring).
+
+    Args:
+        density: ``n* = n_H sigma^2`` of the gas the fields describe, in (0, 0.9069] (close packing
+            of disks); 1/density particles per l^2.
+        stress, heat: amplitude factors of the stress and heat-flux covariances (>= 0; 1 is local
+            equilibrium).
+        cooling: amplitude factor of the non-conserved energy noise (>= 0; 0: none).
+        seed: seed of the generator (>= 0): the same seed gives the same run bit for bit.
+    """
+
+    density: float
+    stress: float = 1.0
+    heat: float = 1.0
+    cooling: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self):
+        object.__setattr__(self, "density", float(check_range("noise.density", self.density, 0.0,
+                                                                    math.pi / (2 * math.sqrt(3)), lo_open=True)))
+        for name in ("stress", "heat", "cooling"):
+            object.__setattr__(self, name, float(check_nonnegative(f"noise.{name}", getattr(self, name))))
+        object.__setattr__(self, "seed", check_int("noise.seed", self.seed, 0))
+
+    @property
+    def amplitudes(self):
+        """(A_S, A_q, A_z) as the kernel takes them."""
+        return np.array([self.stress, self.heat, self.cooling])
+
+    def particles_per_cell(self, grid) -> float:
+        """Mean number of particles in one cell of ``grid`` (lengths in l): ``dV/n*``."""
+        return float(np.prod(grid.discretization)) / self.density
+
+    def check_grid(self, grid):
+        """ValueError below :data:`MIN_PARTICLES_PER_CELL` particles per cell, a warning below
+        :data:`WARN_PARTICLES_PER_CELL` (docs/fluctuations.md#grids); returns the number."""
+        per_cell = self.particles_per_cell(grid)
+        shape, cell = tuple(grid.shape), tuple(float(h) for h in grid.discretization)
+        if per_cell < MIN_PARTICLES_PER_CELL:
+            raise ValueError(
+                f"grid {shape} has {per_cell:.3g} particles per cell at noise.density = {self.density:g} "
+                f"(cell {cell[0]:.3g} x {cell[1]:.3g} l^2); fluctuating hydrodynamics needs at least "
+                f"{MIN_PARTICLES_PER_CELL:g}: use a coarser grid (cell area >= {MIN_PARTICLES_PER_CELL * self.density:.3g} l^2)")
+        if per_cell < WARN_PARTICLES_PER_CELL:
+            warnings.warn(f"grid {shape} has {per_cell:.3g} particles per cell (< {WARN_PARTICLES_PER_CELL:g}): "
+                          "the Gaussian noise is far from the particles' statistics and may drive a cell to "
+                          "n <= 0 (the run then stops)", stacklevel=2)
+        return per_cell
+
+
+@njit(cache=True)
+def stochastic_fluxes(prim, coef, z, var, amp, out):
+    """Fill ``out`` (6, nx, ny) with the step-integrated stochastic fluxes (S_xx, S_xy, S_yy,
+    Q_x, Q_y, Xi), ``Q = q + S.omega`` the energy flux, in :mod:`.spectral`'s flux layout.
+
+    ``prim`` = (N, omega_x, omega_y, T~), ``coef`` the :mod:`.transport` prefactors of the cells,
+    ``z`` (5, nx, ny) standard normals, ``var = n* h/dV`` (the white noise of one step on one cell),
+    ``amp`` the covariance factors (A_S, A_q, A_z)."""
+    for i in range(prim.shape[1]):
+        for j in range(prim.shape[2]):
+            wx, wy, t = prim[1, i, j], prim[2, i, j], prim[3, i, j]
+            s_amp = math.sqrt(amp[0] * var * t * coef[0, i, j])
+            q_amp = math.sqrt(amp[1] * var * t * t * coef[1, i, j])
+            sxx, sxy = s_amp * z[0, i, j], s_amp * z[1, i, j]
+            out[0, i, j], out[1, i, j], out[2, i, j] = sxx, sxy, -sxx
+            out[3, i, j] = q_amp * z[2, i, j] + sxx * wx + sxy * wy
+            out[4, i, j] = q_amp * z[3, i, j] + sxy * wx - sxx * wy
+            out[5, i, j] = math.sqrt(amp[2] * var * t * abs(coef[3, i, j])) * z[4, i, j]
