@@ -34,6 +34,7 @@ from numba import njit
 
 from ..params import check_int, check_nonnegative, check_range
 
+CLOSE_PACKING = math.pi / (2 * math.sqrt(3))   # largest n sigma^2 of disks
 MIN_PARTICLES_PER_CELL = 1.0    # below: the rms density fluctuation of a cell exceeds its mean
 WARN_PARTICLES_PER_CELL = 10.0  # below: rms relative fluctuation > 0.32 per cell, Gaussian noise
                                 # drives some of many cells to N <= 0 (docs/fluctuations.md#grids)
@@ -45,8 +46,8 @@ class Noise:
     """Strength and amplitudes of the stochastic fluxes (module docstring).
 
     Args:
-        density: ``n* = n_H sigma^2`` of the gas the fields describe, in (0, 0.9069] (close packing
-            of disks); 1/density particles per l^2.
+        density: ``n* = n_H sigma^2`` of the gas the fields describe, in (0, :data:`CLOSE_PACKING`];
+            1/density particles per l^2.
         stress, heat: amplitude factors of the stress and heat-flux covariances (>= 0; 1 is local
             equilibrium).
         cooling: amplitude factor of the non-conserved energy noise (>= 0; 0: none).
@@ -60,8 +61,8 @@ class Noise:
     seed: int = 0
 
     def __post_init__(self):
-        object.__setattr__(self, "density", float(check_range("noise.density", self.density, 0.0,
-                                                                    math.pi / (2 * math.sqrt(3)), lo_open=True)))
+        density = check_range("noise.density", self.density, 0.0, CLOSE_PACKING, lo_open=True)
+        object.__setattr__(self, "density", float(density))
         for name in ("stress", "heat", "cooling"):
             object.__setattr__(self, name, float(check_nonnegative(f"noise.{name}", getattr(self, name))))
         object.__setattr__(self, "seed", check_int("noise.seed", self.seed, 0))
@@ -84,7 +85,8 @@ class Noise:
             raise ValueError(
                 f"grid {shape} has {per_cell:.3g} particles per cell at noise.density = {self.density:g} "
                 f"(cell {cell[0]:.3g} x {cell[1]:.3g} l^2); fluctuating hydrodynamics needs at least "
-                f"{MIN_PARTICLES_PER_CELL:g}: use a coarser grid (cell area >= {MIN_PARTICLES_PER_CELL * self.density:.3g} l^2)")
+                f"{MIN_PARTICLES_PER_CELL:g}: use a coarser grid "
+                f"(cell area >= {MIN_PARTICLES_PER_CELL * self.density:.3g} l^2)")
         if per_cell < WARN_PARTICLES_PER_CELL:
             warnings.warn(f"grid {shape} has {per_cell:.3g} particles per cell (< {WARN_PARTICLES_PER_CELL:g}): "
                           "the Gaussian noise is far from the particles' statistics and may drive a cell to "

@@ -6,6 +6,7 @@ with their types, ranges and defaults in docs/scenes.md.  Lengths in l = 1/(n_H 
 """
 
 import copy
+import dataclasses
 import logging
 import math
 from pathlib import Path
@@ -21,6 +22,7 @@ from ..params import check_int, check_positive, complex_amplitude
 from ..theory.linear import MODE_FIELDS
 from . import initial, schemes
 from .model import ConfinedGasPDE, make_grid
+from .noise import CLOSE_PACKING, Noise
 from .storage import UNITS, H5Tracker, snapshots_path
 
 POSITIVE = Annotated[float, Gt(0)]
@@ -46,7 +48,8 @@ SCENE_KEYS = {
                "positivity-preserving one for weno; step from its time-step condition, tolerance unused); "
                "ssp-rk3-rkl2 (weno: Strang split, RKL2 super-time-stepped dissipation, no diffusive step "
                "limit; 2nd order in time, ~16x faster in the clustering regime); "
-               "runge-kutta (py-pde RK45; the only one for fv)"),
+               "runge-kutta (py-pde RK45; the only one for fv); fluctuating (the default and only one with "
+               "`noise`: Crank-Nicolson/Heun, fixed dt)"),
     "imex_scheme": (str, None, "tableau of confgas.pde.imex.TABLEAUX (default: DEFAULT_TABLEAU)"),
     "tolerance": (POSITIVE, 1e-8, "absolute error per step of adaptive stepping (the fields are O(1): use ~1e-6 "
                                   "x the perturbation amplitude for 1e-6 relative error)"),
@@ -58,6 +61,15 @@ SCENE_KEYS = {
     "random": ({"amplitude": (POSITIVE, ..., "amplitude"), "k_max": (POSITIVE, ..., "largest |k|"),
                 "seed": (Annotated[int, Ge(0)], 0, "RNG seed")}, None,
                "smooth random fields added to the modes"),
+    "noise": ({"density": (Annotated[float, Interval(gt=0, le=CLOSE_PACKING)], ...,
+                           "n* = n_H sigma^2: 1/n* particles per l^2"),
+               "stress": (Annotated[float, Ge(0)], 1.0, "factor of the stress-noise covariance (1: local equilibrium)"),
+               "heat": (Annotated[float, Ge(0)], 1.0,
+                        "factor of the heat-flux-noise covariance (1: local equilibrium)"),
+               "cooling": (Annotated[float, Ge(0)], 0.0, "factor of the cooling-rate noise (0: none)"),
+               "seed": (Annotated[int, Ge(0)], 0, "seed of the noise (same seed: same run bit for bit)")}, None,
+              "fluctuating hydrodynamics (docs/fluctuations.md): spectral scheme, solver fluctuating, fixed dt "
+              "(default CFL 0.5 of the sound at the grid scale); at least 1 particle per cell"),
     "fields": (str, None, ".npz file with arrays rho, w_x, w_y, theta (not with modes or random); "
                           "relative to the scene file"),
     "track": (list[PAIR], None, "wavevectors to record (default: those of `modes`, else [2 pi/Lx, 0])"),
@@ -79,7 +91,7 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8,
     taken until then (its ``pde`` attributes ``status``/``error`` say why).
     """
     t_end = float(check_positive("t_end", t_end))
-    solver = schemes.solver_for(pde.scheme, solver)
+    solver = schemes.solver_for(pde.scheme, solver, pde.fluctuations is not None)
     sample_interval = float(check_positive("sample_interval", sample_interval))
     snapshot_every = check_int("snapshot_every", snapshot_every, 0)
     grid = state.grid
@@ -96,6 +108,8 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8,
                            delta_star0=pde.delta_star0, box=[b[1] - b[0] for b in grid.axes_bounds],
                            shape=list(grid.shape), tolerance=kwargs["tolerance"], adaptive=adaptive,
                            status="running")
+        if pde.fluctuations is not None:
+            group.attrs.update({f"noise_{k}": v for k, v in dataclasses.asdict(pde.fluctuations).items()})
         writer = H5Tracker(group, pde, grid, track, interrupts=sample_interval, snapshots=snapshot_every,
                            snapshot_path=snapshots_path(path))
         tracker_list = [writer, *trackers_extra]
@@ -166,7 +180,10 @@ def run_scene(scene: dict, outdir) -> Path:
     modes = [{**m, **{f: complex_amplitude(f"modes.{f}", m[f]) for f in MODE_FIELDS if f in m}}
              for m in cfg["modes"]]
     grid = make_grid(_scene_box(cfg, modes), cfg["grid"])
-    pde = ConfinedGasPDE(cfg["alpha"], cfg["delta_star0"], scheme=cfg["scheme"])
+    fluctuations = Noise(**cfg["noise"]) if "noise" in cfg else None
+    if fluctuations is not None and "adaptive" not in scene_config(scene):
+        cfg["adaptive"] = False               # the stochastic solver's steps are fixed
+    pde = ConfinedGasPDE(cfg["alpha"], cfg["delta_star0"], scheme=cfg["scheme"], fluctuations=fluctuations)
     for mode in modes:
         pde.check_resolved(grid, mode["k"], "mode")
     if "fields" in cfg:

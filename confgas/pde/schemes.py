@@ -48,15 +48,18 @@ def get(name):
     return SCHEMES[name]
 
 
-def solver_for(scheme, solver=None):
+def solver_for(scheme, solver=None, fluctuations=False):
     """``solver`` checked against ``scheme`` (ValueError naming the allowed ones), or the default:
+    ``"fluctuating"`` with ``fluctuations`` (the only solver of the stochastic equations),
     ``"imex"`` for a scheme with a linearisation (steps set by accuracy, not by the grid),
     ``"ssp-rk3"`` for a scheme with a positivity-limited Euler step (:mod:`.weno`), ``"runge-kutta"``
     otherwise (the implicit part of the IMEX solver is the linearisation)."""
     linearised = get(scheme).linearised
     positive = hasattr(get(scheme), "positive_euler_step")
     if solver is None:
-        return "imex" if linearised else "ssp-rk3" if positive else "runge-kutta"
+        return "fluctuating" if fluctuations else "imex" if linearised else "ssp-rk3" if positive else "runge-kutta"
+    if fluctuations and solver != "fluctuating":
+        raise ValueError(f'solver = {solver!r} ignores the noise: with fluctuations the solver is "fluctuating"')
     if solver not in SOLVERS:
         raise ValueError(f"solver = {solver!r} must be one of {SOLVERS}")
     if solver in ("imex", "fluctuating") and not linearised:

@@ -3,13 +3,14 @@ fluctuation-dissipation balance at equilibrium, the noise of one step, reproduci
 
 import math
 
+import h5py
 import numpy as np
 import pytest
 
 from confgas.pde import ConfinedGasPDE, initial, make_grid
 from confgas.pde import noise as nz
 from confgas.pde.fluctuating import Stepper
-from confgas.pde.run import run
+from confgas.pde.run import run, run_scene
 
 ETA_ELASTIC = 1 / (2 * math.sqrt(2 * math.pi))   # eta* of elastic disks, first Sonine (docs/checkpoints.md)
 # equilibrium of the dilute gas in the seed's fields, per particle: S = N_p <|f_k|^2>, f_k the mode
@@ -191,3 +192,15 @@ def test_fluctuations_need_the_stochastic_solver_and_scheme():
     state = initial.with_modes(make_grid([10.0, 10.0], (8, 8)), [dict(k=0.6283185307179586, rho=0.01)])
     with pytest.raises(ValueError, match='use solver "fluctuating"'):
         pde.solve(state, 1.0, solver="imex")
+
+
+def test_scene_noise_table_runs_the_stochastic_solver(tmp_path):
+    # [pde.noise] selects the solver and fixed steps; the file records the noise parameters
+    scene = dict(alpha=1.0, delta_star0=1e-12, pde=dict(t_end=1.0, box=[2.0, 2.0], grid=[8, 8], progress=False,
+                                                        sample_interval=0.5, noise=dict(density=1e-3, seed=3)))
+    path = run_scene(scene, tmp_path)
+    with h5py.File(path) as f:
+        attrs = f["pde"].attrs
+        assert attrs["solver"] == "fluctuating" and attrs["status"] == "complete" and not attrs["adaptive"]
+        assert attrs["noise_density"] == 1e-3 and attrs["noise_seed"] == 3 and attrs["noise_stress"] == 1.0
+        assert np.abs(f["pde/modes/value"][-1]).max() > 0        # the noise moved the tracked mode from rest
