@@ -269,6 +269,49 @@ def _transport_md(scene, outdir):
     return transport_md.run_scene(scene, outdir)
 
 
+def _fluctuations_keys():
+    from . import fluctuations as fl
+
+    fh = fl.DEFAULTS["fh"]
+    return _with_defaults(
+        fl.DEFAULTS,
+        alphas=(list[Annotated[float, Interval(gt=0, le=1)]], "restitution coefficients (1: equilibrium, Delta = 0)"),
+        N=(Annotated[int, Ge(16)], "disks per MD run"),
+        density=(Annotated[float, Interval(gt=0, le=0.5)], "number density n sigma^2"),
+        seeds=(COUNT, "MD runs per alpha"),
+        tau_equil=(POSITIVE, "collisions per particle to reach the steady state"),
+        tau_run=(POSITIVE, "collisions per particle sampled per MD run (the FH runs as long, in s)"),
+        sample_every=(POSITIVE, "collisions per particle between samples"),
+        harmonics=(Annotated[int, Ge(1)], "wavevectors 2 pi (m_x, m_y)/L with 0 <= m_x, |m_y| <= harmonics"),
+        lag_max=(POSITIVE, "longest lag of the time correlations, in s"),
+        executor=(Literal[EXECUTORS], "where the runs go: local (process pool), serial, dask"),
+        scheduler=(str | None, "dask scheduler address (none: a local cluster)"),
+        workers=(Annotated[int, Ge(1)] | None, "parallel runs (default: one per core)"),
+        fh=({"grid": (list[Annotated[int, Ge(1)]], fh["grid"], "[nx, ny] cells (>= 1 particle each)"),
+             "dt": (POSITIVE, fh["dt"], "time step in s"),
+             "seeds": (COUNT, fh["seeds"], "FH runs per alpha"),
+             "s_equil": (POSITIVE, fh["s_equil"], "s discarded from the uniform start"),
+             "stress": (Annotated[float, Ge(0)], fh["stress"], "factor of the stress-noise covariance"),
+             "heat": (Annotated[float, Ge(0)], fh["heat"], "factor of the heat-noise covariance"),
+             "cooling": (Annotated[float, Ge(0)], fh["cooling"], "factor of the cooling noise")},
+            "the fluctuating-hydrodynamics runs (docs/fluctuations.md)"))
+
+
+def _check_fluctuations(scene):
+    from . import fluctuations
+
+    fluctuations.check(scene["fluctuations"])
+
+
+@component("fluctuations", doc="Structure factors and time correlations of the homogeneous state: MD ensembles "
+                               "against fluctuating hydrodynamics (confgas.analysis.fluctuations).",
+           keys=_fluctuations_keys, check=_check_fluctuations, writes="fluctuations.h5", heavy=True)
+def _fluctuations(scene, outdir):
+    from . import fluctuations
+
+    return fluctuations.run_scene(scene, outdir)
+
+
 # --- running -------------------------------------------------------------------------------------
 
 def run_point(scene: dict, outdir) -> Path:

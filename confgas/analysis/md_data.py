@@ -31,6 +31,14 @@ def enskog_chi(density):
     return (1 - 7 * phi / 16) / (1 - phi) ** 2
 
 
+def hard_disk_s0(density):
+    """S(k -> 0) of elastic hard disks at number density n, the compressibility 1/(d(beta p)/dn) of
+    the equation of state beta p/n = 1 + 2 phi chi = (1 + phi^2/8)/(1 - phi)^2 (Henderson, the
+    ``chi`` of :func:`enskog_chi`): (1 - phi)^3/(1 + phi + 3 phi^2/8 - phi^3/8); 0.853 at n = 0.05."""
+    phi = math.pi * density / 4
+    return (1 - phi) ** 3 / (1 + phi + 3 * phi**2 / 8 - phi**3 / 8)
+
+
 def s_of_tau(alpha, delta_star0, tau):
     """Theory time s with tau(s) = ``tau`` collisions per particle (monotone inversion)."""
     tau = np.asarray(tau, dtype=float)

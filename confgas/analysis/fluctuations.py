@@ -1,0 +1,338 @@
+"""Fluctuations of the homogeneous state: MD ensembles against fluctuating hydrodynamics
+(docs/fluctuations.md#md-against-fluctuating-hydrodynamics).
+
+Per restitution coefficient alpha the homogeneous steady state of ``N`` disks at ``density`` (alpha < 1:
+Delta = Delta*_st v0, the first-Sonine steady state; alpha = 1: equilibrium, Delta = 0) is sampled by
+
+* ``seeds`` MD runs: random disks at T = 1, ``tau_equil`` collisions per particle to reach the state,
+  then ``tau_run`` more, sampled every ``sample_every``;
+* ``fh.seeds`` runs of fluctuating hydrodynamics (:mod:`confgas.pde.fluctuating`) on the same box
+  (side ``sqrt(N n*)`` l) and grid ``fh.grid``, from the uniform state, the first ``fh.s_equil``
+  discarded, then as long as the MD (in s) and sampled as often;
+
+at every wavevector ``k = 2 pi (m_x, m_y)/L`` with ``0 <= m_x, |m_y| <= harmonics`` (a half plane,
+k != 0), in the mode convention of :mod:`.modes` (``A = 2 <f e^{-ik.l}>``, fields rho, w_par, w_perp,
+theta).  Results:
+
+* static structure factors ``S_f(k) = N <|A_f(k)|^2>/4`` (ideal-gas equilibrium: 1, 1/2, 1/2, 1;
+  hard disks: ``S_rho(k -> 0)`` = :func:`~confgas.analysis.md_data.hard_disk_s0`);
+* the normalised time correlations ``C_f(t) = Re<A_f(t) A_f(0)*>/<|A_f|^2>`` at the smallest |k|
+  (the x and y wavevectors together), against the linearised theory: ``C_f(t) = Re G_ff(t)`` with
+  G the propagator of (2.18)–(2.20) (:func:`confgas.theory.linear_modes` from a unit amplitude);
+* the noise amplitude the MD needs, per k: ``S_md/S_fh`` of w_perp (the stress factor: the
+  transverse mode is linear in it) and of theta (an effective heat-noise factor).
+
+Errors are standard errors over seeds (each seed's mean is one independent sample).  The MD is
+mapped to s by its collision clock in the steady state, ``s = tau/(chi(n) sqrt(2 pi)(1 - a2/16))``
+with the measured a2 and the Enskog factor chi (docs/md.md#enskog-factor).
+
+Scene table ``[fluctuations]`` (defaults :data:`DEFAULTS`); output: ``fluctuations/md/<alpha>_seed<i>/``
+and ``fluctuations/fh/<alpha>_seed<i>/`` (one task each, :mod:`.executor`), ``fluctuations.h5``
+(layout :func:`write_summary`), ``fluctuations.md`` and ``fluctuations.png``.
+"""
+
+import json
+import math
+from pathlib import Path
+
+import h5py
+import numpy as np
+from matplotlib.figure import Figure
+from tqdm import tqdm
+
+from ..io import atomic_h5, write_parameters, write_text_atomic
+from ..params import check_int, check_positive, check_range
+from ..theory import closed_forms as cf
+from .executor import Task, run_tasks
+from .md_data import enskog_chi, hard_disk_s0
+from .modes import FIELDS, particle_modes
+from .pde_data import read_modes
+
+DEFAULTS = dict(alphas=[1.0], N=2000, density=0.05, seeds=8, tau_equil=100.0, tau_run=2000.0, sample_every=1.0,
+                harmonics=3, lag_max=20.0, executor="local", scheduler=None, workers=None,
+                fh=dict(grid=[12, 12], dt=0.1, seeds=4, s_equil=40.0, stress=1.0, heat=1.0, cooling=0.0))
+FH_KEYS = set(DEFAULTS["fh"])
+S_IDEAL = np.array([1.0, 0.5, 0.5, 1.0])     # ideal-gas equilibrium per particle (docs/fluctuations.md#covariances)
+
+
+def check(sec) -> dict:
+    """Validated ``[fluctuations]`` with defaults filled in (ValueError naming the key)."""
+    unknown = set(sec) - set(DEFAULTS)
+    if unknown:
+        raise ValueError(f"fluctuations: unknown keys {sorted(unknown)}; allowed {sorted(DEFAULTS)}")
+    fh = {**DEFAULTS["fh"], **sec.get("fh", {})}
+    if set(fh) - FH_KEYS:
+        raise ValueError(f"fluctuations.fh: unknown keys {sorted(set(fh) - FH_KEYS)}; allowed {sorted(FH_KEYS)}")
+    sec = {**DEFAULTS, **sec, "fh": fh}
+    for a in sec["alphas"]:
+        check_range("fluctuations.alphas", a, 0.0, 1.0, lo_open=True)
+    check_int("fluctuations.N", sec["N"], 16)
+    check_range("fluctuations.density", sec["density"], 0.0, 0.5, lo_open=True)
+    check_int("fluctuations.seeds", sec["seeds"], 2)
+    check_int("fluctuations.harmonics", sec["harmonics"], 1)
+    for key in ("tau_equil", "tau_run", "sample_every", "lag_max"):
+        check_positive(f"fluctuations.{key}", sec[key])
+    if sec["tau_run"] < 4 * sec["sample_every"]:
+        raise ValueError(f"fluctuations.tau_run = {sec['tau_run']} must hold at least 4 samples "
+                         f"(sample_every = {sec['sample_every']})")
+    check_int("fluctuations.fh.seeds", fh["seeds"], 2)
+    for key in ("dt", "s_equil"):
+        check_positive(f"fluctuations.fh.{key}", fh[key])
+    if len(fh["grid"]) != 2:
+        raise ValueError(f"fluctuations.fh.grid = {fh['grid']!r} must be [nx, ny]")
+    box = box_length(sec)
+    noise(sec["density"], fh).check_grid(_grid(box, fh["grid"]))   # refuses too few particles per cell, now
+    k_top = 2 * math.pi * sec["harmonics"] / box
+    band = 2 * math.pi / box * (min(fh["grid"]) / 3)        # the 2/3-dealiased band: |m| < n/3
+    if sec["harmonics"] >= min(fh["grid"]) / 3:
+        raise ValueError(f"fluctuations.harmonics = {sec['harmonics']} (k up to {k_top:.3g}/l) lies outside the "
+                         f"band of fh.grid {fh['grid']} (|k| < {band:.3g}/l): use a finer grid or fewer harmonics")
+    return sec
+
+
+def box_length(sec) -> float:
+    """Side of the box in units l = 1/(n sigma): sqrt(N n*)."""
+    return math.sqrt(sec["N"] * sec["density"])
+
+
+def wavevectors(sec) -> np.ndarray:
+    """(K, 2) wavevectors in 1/l: 2 pi (m_x, m_y)/L, 0 <= m_x, |m_y| <= harmonics, half plane, k != 0,
+    sorted by |k| (the first two are the smallest |k| along x and y)."""
+    h = sec["harmonics"]
+    ms = [(mx, my) for mx in range(h + 1) for my in range(-h, h + 1) if mx > 0 or my > 0]
+    ms.sort(key=lambda m: (m[0] ** 2 + m[1] ** 2, m[1] != 0, m))
+    return 2 * math.pi / box_length(sec) * np.array(ms, dtype=float)
+
+
+def steady_delta_star(alpha) -> float:
+    """Delta*_st of the first-Sonine theory; 0 at alpha = 1 (equilibrium)."""
+    if alpha == 1.0:
+        return 0.0
+    from ..theory import steady_state
+
+    return float(steady_state(alpha).delta_star)
+
+
+def noise(density, fh, seed=0):
+    """The :class:`~confgas.pde.noise.Noise` of the FH runs (amplitudes from the ``fh`` table)."""
+    from ..pde.noise import Noise
+
+    return Noise(density, stress=fh["stress"], heat=fh["heat"], cooling=fh["cooling"], seed=seed)
+
+
+def _grid(box, shape):
+    from ..pde import make_grid
+
+    return make_grid([box, box], shape)
+
+
+# --- the runs (tasks) -----------------------------------------------------------------------------
+
+def md_run(outdir, *, alpha, N, density, seed, tau_equil, tau_run, sample_every, ks):
+    """One MD run of the module docstring: ``outdir/fluct_md.h5`` with ``tau`` (n,), ``amplitudes``
+    (n, K, 4) complex, ``temperature``, ``a2`` (n,), attrs alpha, N, density, seed, delta."""
+    from ..md import EDMD  # the MD kernels are compiled only when a scene needs them
+    from ..md.observables import sample
+
+    delta = steady_delta_star(alpha) * math.sqrt(2.0)
+    sim = EDMD.random(N, density, T0=1.0, seed=seed, alpha=alpha, delta=delta)
+    per_tau = N / 2
+    sim.run(int(round(tau_equil * per_tau)))
+    n = int(tau_run / sample_every)
+    step = max(1, int(round(sample_every * per_tau)))
+    length = 1 / density
+    amps, tau, temp, a2 = np.empty((n, len(ks), 4), complex), np.empty(n), np.empty(n), np.empty(n)
+    for i in range(n):
+        sim.run(step)
+        pos, vel = sim.positions, sim.velocities
+        amps[i] = particle_modes(pos, vel, sim.box, ks, length)
+        obs = sample(pos, vel, sim.box)
+        tau[i], temp[i], a2[i] = sim.tau, obs["temperature"], obs["a2"]
+    path = Path(outdir) / "fluct_md.h5"
+    with atomic_h5(path) as h5:
+        h5.attrs.update(alpha=alpha, N=N, density=density, seed=seed, delta=delta)
+        h5["tau"], h5["amplitudes"], h5["temperature"], h5["a2"], h5["k"] = tau, amps, temp, a2, ks
+    return path
+
+
+def fh_run(outdir, *, alpha, N, density, seed, fh, s_run, s_sample, ks):
+    """One FH run (table ``fh``) from the uniform state to ``fh["s_equil"] + s_run``, sampled every
+    ``s_sample`` at ``ks``: ``outdir/pde.h5`` (:func:`confgas.pde.run.run`)."""
+    from ..pde import ConfinedGasPDE, initial
+    from ..pde.run import run
+
+    g = _grid(math.sqrt(N * density), fh["grid"])
+    d0 = steady_delta_star(alpha) or 1e-12     # alpha = 1: the reference stays at rest (zeta* ~ 1e-12)
+    pde = ConfinedGasPDE(alpha, d0, fluctuations=noise(density, fh, seed))
+    state = initial.from_primitives(g, *np.zeros((4, *g.shape)))
+    path, _, _ = run(pde, state, fh["s_equil"] + s_run, Path(outdir) / "pde.h5", solver="fluctuating",
+                     adaptive=False, dt=fh["dt"], track=[tuple(k) for k in ks], sample_interval=s_sample,
+                     progress=False)
+    return path
+
+
+def s_per_tau(density, a2) -> float:
+    """s per collision per particle in the steady state (module docstring)."""
+    return 1.0 / (enskog_chi(density) * cf.collision_rate(a2))
+
+
+def run_scene(scene, outdir) -> Path:
+    """Run (or resume) every missing MD and FH task, then write the summary; return its path."""
+    sec = check(scene.get("fluctuations", {}))
+    outdir = Path(outdir) / "fluctuations"
+    ks = wavevectors(sec)
+    fh = sec["fh"]
+    # the FH runs as long as the MD, in s, with the MD's sample interval; a2 of the first-Sonine steady state
+    results = {}
+    for alpha in tqdm(sec["alphas"], desc="fluctuations", unit="alpha"):
+        from ..theory import steady_state
+
+        a2 = 0.0 if alpha == 1.0 else float(steady_state(alpha).a2)
+        sps = s_per_tau(sec["density"], a2)
+        md_tasks = [Task(f"md{alpha:g}_seed{i}", md_run, outdir / "md" / f"{alpha:g}_seed{i}",
+                         dict(alpha=alpha, N=sec["N"], density=sec["density"], seed=i, tau_equil=sec["tau_equil"],
+                              tau_run=sec["tau_run"], sample_every=sec["sample_every"], ks=ks),
+                         expect="fluct_md.h5") for i in range(sec["seeds"])]
+        fh_tasks = [Task(f"fh{alpha:g}_seed{i}", fh_run, outdir / "fh" / f"{alpha:g}_seed{i}",
+                         dict(alpha=alpha, N=sec["N"], density=sec["density"], seed=i, fh=fh,
+                              s_run=sec["tau_run"] * sps, s_sample=sec["sample_every"] * sps, ks=ks),
+                         expect="pde.h5") for i in range(fh["seeds"])]
+        outcomes = run_tasks(md_tasks + fh_tasks, executor=sec["executor"], scheduler=sec["scheduler"],
+                             workers=sec["workers"], report=outdir / f"tasks_{alpha:g}.json")
+        failed = [o for o in outcomes if o.status not in ("ok", "skipped")]
+        if failed:
+            raise RuntimeError(f"fluctuations: {len(failed)} task(s) failed, first {failed[0].key}: {failed[0].error}")
+        md = [o.path for o in outcomes if o.key.startswith("md")]
+        fhp = [o.path for o in outcomes if o.key.startswith("fh")]
+        results[alpha] = reduce(sec, alpha, md, fhp, ks)
+    return write_summary(Path(outdir).parent, sec, ks, results)
+
+
+# --- reduction ------------------------------------------------------------------------------------
+
+def _correlation(series, lags):
+    """Re<A(t + lag) A(t)*>/<|A|^2> of complex ``series`` (n, ...) at integer ``lags``, averaged over
+    the trailing axes."""
+    c0 = np.mean(np.abs(series) ** 2)
+    return np.array([np.mean((series[lag:] * np.conj(series[:len(series) - lag])).real) / c0 for lag in lags])
+
+
+def _mean_err(per_seed):
+    per_seed = np.asarray(per_seed)
+    return per_seed.mean(axis=0), per_seed.std(axis=0, ddof=1) / math.sqrt(len(per_seed))
+
+
+def reduce(sec, alpha, md_paths, fh_paths, ks) -> dict:
+    """Structure factors, correlations, the linear theory and the fitted amplitudes of one alpha."""
+    N = sec["N"]
+    s_md, c_md, a2s, temps = [], [], [], []
+    for p in md_paths:
+        with h5py.File(p, "r") as h5:
+            amps = h5["amplitudes"][()]
+            a2s.append(float(np.mean(h5["a2"][()])))
+            temps.append(float(np.mean(h5["temperature"][()])))
+        s_md.append(N * np.mean(np.abs(amps) ** 2, axis=0) / 4)
+        c_md.append(amps)
+    sps = s_per_tau(sec["density"], float(np.mean(a2s)))
+    ds = sec["sample_every"] * sps
+    lags = np.arange(int(sec["lag_max"] / ds) + 1)
+    c_md = [np.stack([_correlation(a[:, :2, f], lags) for f in range(4)], axis=-1) for a in c_md]
+    s_fh, c_fh = [], []
+    for p in fh_paths:
+        s_axis, amps = read_modes(p)
+        ds_fh = float(s_axis[1] - s_axis[0])    # the first-Sonine a2's clock: within 0.1 % of the MD's
+        amps = amps[s_axis >= sec["fh"]["s_equil"] - 1e-9]
+        s_fh.append(N * np.mean(np.abs(amps) ** 2, axis=0) / 4)
+        c_fh.append(np.stack([_correlation(amps[:, :2, f], lags) for f in range(4)], axis=-1))
+    (smd, smd_e), (sfh, sfh_e) = _mean_err(s_md), _mean_err(s_fh)
+    (cmd, cmd_e), (cfh, cfh_e) = _mean_err(c_md), _mean_err(c_fh)
+    theory = linear_correlations(alpha, float(np.hypot(*ks[0])), lags * ds)
+    ratio = smd / sfh
+    ratio_e = ratio * np.hypot(smd_e / smd, sfh_e / sfh)
+    return dict(s_md=smd, s_md_err=smd_e, s_fh=sfh, s_fh_err=sfh_e, lag_s=lags * ds, lag_s_fh=lags * ds_fh,
+                c_md=cmd, c_md_err=cmd_e, c_fh=cfh, c_fh_err=cfh_e, c_theory=theory, ratio=ratio, ratio_err=ratio_e,
+                a2_md=float(np.mean(a2s)), temperature_md=float(np.mean(temps)))
+
+
+def linear_correlations(alpha, k, lag_s) -> np.ndarray:
+    """(L, 4) Re G_ff(t) of (2.18)–(2.20) in the steady state at |k| = ``k``: each field's amplitude
+    after ``lag_s`` from a unit amplitude of itself (the equal-time cross-covariances vanish at
+    equilibrium, so this is the normalised autocorrelation there)."""
+    from ..theory import linear_modes
+
+    d0 = steady_delta_star(alpha) or 1e-12
+    out = np.empty((len(lag_s), 4))
+    for f, name in enumerate(FIELDS):
+        m = linear_modes(alpha, d0, k, np.asarray(lag_s, float), **{name: 1.0})
+        out[:, f] = np.real(getattr(m, name))
+    return out
+
+
+def write_summary(outdir, sec, ks, results) -> Path:
+    """``fluctuations.h5``: ``parameters/`` (the table), ``k`` (K, 2) in 1/l, attr ``fields``; per alpha a
+    group ``alpha<a>`` with ``s_md``, ``s_md_err``, ``s_fh``, ``s_fh_err``, ``ratio``, ``ratio_err`` (K, 4),
+    ``lag_s``, ``lag_s_fh`` (L,: the MD's and the FH's lags in s), ``c_md``, ``c_md_err``, ``c_fh``,
+    ``c_fh_err``, ``c_theory`` (L, 4), attrs ``a2_md``, ``temperature_md``, ``s0_hard_disks``; and
+    ``fluctuations.md``, ``fluctuations.png``."""
+
+    path = Path(outdir) / "fluctuations.h5"
+    s0 = hard_disk_s0(sec["density"])
+    with atomic_h5(path) as h5:
+        write_parameters(h5, {"fluctuations": json.dumps(sec)})
+        h5["k"] = ks
+        h5.attrs["fields"] = ",".join(FIELDS)
+        for alpha, res in results.items():
+            g = h5.create_group(f"alpha{alpha:g}")
+            for key, value in res.items():
+                if isinstance(value, float):
+                    g.attrs[key] = value
+                else:
+                    g[key] = value
+            g.attrs["s0_hard_disks"] = s0
+    write_text_atomic(Path(outdir) / "fluctuations.md", table_text(sec, ks, results, s0))
+    plot(results, ks, s0, Path(outdir) / "fluctuations.png")
+    return path
+
+
+def table_text(sec, ks, results, s0) -> str:
+    kmag = np.hypot(ks[:, 0], ks[:, 1])
+    lines = [f"# Fluctuations: N = {sec['N']}, n = {sec['density']}, MD {sec['seeds']} seeds x tau {sec['tau_run']:g}, "
+             f"FH {sec['fh']['seeds']} seeds on {sec['fh']['grid']}",
+             "", f"Ideal gas S = 1, 1/2, 1/2, 1; hard disks S_rho(0) = {s0:.4f}.", ""]
+    for alpha, r in results.items():
+        lines += [f"## alpha = {alpha:g} (MD a2 = {r['a2_md']:.4f}, T = {r['temperature_md']:.4f})", "",
+                  "| |k| l | " + " | ".join(f"S_{f} MD | S_{f} FH" for f in FIELDS) + " | w_perp MD/FH | theta MD/FH |",
+                  "|---|" + "---|" * 10]
+        for i, k in enumerate(kmag):
+            cells = [f"{r['s_md'][i, f]:.3f}±{r['s_md_err'][i, f]:.3f} | "
+                     f"{r['s_fh'][i, f]:.3f}±{r['s_fh_err'][i, f]:.3f}" for f in range(4)]
+            lines.append(f"| {k:.3f} | " + " | ".join(cells)
+                         + f" | {r['ratio'][i, 2]:.3f}±{r['ratio_err'][i, 2]:.3f}"
+                         + f" | {r['ratio'][i, 3]:.3f}±{r['ratio_err'][i, 3]:.3f} |")
+        lines.append("")
+    return "\n".join(lines) + "\n"
+
+
+def plot(results, ks, s0, path):
+    kmag = np.hypot(ks[:, 0], ks[:, 1])
+    fig = Figure(figsize=(13, 3.2 * len(results) * 2))
+    axes = fig.subplots(2 * len(results), 4, squeeze=False)
+    for row, (alpha, r) in enumerate(results.items()):
+        for f, name in enumerate(FIELDS):
+            ax = axes[2 * row, f]
+            ax.errorbar(kmag, r["s_md"][:, f], r["s_md_err"][:, f], fmt="o", ms=3, label="MD")
+            ax.errorbar(kmag * 1.01, r["s_fh"][:, f], r["s_fh_err"][:, f], fmt="s", ms=3, label="FH")
+            ax.axhline(S_IDEAL[f], color="k", lw=0.8, label="ideal gas")
+            if name == "rho":
+                ax.axhline(s0, color="k", ls="--", lw=0.8, label="hard disks S(0)")
+            ax.set(title=f"alpha = {alpha:g}: S_{name}(k)", xlabel="|k| l")
+            ax = axes[2 * row + 1, f]
+            ax.errorbar(r["lag_s"], r["c_md"][:, f], r["c_md_err"][:, f], fmt="o", ms=2, label="MD")
+            ax.errorbar(r["lag_s_fh"], r["c_fh"][:, f], r["c_fh_err"][:, f], fmt="s", ms=2, label="FH")
+            ax.plot(r["lag_s"], r["c_theory"][:, f], "k-", lw=1, label="linear theory")
+            ax.set(title=f"C_{name}(s) at |k| l = {kmag[0]:.3f}", xlabel="lag s")
+    axes[0, 0].legend(fontsize=7)
+    axes[1, 0].legend(fontsize=7)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)

@@ -1,0 +1,58 @@
+"""Fluctuations of the homogeneous state, MD against FH (confgas.analysis.fluctuations)."""
+
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+from confgas.analysis import fluctuations as fl
+from confgas.analysis.md_data import hard_disk_s0
+from confgas.analysis.scene import run_scene
+
+
+def test_hard_disk_compressibility_has_the_second_virial_coefficient():
+    # S(0) = 1 - 2 B2 n + O(n^2) with B2 = pi sigma^2/2 for disks (independent of the EOS used); the
+    # expansion's next term is 6.6 phi^2 = 4.1 n^2, i.e. a relative 1.3 n on (1 - S0)/n: bound 2 n
+    for n in (1e-4, 1e-3, 1e-2):
+        assert (1 - hard_disk_s0(n)) / n == pytest.approx(math.pi, rel=2 * n)
+    assert hard_disk_s0(0.05) == pytest.approx(0.8528, abs=1e-4)   # the value docs/fluctuations.md quotes
+
+
+def test_wavevectors_half_plane_sorted_with_the_axes_first():
+    ks = fl.wavevectors(dict(N=2000, density=0.05, harmonics=2))
+    k0 = 2 * math.pi / 10.0
+    assert len(ks) == 12 and np.allclose(ks[:2], [[k0, 0], [0, k0]])
+    assert np.all(np.diff(np.hypot(*ks.T)) >= -1e-12)
+    assert not any(np.allclose(a, -b) for i, a in enumerate(ks) for b in ks[i:])   # no k with its -k
+
+
+@pytest.mark.parametrize("change, match", [(dict(harmonics=4), "outside the band"),
+                                           (dict(fh=dict(grid=[64, 64])), "particles per cell"),
+                                           (dict(tau_run=2.0), "at least 4 samples"),
+                                           (dict(alphas=[1.2]), "fluctuations.alphas")])
+def test_bad_tables_are_refused_before_anything_runs(change, match):
+    with pytest.raises(ValueError, match=match):
+        fl.check(change)
+
+
+@pytest.mark.filterwarnings("ignore:grid .* particles per cell")   # 8.3 per cell on the 6^2 grid
+def test_small_equilibrium_scene_end_to_end(tmp_path):
+    # alpha = 1, 300 disks: the layout of fluctuations.h5, and physics that holds at any density:
+    # MD velocities are Maxwellian and uncorrelated with positions, so S_w = 1/2 at every k (within
+    # 5 standard errors over the seeds; the error from 8 seeds of 150 samples each is ~5 %)
+    scene = dict(name="t", fluctuations=dict(alphas=[1.0], N=300, seeds=8, tau_equil=10.0, tau_run=150.0,
+                                             harmonics=1, lag_max=2.0, executor="serial",
+                                             fh=dict(grid=[6, 6], seeds=2, s_equil=5.0, dt=0.2)))
+    run_scene(scene, tmp_path)
+    with h5py.File(tmp_path / "fluctuations.h5") as h5:
+        assert h5["k"].shape == (4, 2)
+        g = h5["alpha1"]
+        for key in ("s_md", "s_md_err", "s_fh", "s_fh_err", "ratio", "ratio_err"):
+            assert g[key].shape == (4, 4) and np.all(np.isfinite(g[key][()])), key
+        assert g["c_md"].shape == g["c_theory"].shape == (len(g["lag_s"]), 4)
+        s_w, err = g["s_md"][:, 1:3], g["s_md_err"][:, 1:3]
+        assert np.all(np.abs(s_w - 0.5) < 5 * err + 0.01), (s_w, err)
+        np.testing.assert_allclose(g["c_md"][0], 1.0)          # normalised at lag 0
+        np.testing.assert_allclose(g["c_theory"][0], 1.0, atol=1e-9)
+    assert (tmp_path / "fluctuations.png").exists() and "alpha = 1" in (tmp_path / "fluctuations.md").read_text()
