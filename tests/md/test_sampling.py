@@ -35,7 +35,11 @@ def test_one_pass_observables_match_their_definitions():
     c2 = np.sum(vel**2, axis=1) / (2 * t)
     assert obs["temperature"] == pytest.approx(t, rel=1e-12)
     assert obs["a2"] == pytest.approx(np.mean(c2**2) / 2 - 1, rel=1e-12)
-    assert obs["a3"] == pytest.approx(np.mean(1 - 3 * c2 + 1.5 * c2**2 - c2**3 / 6), rel=1e-10, abs=1e-13)
+    # a3 sums terms of both signs to a small value: bound the rounding by the summed magnitudes,
+    # n eps mean|term| (a loop's worst case; numpy's pairwise sum is below it), with a factor 4
+    terms = 1 - 3 * c2 + 1.5 * c2**2 - c2**3 / 6
+    a3_tol = 4 * n * np.finfo(float).eps * np.mean(np.abs(terms))
+    assert obs["a3"] == pytest.approx(np.mean(terms), rel=0, abs=a3_tol)
     np.testing.assert_allclose(obs["momentum"], vel.sum(axis=0), rtol=1e-12)
     k_r = 2 * np.pi * pos / box
     fields = {"ux": vel[:, 0] / np.sqrt(2 * t), "uy": vel[:, 1] / np.sqrt(2 * t), "n": np.ones(n), "theta": c2 - 1}
