@@ -5,7 +5,7 @@ import numpy as np
 
 from .modes import from_pde
 
-OPTIONS = {"grid", "scheme", "solver", "imex_scheme", "tolerance"}
+OPTIONS = {"grid", "scheme", "solver", "imex_scheme", "tolerance", "noise", "dt"}
 
 
 def pde_options(options: dict, where: str) -> dict:
@@ -17,7 +17,7 @@ def pde_options(options: dict, where: str) -> dict:
     if unknown:
         raise ValueError(f"{where}.pde: unknown keys {sorted(unknown)}; allowed {sorted(OPTIONS)}")
     try:
-        schemes.solver_for(options.get("scheme", "spectral"), options.get("solver"))
+        schemes.solver_for(options.get("scheme", "spectral"), options.get("solver"), "noise" in options)
     except ValueError as err:
         raise ValueError(f"{where}.pde: {err}") from None
     return dict(options)

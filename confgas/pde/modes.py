@@ -55,11 +55,20 @@ def primitive_fields(u):
 
 
 def mode_amplitudes(u, grid, wavevectors):
-    """Array (len(wavevectors), 4) of complex amplitudes of ``MODE_FIELDS`` of state ``u``."""
-    rho, wx, wy, theta = primitive_fields(u)
+    """Array (len(wavevectors), 4) of complex amplitudes of ``MODE_FIELDS`` of state ``u``: the
+    amplitudes of :func:`mode_amplitude` read off one FFT of the primitive fields (lattice
+    wavevectors; the phase ``exp(-i k.l_0)`` moves the transform's origin to the first cell centre
+    ``l_0``), so many wavevectors cost what one does."""
+    fields = np.array(primitive_fields(u))
+    spectrum = np.fft.fft2(fields) / fields[0].size
+    l0 = grid.cell_coords[0, 0]
+    lengths = [b[1] - b[0] for b in grid.axes_bounds]
     out = np.empty((len(wavevectors), 4), dtype=complex)
     for i, k in enumerate(wavevectors):
-        par, perp = directions(check_wavevector(grid, k))
-        out[i] = [mode_amplitude(f, grid, k) for f in
-                  (rho, par[0] * wx + par[1] * wy, perp[0] * wx + perp[1] * wy, theta)]
+        k = check_wavevector(grid, k)
+        m = [round(float(k[a]) * lengths[a] / (2 * np.pi)) % grid.shape[a] for a in range(2)]
+        factor = (1.0 if not np.any(k) else 2.0) * np.exp(-1j * float(k @ l0))
+        rho, wx, wy, theta = factor * spectrum[:, m[0], m[1]]
+        par, perp = directions(k)
+        out[i] = [rho, par[0] * wx + par[1] * wy, perp[0] * wx + perp[1] * wy, theta]
     return out

@@ -58,3 +58,23 @@ def test_unphysical_initial_fields_are_rejected():
     grid = make_grid([10.0, 10.0], (8, 8))
     with pytest.raises(ValueError, match="rho and theta"):
         initial.from_primitives(grid, -1.5, 0, 0, 0)
+
+
+def test_amplitudes_from_one_fft_equal_the_direct_projection():
+    """mode_amplitudes reads all wavevectors (negative, oblique, k = 0) off one FFT; the direct sum of
+    mode_amplitude is the definition. Both sum n = 120 terms: rounding <= 2 n eps max|f| each."""
+    from confgas.pde.modes import directions, mode_amplitude, primitive_fields
+
+    grid = make_grid([10.0, 7.0], (12, 10))
+    rng = np.random.default_rng(0)
+    u = np.stack([1 + 0.1 * rng.normal(size=(12, 10)), 0.1 * rng.normal(size=(12, 10)),
+                  0.1 * rng.normal(size=(12, 10)), 0.5 + 0.05 * rng.normal(size=(12, 10))])
+    ks = [(2 * np.pi / 10 * mx, 2 * np.pi / 7 * my) for mx in range(-3, 4) for my in range(-3, 4)]
+    rho, wx, wy, theta = primitive_fields(u)
+    want = []
+    for k in ks:
+        par, perp = directions(k)
+        fields = (rho, par[0] * wx + par[1] * wy, perp[0] * wx + perp[1] * wy, theta)
+        want.append([mode_amplitude(f, grid, k) for f in fields])
+    bound = 4 * 120 * np.finfo(float).eps * max(np.abs(f).max() for f in (rho, wx, wy, theta))
+    np.testing.assert_allclose(mode_amplitudes(u, grid, ks), want, rtol=0, atol=bound)
