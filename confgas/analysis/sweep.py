@@ -7,7 +7,9 @@ Each point runs the whole scene (without its ``[sweep]``) in ``outdir/sweep/<i>_
 own task, so a crashed point is reported and rerun alone.  Inside a point, MD ensembles run
 serially (the points themselves are the parallel tasks).  The summary figure plots, per field,
 the discrepancies the point's comparison wrote (``rms_*`` and ``z2_*`` datasets of
-``compare/imposed``), or for theory-only scenes nothing but the point list.
+``compare/imposed``), or for theory-only scenes nothing but the point list.  A sweep over
+``spontaneous.seed`` is an ensemble: :mod:`.ensemble` adds its distributions (mean and spread over
+seeds of MD and PDE, paired z-scores, peaks).
 """
 
 import copy
@@ -19,6 +21,7 @@ from annotated_types import Ge, MinLen
 from matplotlib.figure import Figure
 
 from ..io import write_text_atomic
+from . import ensemble
 from .components import run_point
 from .executor import EXECUTORS, Task, run_tasks
 from .modes import FIELDS
@@ -95,6 +98,9 @@ def run_sweep(scene, outdir, validate):
     write_text_atomic(outdir / "sweep.json", json.dumps({"parameter": sec["parameter"], "points": points}, indent=1))
     figure = outdir / f"{scene['name']}_sweep.png"
     _plot(sec["parameter"], points, figure)
+    spontaneous = [o.path for o, p in zip(outcomes, points) if "first_departure_pde_x" in p]
+    if sec["parameter"] == "spontaneous.seed" and len(spontaneous) >= 2:
+        return [figure, *ensemble.summarise(spontaneous, outdir, scene["name"])]
     return [figure]
 
 
