@@ -293,7 +293,8 @@ def _fluctuations_keys():
              "s_equil": (POSITIVE, fh["s_equil"], "s discarded from the uniform start"),
              "stress": (Annotated[float, Ge(0)], fh["stress"], "factor of the stress-noise covariance"),
              "heat": (Annotated[float, Ge(0)], fh["heat"], "factor of the heat-noise covariance"),
-             "cooling": (Annotated[float, Ge(0)], fh["cooling"], "factor of the cooling noise")},
+             "cooling": (Annotated[float, Ge(0)], fh["cooling"], "factor of the cooling noise"),
+             "k_max": (POSITIVE, fh["k_max"], "noise only in the modes |k| <= k_max (1/l; default: all)")},
             "the fluctuating-hydrodynamics runs (docs/fluctuations.md)"))
 
 

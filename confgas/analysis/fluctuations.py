@@ -50,7 +50,7 @@ from .pde_data import read_modes
 
 DEFAULTS = dict(alphas=[1.0], N=2000, density=0.05, seeds=8, tau_equil=100.0, tau_run=2000.0, sample_every=1.0,
                 harmonics=3, lag_max=20.0, executor="local", scheduler=None, workers=None,
-                fh=dict(grid=[12, 12], dt=0.1, seeds=4, s_equil=40.0, stress=1.0, heat=1.0, cooling=0.0))
+                fh=dict(grid=[12, 12], dt=0.1, seeds=4, s_equil=40.0, stress=1.0, heat=1.0, cooling=0.0, k_max=None))
 FH_KEYS = set(DEFAULTS["fh"])
 S_IDEAL = np.array([1.0, 0.5, 0.5, 1.0])     # ideal-gas equilibrium per particle (docs/fluctuations.md#covariances)
 
@@ -117,7 +117,7 @@ def noise(density, fh, seed=0):
     """The :class:`~confgas.pde.noise.Noise` of the FH runs (amplitudes from the ``fh`` table)."""
     from ..pde.noise import Noise
 
-    return Noise(density, stress=fh["stress"], heat=fh["heat"], cooling=fh["cooling"], seed=seed)
+    return Noise(density, stress=fh["stress"], heat=fh["heat"], cooling=fh["cooling"], seed=seed, k_max=fh["k_max"])
 
 
 def _grid(box, shape):

@@ -44,11 +44,12 @@ class Stepper:
         self.noise = pde.fluctuations
         if self.noise is not None:
             if not self.disc.fluctuating:
-                self.disc.stochastic_increment_hat(None, 0.0, None, 0.0, None, None)   # raises, naming the scheme
+                self.disc.stochastic_increment_hat(None, 0.0, None, 0.0, None, None, None)   # raises, naming it
             self.noise.check_grid(grid)
             self.rng = np.random.default_rng(self.noise.seed)
             self._var_per_step = self.noise.density / float(np.prod(grid.discretization))
             self._shape = (N_NORMALS, *grid.shape)
+            self._band = self.noise.band(self.disc.mask, self.symbols[3])
 
     def default_dt(self, u):
         """:data:`CFL` times the acoustic–advective limit of the state ``u``."""
@@ -68,7 +69,7 @@ class Stepper:
         w = np.empty((4, *self.symbols[0].shape), dtype=complex)
         z = self.rng.standard_normal(self._shape)
         status, _ = self.disc.stochastic_increment_hat(u, self.pde.delta_h(t), z, self._var_per_step * h,
-                                                       self.noise.amplitudes, w)
+                                                       self.noise.amplitudes, self._band, w)
         if status != 0:
             self.pde.check(u, t, self.grid)
             raise self.pde.stage_failure("in the noise of a step")

@@ -52,6 +52,8 @@ class Noise:
             equilibrium).
         cooling: amplitude factor of the non-conserved energy noise (>= 0; 0: none).
         seed: seed of the generator (>= 0): the same seed gives the same run bit for bit.
+        k_max: noise only in the modes with |k| <= k_max (1/l; None: every resolved mode), the
+            fluctuating hydrodynamics of the scales beyond 2 pi/k_max (docs/fluctuations.md#band-limited-noise).
     """
 
     density: float
@@ -59,6 +61,7 @@ class Noise:
     heat: float = 1.0
     cooling: float = 0.0
     seed: int = 0
+    k_max: float | None = None
 
     def __post_init__(self):
         density = check_range("noise.density", self.density, 0.0, CLOSE_PACKING, lo_open=True)
@@ -66,11 +69,19 @@ class Noise:
         for name in ("stress", "heat", "cooling"):
             object.__setattr__(self, name, float(check_nonnegative(f"noise.{name}", getattr(self, name))))
         object.__setattr__(self, "seed", check_int("noise.seed", self.seed, 0))
+        if self.k_max is not None:
+            object.__setattr__(self, "k_max", float(check_range("noise.k_max", self.k_max, 0.0, lo_open=True)))
 
     @property
     def amplitudes(self):
         """(A_S, A_q, A_z) as the kernel takes them."""
         return np.array([self.stress, self.heat, self.cooling])
+
+    def band(self, mask, lap):
+        """The modes that get noise: those of the scheme's ``mask`` with ``-lap = k^2 <= k_max^2``."""
+        if self.k_max is None:
+            return mask > 0
+        return (mask > 0) & (-lap <= self.k_max ** 2 * (1 + 1e-12))
 
     def particles_per_cell(self, grid) -> float:
         """Mean number of particles in one cell of ``grid`` (lengths in l): ``dV/n*``."""

@@ -67,7 +67,9 @@ SCENE_KEYS = {
                "heat": (Annotated[float, Ge(0)], 1.0,
                         "factor of the heat-flux-noise covariance (1: local equilibrium)"),
                "cooling": (Annotated[float, Ge(0)], 0.0, "factor of the cooling-rate noise (0: none)"),
-               "seed": (Annotated[int, Ge(0)], 0, "seed of the noise (same seed: same run bit for bit)")}, None,
+               "seed": (Annotated[int, Ge(0)], 0, "seed of the noise (same seed: same run bit for bit)"),
+               "k_max": (POSITIVE, None, "noise only in the modes |k| <= k_max (1/l; default: every resolved mode)")},
+              None,
               "fluctuating hydrodynamics (docs/fluctuations.md): spectral scheme, solver fluctuating, fixed dt "
               "(default CFL 0.5 of the sound at the grid scale); at least 1 particle per cell"),
     "fields": (str, None, ".npz file with arrays rho, w_x, w_y, theta (not with modes or random); "
@@ -109,7 +111,8 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8,
                            shape=list(grid.shape), tolerance=kwargs["tolerance"], adaptive=adaptive,
                            status="running")
         if pde.fluctuations is not None:
-            group.attrs.update({f"noise_{k}": v for k, v in dataclasses.asdict(pde.fluctuations).items()})
+            group.attrs.update({f"noise_{k}": v for k, v in dataclasses.asdict(pde.fluctuations).items()
+                                if v is not None})
         writer = H5Tracker(group, pde, grid, track, interrupts=sample_interval, snapshots=snapshot_every,
                            snapshot_path=snapshots_path(path))
         tracker_list = [writer, *trackers_extra]

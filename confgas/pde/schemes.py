@@ -151,7 +151,7 @@ class Discretisation:
             out_hat[...] = self.fft(out)
         return status, where
 
-    def stochastic_increment_hat(self, u, d_h, z, var, amp, out_hat):
+    def stochastic_increment_hat(self, u, d_h, z, var, amp, band, out_hat):
         """Spectrum of the increment over one step from the stochastic fluxes
         (:mod:`confgas.pde.noise`); only schemes with ``fluctuating``."""
         raise ValueError(f'scheme "{self.name}" has no stochastic fluxes: use scheme "spectral"')

@@ -145,12 +145,12 @@ class Spectral(Discretisation):
         _assemble(du_hat, self.fft(self._flux), self.ikx, self.iky, self._keep, zeta_h, self.e0, out_hat)
         return eq.OK, -1
 
-    def stochastic_increment_hat(self, u, d_h, z, var, amp, out_hat):
+    def stochastic_increment_hat(self, u, d_h, z, var, amp, band, out_hat):
         """Spectrum of the state's increment over one step from the stochastic fluxes
         (:func:`confgas.pde.noise.stochastic_fluxes`; ``z``, ``var``, ``amp`` as there) at the
-        state ``u``: minus their spectral divergence plus the energy noise, on the dealiased band
-        (so each resolved mode gets the noise of the continuum, docs/fluctuations.md#discretisation).
-        Returns ``(status, flat index of the first bad cell)``."""
+        state ``u``: minus their spectral divergence plus the energy noise, on the modes of ``band``
+        (within the dealiased one: each of them gets the noise of the continuum,
+        docs/fluctuations.md#discretisation).  Returns ``(status, flat index of the first bad cell)``."""
         prim, coef = self._prim, self._coef
         status, where = eq.primitives(u, prim)
         if status != eq.OK:
@@ -159,7 +159,7 @@ class Spectral(Discretisation):
         if status != eq.OK:
             return status, where
         noise.stochastic_fluxes(prim, coef, z, var, amp, self._flux)
-        _assemble(self._no_deviation, self.fft(self._flux), self.ikx, self.iky, self._keep, 0.0, 0.0, out_hat)
+        _assemble(self._no_deviation, self.fft(self._flux), self.ikx, self.iky, band, 0.0, 0.0, out_hat)
         return eq.OK, -1
 
     def rate(self, u, out, d_h, zeta_h):

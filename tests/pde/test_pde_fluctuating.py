@@ -204,3 +204,21 @@ def test_scene_noise_table_runs_the_stochastic_solver(tmp_path):
         assert attrs["solver"] == "fluctuating" and attrs["status"] == "complete" and not attrs["adaptive"]
         assert attrs["noise_density"] == 1e-3 and attrs["noise_seed"] == 3 and attrs["noise_stress"] == 1.0
         assert np.abs(f["pde/modes/value"][-1]).max() > 0        # the noise moved the tracked mode from rest
+
+
+def test_band_limited_noise_reaches_only_the_modes_below_k_max():
+    # k_max = 1.5 k_min on a 2 l box: the noise goes to |m| <= 1 (k^2 <= 2 k_min^2 < 2.25), the
+    # covariance of those modes is that of the full noise (the one-step test's 500 draws, 4.5 sigma)
+    pde, grid, u = equilibrium([2.0, 2.0], (8, 8), 1e-3, seed=6)
+    full = Stepper(pde, grid)
+    pde_band, _, _ = equilibrium([2.0, 2.0], (8, 8), 1e-3, seed=6, k_max=1.5 * math.pi)
+    band = Stepper(pde_band, grid)
+    draws = 500
+    acc = [sum(np.abs(s.increment(u, 0.0, 0.3)) ** 2 for _ in range(draws)) / draws for s in (full, band)]
+    k2 = -full.symbols[3]
+    inside = (full.disc.mask > 0) & (k2 <= 2.25 * math.pi ** 2) & (k2 > 0)
+    outside = (full.disc.mask > 0) & (k2 > 2.25 * math.pi ** 2)
+    assert inside.sum() >= 4 and outside.sum() >= 4
+    np.testing.assert_array_equal(acc[1][:, outside], 0.0)
+    ratio = acc[1][1:, inside].sum() / acc[0][1:, inside].sum()
+    assert abs(ratio - 1) < 4.5 * math.sqrt(2 / (draws * inside.sum())), ratio
