@@ -16,3 +16,7 @@ class UnphysicalStateError(RuntimeError):
         if where:
             parts.append(f"at {where}")
         super().__init__(", ".join(parts))
+
+
+class FolderInUseError(RuntimeError):
+    """An output folder is held by another run (:func:`confgas.locks.output_folder`)."""

@@ -20,6 +20,7 @@ import h5py
 from annotated_types import Ge, Gt, Interval
 
 from ..io import atomic_h5, write_parameters, write_text_atomic
+from ..locks import locks_folder
 from ..theory import D_FAR
 from . import imposed, spontaneous, theory_runs
 from .executor import EXECUTORS
@@ -315,6 +316,7 @@ def _fluctuations(scene, outdir):
 
 # --- running -------------------------------------------------------------------------------------
 
+@locks_folder("outdir")
 def run_point(scene: dict, outdir) -> Path:
     """Run every component a validated scene without ``[sweep]`` names; ``outdir/run.h5`` holds
     the scene, the in-process components' results and links to the files of the others;

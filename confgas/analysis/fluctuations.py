@@ -41,6 +41,7 @@ from matplotlib.figure import Figure
 from tqdm import tqdm
 
 from ..io import atomic_h5, write_parameters, write_text_atomic
+from ..locks import locks_folder
 from ..params import check_int, check_positive, check_range
 from ..theory import closed_forms as cf
 from .executor import Task, run_tasks
@@ -128,6 +129,7 @@ def _grid(box, shape):
 
 # --- the runs (tasks) -----------------------------------------------------------------------------
 
+@locks_folder("outdir")
 def md_run(outdir, *, alpha, N, density, seed, tau_equil, tau_run, sample_every, ks):
     """One MD run of the module docstring: ``outdir/fluct_md.h5`` with ``tau`` (n,), ``amplitudes``
     (n, K, 4) complex, ``temperature``, ``a2`` (n,), attrs alpha, N, density, seed, delta."""

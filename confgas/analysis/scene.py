@@ -27,6 +27,7 @@ from annotated_types import Ge, Interval
 
 from ..cli import apply_overrides
 from ..io import atomic_h5, write_parameters
+from ..locks import output_folder
 from ..theory import D_FAR
 from . import schema, sweep
 from .components import REGISTRY, run_point, summarise
@@ -140,7 +141,11 @@ def run_scene(scene, outdir=None, overrides=()) -> Path:
     outdir = Path(outdir or Path("out") / scene["name"])
     if "sweep" not in scene:
         return run_point(scene, outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
+    with output_folder(outdir):
+        return _run_sweep_scene(scene, outdir)
+
+
+def _run_sweep_scene(scene, outdir) -> Path:
     start = time.perf_counter()
     figures = sweep.run_sweep(scene, outdir, validate)
     with atomic_h5(outdir / "run.h5") as h5:

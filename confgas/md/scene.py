@@ -25,6 +25,7 @@ from annotated_types import Ge, Gt, Interval
 from tqdm import tqdm
 
 from ..io import open_run_file
+from ..locks import locks_folder
 from ..params import check_nonnegative, check_positive, check_range
 from . import plots
 from .engine import EDMD
@@ -168,6 +169,7 @@ def check_restartable(out):
                      "md_checkpoint.h5); run without restart to start it")
 
 
+@locks_folder("outdir")
 def run_scene(scene: dict, outdir: Path, *, restart: bool = False, progress: bool = True, reuse=()) -> Path:
     """Run the MD of ``scene`` (see module docstring), write ``outdir/md.h5`` and the requested
     PNG figures; return the path of the HDF5 file.  If a finished run file in one of the ``reuse``

@@ -18,6 +18,7 @@ from pde import trackers
 
 from ..errors import UnphysicalStateError
 from ..io import open_run_file, write_parameters
+from ..locks import locks_folder
 from ..params import check_int, check_positive, complex_amplitude
 from ..theory.linear import MODE_FIELDS
 from . import initial, schemes
@@ -81,6 +82,7 @@ SCENE_KEYS = {
 }
 
 
+@locks_folder("path", parent=True)
 def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8, adaptive=True,
         dt=None, imex_scheme=None, track=None, sample_interval=1.0, snapshot_every=0, progress=True,
         parameters=None, trackers_extra=()):
@@ -173,6 +175,7 @@ def scene_config(scene: dict) -> dict:
     return cfg
 
 
+@locks_folder("outdir")
 def run_scene(scene: dict, outdir) -> Path:
     """Run the PDE part of a parsed scene (keys: module docstring); write ``outdir/pde.h5`` and
     ``outdir/pde_modes.png``; return the HDF5 path."""

@@ -1,0 +1,70 @@
+"""Cost of fluctuating hydrodynamics against the deterministic solvers, in the same run.
+
+    .venv/bin/python benchmarks/bench_fluctuating.py [--grids 16 32 64] [--s 20]
+
+The nonlinear case of ``bench_pde_scale`` (alpha = 0.8, two modes of amplitude 0.2, box 10 l) to
+``s``, on each grid: (a) ``solver = "fluctuating"`` with the local-equilibrium noise in every
+resolved mode at n* = 1e-3 (the cost does not depend on n*; 0.05 would put fewer than one particle
+in a cell of the finer grids); (b) the same solver and steps without noise; (c) the deterministic
+default, IMEX ``ext5`` at tolerance 1e-7 (adaptive). CPU seconds of ``solve`` (Numba caches warm: one untimed run
+first). Writes ``benchmarks/results/bench_fluctuating.md``.
+"""
+
+import argparse
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from confgas.pde import ConfinedGasPDE, initial, make_grid
+from confgas.pde.noise import Noise
+
+OUT = Path(__file__).parent / "results"
+K = 2 * math.pi / 10.0
+
+
+def state(grid):
+    return initial.with_modes(grid, [dict(k=K, rho=0.2, w_perp=0.2), dict(k=[0.0, K], w_par=0.2)])
+
+
+def solve(n, s_end, kind):
+    grid = make_grid([10.0, 10.0], (n, n))
+    fluct = Noise(1e-3, seed=1) if kind == "fh" else None
+    pde = ConfinedGasPDE(0.8, 1e-3, fluctuations=fluct)
+    options = dict(solver="imex", tolerance=1e-7) if kind == "imex" else dict(solver="fluctuating", adaptive=False,
+                                                                              dt=0.05)
+    start = time.process_time()
+    _, info = pde.solve(state(grid), s_end, tracker=None, ret_info=True, **options)
+    return time.process_time() - start, int(info["solver"]["steps"])
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--grids", type=int, nargs="+", default=[16, 32, 64])
+    parser.add_argument("--s", type=float, default=20.0)
+    args = parser.parse_args()
+    rows = []
+    for n in args.grids:
+        for kind in ("fh", "nonoise", "imex"):
+            solve(n, 1.0, kind)                              # warm-up (Numba cache, table)
+        times = {kind: solve(n, args.s, kind) for kind in ("fh", "nonoise", "imex")}
+        rows.append((n, times))
+        print(n, times, flush=True)
+    lines = [f"# Fluctuating hydrodynamics: cost against the deterministic solvers (s = {args.s:g})", "",
+             "Case of bench_pde_scale (alpha 0.8, modes of 0.2, box 10 l); fluctuating: dt = 0.05, noise at "
+             "n* = 1e-3 in every resolved mode; CPU s of solve, one process, same run.", "",
+             "| grid | FH s (steps) | no noise s | IMEX ext5 s (steps) | FH / no noise | FH / IMEX |",
+             "|---|---|---|---|---|---|"]
+    for n, t in rows:
+        (fh, fh_steps), (nn, _), (im, im_steps) = t["fh"], t["nonoise"], t["imex"]
+        lines.append(f"| {n}^2 | {fh:.2f} ({fh_steps}) | {nn:.2f} | {im:.2f} ({im_steps}) | {fh / nn:.2f} | "
+                     f"{fh / im:.2f} |")
+    OUT.mkdir(exist_ok=True)
+    (OUT / "bench_fluctuating.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return np.array([[t["fh"][0] / t["nonoise"][0] for _, t in rows]])
+
+
+if __name__ == "__main__":
+    main()
