@@ -1,8 +1,17 @@
 #!/usr/bin/env bash
 # Create .venv with Python >= 3.12 (py-pde 0.60 needs it) and install confgas with its test extra.
+# With --oldest: create .venv-oldest instead and install the oldest versions pyproject.toml allows,
+# pinned in constraints/oldest.txt (CI runs the test suite on both).
 # Idempotent: re-running only reinstalls the project itself.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+venv=.venv
+pins=()
+case "${1-}" in
+    "") ;;
+    --oldest) venv=.venv-oldest; pins=(-c constraints/oldest.txt) ;;
+    *) echo "usage: bash scripts/setup.sh [--oldest]" >&2; exit 2 ;;
+esac
 works() { "$1" -c 'import sys; sys.exit(sys.version_info < (3, 12))' >/dev/null 2>&1; }
 find_python() {
     # pyenv shims exist on PATH even for versions that are not selected: run each candidate.
@@ -12,9 +21,9 @@ find_python() {
     done
     return 1
 }
-if [ ! -x .venv/bin/python ]; then
+if [ ! -x "$venv/bin/python" ]; then
     py=$(find_python) || { echo "setup: no Python >= 3.12 found (tried PATH and pyenv)" >&2; exit 1; }
-    echo "setup: creating .venv with $py"
-    "$py" -m venv .venv
+    echo "setup: creating $venv with $py"
+    "$py" -m venv "$venv"
 fi
-.venv/bin/python -m pip install -q -e ".[test]"
+"$venv/bin/python" -m pip install -q "${pins[@]}" -e ".[test]"
