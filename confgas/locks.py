@@ -2,7 +2,8 @@
 
 The lock is ``<folder>/.confgas.lock`` held with ``filelock`` (an OS file lock: released by the
 kernel when its process ends, however it ends, so a killed holder leaves no stale lock), and
-re-entrant within a process (a scene that runs the PDE into its own folder takes it twice).  Its
+re-entrant within a process (a scene that runs the PDE into its own folder takes it twice; counted
+here, as filelock's own singletons re-initialise their state before 3.14).  Its
 holder (process id, host, command, start time) is written to ``<folder>/.confgas.holder`` so that a
 second run stops at once with an error naming it.
 """
@@ -30,29 +31,41 @@ def holder(folder) -> str:
             f"({' '.join(info['command'])[:200]})")
 
 
+_HELD = {}    # resolved folder -> [lock, depth] of the locks this process holds (re-entrancy)
+
+
 @contextlib.contextmanager
 def output_folder(folder):
     """Hold the lock of ``folder`` (created if missing) while the block runs; FolderInUseError at
-    once if another process holds it."""
+    once if another process holds it.  Re-entrant within the process (counted per resolved path)."""
     from filelock import FileLock, Timeout
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    lock = FileLock(folder / LOCK, is_singleton=True, blocking=False)
+    key = folder.resolve()
+    if key in _HELD:
+        _HELD[key][1] += 1
+        try:
+            yield folder
+        finally:
+            _HELD[key][1] -= 1
+        return
+    lock = FileLock(folder / LOCK)
     try:
-        lock.acquire()
+        lock.acquire(blocking=False)
     except Timeout:
         raise FolderInUseError(f"output folder {folder} is in use by {holder(folder)}: wait for that run, "
                                "or give another --out") from None
+    _HELD[key] = [lock, 1]
     try:
-        if lock.lock_counter == 1:
-            record = dict(pid=os.getpid(), host=socket.gethostname(), command=sys.argv,
-                          since=time.strftime("%Y-%m-%d %H:%M:%S"))
-            tmp = folder / (HOLDER + ".tmp")
-            tmp.write_text(json.dumps(record))
-            os.replace(tmp, folder / HOLDER)
+        record = dict(pid=os.getpid(), host=socket.gethostname(), command=sys.argv,
+                      since=time.strftime("%Y-%m-%d %H:%M:%S"))
+        tmp = folder / (HOLDER + ".tmp")
+        tmp.write_text(json.dumps(record))
+        os.replace(tmp, folder / HOLDER)
         yield folder
     finally:
+        del _HELD[key]
         lock.release()
 
 
