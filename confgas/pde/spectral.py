@@ -129,16 +129,21 @@ class Spectral(Discretisation):
         self._rate_hat = np.empty((4, nx, ny // 2 + 1), dtype=complex)
         self._no_deviation = np.zeros((4, nx, ny // 2 + 1), dtype=complex)
 
+    def _local_state(self, u, d_h):
+        """Primitive fields and transport prefactors of the state ``u`` into ``_prim``, ``_coef``;
+        ``(status, flat index of the first bad cell)``."""
+        status, where = eq.primitives(u, self._prim)
+        if status != eq.OK:
+            return status, where
+        return transport.local_coefficients(self._prim, d_h, self.kd, self._coef)
+
     def rate_hat(self, u, du_hat, d_h, zeta_h, out_hat):
         """Fill ``out_hat`` with the spectrum of du/ds from the state ``u`` and the spectrum
         ``du_hat`` of u - u_H (band-limited); return ``(status, flat index of first bad cell)``."""
+        status, where = self._local_state(u, d_h)
+        if status != eq.OK:
+            return status, where
         prim, coef = self._prim, self._coef
-        status, where = eq.primitives(u, prim)
-        if status != eq.OK:
-            return status, where
-        status, where = transport.local_coefficients(prim, d_h, self.kd, coef)
-        if status != eq.OK:
-            return status, where
         _gradient_spectra(du_hat[0], self.fft(prim[1:]), self.ikx, self.iky, self._grad_hat)
         grad = self.ifft(self._grad_hat)
         _nodal_fluxes(prim, grad, coef, self._flux)
@@ -151,14 +156,10 @@ class Spectral(Discretisation):
         state ``u``: minus their spectral divergence plus the energy noise, on the modes of ``band``
         (within the dealiased one: each of them gets the noise of the continuum,
         docs/fluctuations.md#discretisation).  Returns ``(status, flat index of the first bad cell)``."""
-        prim, coef = self._prim, self._coef
-        status, where = eq.primitives(u, prim)
+        status, where = self._local_state(u, d_h)
         if status != eq.OK:
             return status, where
-        status, where = transport.local_coefficients(prim, d_h, self.kd, coef)
-        if status != eq.OK:
-            return status, where
-        noise.stochastic_fluxes(prim, coef, z, var, amp, self._flux)
+        noise.stochastic_fluxes(self._prim, self._coef, z, var, amp, self._flux)
         _assemble(self._no_deviation, self.fft(self._flux), self.ikx, self.iky, band, 0.0, 0.0, out_hat)
         return eq.OK, -1
 
