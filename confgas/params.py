@@ -68,3 +68,31 @@ def complex_amplitude(name, value) -> complex:
     if not (np.isfinite(z.real) and np.isfinite(z.imag)):
         raise ValueError(f"{name} = {value!r} is not finite")
     return z
+
+
+class HydrodynamicsWarning(UserWarning):
+    """A setting at the edge of where a hydrodynamic description holds (:func:`check_hydrodynamic_box`)."""
+
+
+K_WARN = 1.0        # k_min l above which the box holds fewer than 2 pi mean free paths: warned
+K_MAX = math.pi     # k_min l above which the box is under 2 mean free paths: refused
+
+
+def check_hydrodynamic_box(where, N, density):
+    """The box of ``N`` disks at ``density`` as a hydrodynamic system: its side in mean free paths
+    ``l = 1/(n sigma)`` is ``sqrt(N n)`` and its smallest wavenumber ``k_min l = 2 pi/sqrt(N n)``.
+    ValueError above :data:`K_MAX` (fewer than two mean free paths: no hydrodynamics), a
+    :class:`HydrodynamicsWarning` above :data:`K_WARN` (gradients on the scale of one free path,
+    where Navier–Stokes order is not accurate).  Returns ``k_min l``."""
+    k = 2 * math.pi / math.sqrt(N * density)
+    shown = f"{where}: N = {N} disks at density {density:g} make a box of {math.sqrt(N * density):.3g} l"
+    if k > K_MAX:
+        raise ValueError(f"{shown} (k_min l = {k:.3g} > pi): fewer than two mean free paths, no hydrodynamics; "
+                         f"use N >= {math.ceil(4 / density)} at this density")
+    if k > K_WARN:
+        import warnings
+
+        warnings.warn(f"{shown} (k_min l = {k:.3g} > 1): the modes vary on the scale of a mean free path, where "
+                      f"Navier-Stokes hydrodynamics is inaccurate (N >= {math.ceil(4 * math.pi**2 / density)} gives "
+                      "k_min l <= 1)", HydrodynamicsWarning, stacklevel=2)
+    return k

@@ -32,3 +32,25 @@ def test_complex_amplitude():
         complex_amplitude("initial.rho", [1, 2, 3])
     with pytest.raises(ValueError, match="initial.rho"):
         complex_amplitude("initial.rho", [math.inf, 0])
+
+
+def test_hydrodynamic_box_refuses_a_box_of_a_few_free_paths_and_warns_near_one():
+    from confgas.params import HydrodynamicsWarning, check_hydrodynamic_box
+
+    # N = 3 at n = 0.05 (the compare_imposed case): box 0.39 l, k_min l = 16
+    with pytest.raises(ValueError, match=r"imposed: N = 3 .* fewer than two mean free paths.*N >= 80"):
+        check_hydrodynamic_box("imposed", 3, 0.05)
+    with pytest.warns(HydrodynamicsWarning, match="k_min l = 1.62"):
+        check_hydrodynamic_box("x", 300, 0.05)
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert check_hydrodynamic_box("x", 2000, 0.05) == pytest.approx(2 * math.pi / 10)   # the seed's box
+
+
+def test_imposed_scene_with_three_disks_is_refused_at_load():
+    from confgas.analysis import load_scene
+    from confgas.analysis.schema import SceneError
+
+    with pytest.raises((SceneError, ValueError), match="fewer than two mean free paths"):
+        load_scene("compare_imposed", ["imposed.N=3"])

@@ -42,7 +42,7 @@ from tqdm import tqdm
 
 from ..io import atomic_h5, write_parameters, write_text_atomic
 from ..locks import locks_folder
-from ..params import check_int, check_positive, check_range
+from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
 from ..theory import closed_forms as cf
 from .executor import Task, run_tasks
 from .md_data import enskog_chi, hard_disk_s0
@@ -69,6 +69,7 @@ def check(sec) -> dict:
         check_range("fluctuations.alphas", a, 0.0, 1.0, lo_open=True)
     check_int("fluctuations.N", sec["N"], 16)
     check_range("fluctuations.density", sec["density"], 0.0, 0.5, lo_open=True)
+    check_hydrodynamic_box("fluctuations", sec["N"], sec["density"])
     check_int("fluctuations.seeds", sec["seeds"], 2)
     check_int("fluctuations.harmonics", sec["harmonics"], 1)
     for key in ("tau_equil", "tau_run", "sample_every", "lag_max"):

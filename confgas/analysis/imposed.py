@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from ..params import check_int, check_positive, check_range
+from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
 from ..theory import linear_modes
 from . import compare_plots
 from .executor import Task, run_tasks
@@ -55,6 +55,7 @@ def check(sec):
     check_range("imposed.amplitude", abs(sec["amplitude"]), 0.0, 1.0, lo_open=True, hi_open=True)
     for key in ("density", "tau_max", "sample_every"):
         check_positive(f"imposed.{key}", sec[key])
+    check_hydrodynamic_box("imposed", sec["N"], sec["density"])
 
 
 def geometry(sec):

@@ -23,7 +23,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..params import check_int, check_positive, check_range
+from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
 from ..theory import linear_modes
 from . import compare_plots
 from .coarse import coarse_grain
@@ -59,6 +59,7 @@ def check(sec):
     check_int("spontaneous.harmonics", sec["harmonics"], 1)
     for key in ("density", "tau_max", "sample_every"):
         check_positive(f"spontaneous.{key}", sec[key])
+    check_hydrodynamic_box("spontaneous", sec["N"], sec["density"])
     check_range("spontaneous.tau_start", sec["tau_start"], 0.0, sec["tau_max"], hi_open=True)
     ratio = sec["tau_start"] / sec["sample_every"]
     if abs(ratio - round(ratio)) > 1e-9:
