@@ -49,7 +49,12 @@ def add_scene_options(parser):
 
 def guarded(prog, command, args) -> int:
     """``command(args)`` with the error convention: bad input or a failed run becomes one line
-    ``<prog>: error: ...`` on stderr and exit status :data:`EXIT_ERROR`."""
+    ``<prog>: error: ...`` on stderr and exit status :data:`EXIT_ERROR`; with the environment
+    variable ``CONFGAS_DEBUG`` set (not empty or 0) the exception propagates, traceback and all."""
+    import os
+
+    if os.environ.get("CONFGAS_DEBUG", "0") not in ("", "0"):
+        return command(args) or 0
     try:
         return command(args) or 0
     except KeyError as err:       # a key the input lacks (a missing scene key, HDF5 object)

@@ -78,6 +78,13 @@ def test_bad_input_in_a_process_prints_no_traceback(tmp_path):
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "N" in res.stderr, res.stderr
 
 
+def test_confgas_debug_shows_the_traceback(tmp_path):
+    env = {**__import__("os").environ, "CONFGAS_DEBUG": "1"}
+    res = subprocess.run([sys.executable, "-m", "confgas.md", "seed", "--set", "N=1", "--out", str(tmp_path)],
+                         capture_output=True, text=True, env=env)
+    assert res.returncode != 0 and "Traceback (most recent call last)" in res.stderr, res.stderr
+
+
 TINY_MD = '[md]\nN = 40\ndensity = 0.05\nalpha = 0.9\ntau_max = 2\nsample_every = 1\ncheckpoint_every = 1\n'
 
 
