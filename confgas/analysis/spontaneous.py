@@ -9,7 +9,8 @@ Scene table ``[spontaneous]`` (with ``[model] alpha`` and ``[initial] delta_star
     tau_start = 10                           where the PDE and the linear theory start
     harmonics = 3                            coarse-graining keeps |k| <= harmonics * k_min
     snapshots = [40, 80]                     tau of side-by-side MD particles / PDE density maps
-    pde = {grid = [64, 64], scheme = "spectral", tolerance = 1e-7}   (32^2 under-resolves clusters)
+    pde = {grid = [64, 64], scheme = "weno", solver = "ssp-rk3-rkl2"}   (positivity-preserving: the
+                                             clusters' shocklets stop spectral runs; 64^2 within 0.55 % of 128^2)
 
 Noise level: a mode of N particles fluctuates by ~2 sigma_f/sqrt(N) (sigma_f = 1 for rho and
 theta, 1/sqrt 2 per velocity component); a description "follows" the MD while it stays within
@@ -35,7 +36,7 @@ from .tasks import md_task
 
 DEFAULTS = dict(N=2000, density=0.05, seed=1, tau_max=150.0, sample_every=0.5, tau_start=10.0, harmonics=3,
                 snapshots=[],
-                pde=dict(grid=[64, 64], scheme="spectral", solver="runge-kutta", tolerance=1e-7))
+                pde=dict(grid=[64, 64], scheme="weno", solver="ssp-rk3-rkl2"))
 SIGMA = np.array([1.0, 1 / math.sqrt(2), 1 / math.sqrt(2), 1.0])   # per-particle spread of each field
 SEED_DELTA_STAR = 1e-4 / math.sqrt(2)   # Delta*(0) of the seed's MD (Sec. 4: Delta = 1e-4 v0(0)/sqrt 2)
 

@@ -5,11 +5,14 @@ M = N omega, scalar E) of the conservative scaled variables of :mod:`confgas.pde
 periodic :class:`pde.CartesianGrid` in units of l = 1/(n_H sigma); time is the collision time s.
 The right-hand side is a compiled (``@njit(cache=True)``) kernel of the chosen discretisation
 (registry :mod:`.schemes`): ``"fd"`` (:mod:`.fd`, conservative second-order finite volume, compact
-stencils, Rhie–Chow), ``"fv"`` (:mod:`.fv`, shock-capturing finite volume, MUSCL/Rusanov) or
+stencils, Rhie–Chow), ``"fv"`` (:mod:`.fv`, shock-capturing finite volume, MUSCL/Rusanov),
+``"weno"`` (:mod:`.weno`, WENO5-Z/HLLC with a positivity-preserving flux limiter) or
 ``"spectral"`` (:mod:`.spectral`); it runs on py-pde's ``numpy`` backend, so py-pde compiles
 nothing per ``solve()`` and a new process loads the kernels from the Numba cache.  Solvers: any
-of py-pde's explicit ones (``"runge-kutta"``, RK45) or ``"imex"`` (:mod:`.imex`, Fourier-space
-IMEX Runge–Kutta with embedded error control, for schemes with a linearisation).
+of py-pde's explicit ones (``"runge-kutta"``, RK45), ``"imex"`` (:mod:`.imex`, Fourier-space
+IMEX Runge–Kutta with embedded error control, for schemes with a linearisation), ``"ssp-rk3"`` and
+``"ssp-rk3-rkl2"`` (:mod:`.ssp`, positivity-preserving, for ``"weno"``) and ``"fluctuating"``
+(:mod:`.fluctuating`, the stochastic equations of a model with ``fluctuations``).
 
 Guards: after every accepted step the post-step hook checks the state and raises
 :class:`confgas.errors.UnphysicalStateError` (cause, time, cell and position) for N <= 0,
@@ -245,8 +248,8 @@ class ConfinedGasPDE(PDEBase):
                 f"gets to Delta* <= {reachable:.3g}: ")
         if d_local > reachable:
             text += ("this temperature is a numerical undershoot (in fast flow T = 2E/n - |w|^2 is a small "
-                     "difference of large numbers), use the shock-capturing scheme 'fv', a finer grid or a "
-                     "smaller tolerance")
+                     "difference of large numbers): use the positivity-preserving scheme 'weno' with solver "
+                     "'ssp-rk3-rkl2', a finer grid or a smaller tolerance")
         else:
             text += "the cell may really be this cold (a near vacuum): compare with the MD"
         if stage and self.last_accepted is not None:

@@ -31,7 +31,7 @@ def test_accepted_state_names_local_delta_limit_and_physics(n_cell, verdict):
     assert "limit 2 (d_far = 2)" in text and "no hydrodynamics" in text
     assert "d < 4.24" in text   # heating_tail.limits(0.9).d_antidamped = 4.2403
     assert f"Delta* <= {0.15 / np.sqrt(n_cell):.3g}" in text and verdict in text
-    assert ("'fv'" in text) == (n_cell == 1.0)
+    assert ("'weno'" in text) == (n_cell == 1.0)
 
 
 def test_stage_failure_names_the_stage_and_the_last_accepted_state():
@@ -41,5 +41,5 @@ def test_stage_failure_names_the_stage_and_the_last_accepted_state():
     assert np.all(np.isnan(out))
     text = str(pde.stage_failure("a test"))
     assert "in a time-step stage (a test): local Delta* = 2.121" in text and "limit 2" in text
-    assert "numerical undershoot" in text and "'fv'" in text
+    assert "numerical undershoot" in text and "'weno'" in text
     assert "The last accepted step (s = 0) had T/T_H >= 0.5" in text
