@@ -83,7 +83,8 @@ def check(sec) -> dict:
     if len(fh["grid"]) != 2:
         raise ValueError(f"fluctuations.fh.grid = {fh['grid']!r} must be [nx, ny]")
     box = box_length(sec)
-    noise(sec["density"], fh).check_grid(_grid(box, fh["grid"]))   # refuses too few particles per cell, now
+    grid = _grid(box, fh["grid"])
+    noise(sec["density"], fh).check_grid(grid, _noise_band(grid, fh))   # refuses too few particles per cell, now
     k_top = 2 * math.pi * sec["harmonics"] / box
     band = 2 * math.pi / box * (min(fh["grid"]) / 3)        # the 2/3-dealiased band: |m| < n/3
     if sec["harmonics"] >= min(fh["grid"]) / 3:
@@ -120,6 +121,13 @@ def noise(density, fh, seed=0):
     from ..pde.noise import Noise
 
     return Noise(density, stress=fh["stress"], heat=fh["heat"], cooling=fh["cooling"], seed=seed, k_max=fh["k_max"])
+
+
+def _noise_band(grid, fh):
+    """The spectral scheme's noisy modes on ``grid`` for the ``fh`` table (:meth:`Noise.band`)."""
+    from ..pde.spectral import dealias_mask, symbols
+
+    return noise(0.5, fh).band(dealias_mask(grid), symbols(grid)[2].real)   # the band: density aside
 
 
 def _grid(box, shape):

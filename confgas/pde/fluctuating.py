@@ -45,11 +45,11 @@ class Stepper:
         if self.noise is not None:
             if not self.disc.fluctuating:
                 self.disc.stochastic_increment_hat(None, 0.0, None, 0.0, None, None, None)   # raises, naming it
-            self.noise.check_grid(grid)
+            self._band = self.noise.band(self.disc.mask, self.symbols[3])
+            self.noise.check_grid(grid, self._band)
             self.rng = np.random.default_rng(self.noise.seed)
             self._var_per_step = self.noise.density / float(np.prod(grid.discretization))
             self._shape = (N_NORMALS, *grid.shape)
-            self._band = self.noise.band(self.disc.mask, self.symbols[3])
 
     def default_dt(self, u):
         """:data:`CFL` times the acoustic–advective limit of the state ``u``."""

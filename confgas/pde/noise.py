@@ -83,23 +83,34 @@ class Noise:
             return mask > 0
         return (mask > 0) & (-lap <= self.k_max ** 2 * (1 + 1e-12))
 
-    def particles_per_cell(self, grid) -> float:
-        """Mean number of particles in one cell of ``grid`` (lengths in l): ``dV/n*``."""
-        return float(np.prod(grid.discretization)) / self.density
+    def particles_per_cell(self, grid, band=None) -> float:
+        """Mean number of particles in one cell of ``grid`` (lengths in l), ``dV/n*``; with band-limited
+        noise (``k_max`` and ``band``, the rfft2-layout modes that get noise) the particles per cell of
+        the same density fluctuation, ``V/(n* M)`` with ``M`` the lattice wavevectors k != 0 in ``band``
+        (the fluctuation of a cell is then that of M modes, ``n* M/V``, not ``n*/dV``)."""
+        if self.k_max is None or band is None:
+            return float(np.prod(grid.discretization)) / self.density
+        band = np.asarray(band, dtype=bool)
+        m = 2 * int(band[:, 1:].sum()) + int(band[:, 0].sum()) - int(band[0, 0])
+        volume = float(np.prod([b[1] - b[0] for b in grid.axes_bounds]))
+        return volume / (self.density * max(m, 1))
 
-    def check_grid(self, grid):
+    def check_grid(self, grid, band=None):
         """ValueError below :data:`MIN_PARTICLES_PER_CELL` particles per cell, a warning below
-        :data:`WARN_PARTICLES_PER_CELL` (docs/fluctuations.md#grids); returns the number."""
-        per_cell = self.particles_per_cell(grid)
+        :data:`WARN_PARTICLES_PER_CELL` (:meth:`particles_per_cell`; docs/fluctuations.md#grids);
+        returns the number."""
+        per_cell = self.particles_per_cell(grid, band)
         shape, cell = tuple(grid.shape), tuple(float(h) for h in grid.discretization)
+        what = ("particles per cell" if self.k_max is None
+                else f"particles per cell of the noise band |k| <= {self.k_max:g}")
         if per_cell < MIN_PARTICLES_PER_CELL:
             raise ValueError(
-                f"grid {shape} has {per_cell:.3g} particles per cell at noise.density = {self.density:g} "
+                f"grid {shape} has {per_cell:.3g} {what} at noise.density = {self.density:g} "
                 f"(cell {cell[0]:.3g} x {cell[1]:.3g} l^2); fluctuating hydrodynamics needs at least "
                 f"{MIN_PARTICLES_PER_CELL:g}: use a coarser grid "
-                f"(cell area >= {MIN_PARTICLES_PER_CELL * self.density:.3g} l^2)")
+                f"(cell area >= {MIN_PARTICLES_PER_CELL * self.density:.3g} l^2) or a smaller noise.k_max")
         if per_cell < WARN_PARTICLES_PER_CELL:
-            warnings.warn(f"grid {shape} has {per_cell:.3g} particles per cell (< {WARN_PARTICLES_PER_CELL:g}): "
+            warnings.warn(f"grid {shape} has {per_cell:.3g} {what} (< {WARN_PARTICLES_PER_CELL:g}): "
                           "the Gaussian noise is far from the particles' statistics and may drive a cell to "
                           "n <= 0 (the run then stops)", stacklevel=2)
         return per_cell

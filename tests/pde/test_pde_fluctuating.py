@@ -222,3 +222,20 @@ def test_band_limited_noise_reaches_only_the_modes_below_k_max():
     np.testing.assert_array_equal(acc[1][:, outside], 0.0)
     ratio = acc[1][1:, inside].sum() / acc[0][1:, inside].sum()
     assert abs(ratio - 1) < 4.5 * math.sqrt(2 / (draws * inside.sum())), ratio
+
+
+def test_band_limited_noise_counts_the_particles_of_its_band():
+    # the seed's box (10 l, n* = 0.05) on 64^2: 0.49 particles a cell with noise in every mode
+    # (refused), but with k_max = 2.7/l only the M lattice vectors |m| <= 2.7 L/(2 pi) carry noise:
+    # a cell then fluctuates like V/(n* M) particles
+    import warnings
+
+    grid = make_grid([10.0, 10.0], (64, 64))
+    m_max = 2.7 * 10.0 / (2 * math.pi)
+    m = sum(1 for i in range(-5, 6) for j in range(-5, 6) if 0 < i * i + j * j <= m_max ** 2)
+    pde = ConfinedGasPDE(0.9, 1e-3, fluctuations=nz.Noise(0.05, k_max=2.7))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        stepper = Stepper(pde, grid)
+    assert pde.fluctuations.particles_per_cell(grid, stepper._band) == pytest.approx(100.0 / (0.05 * m))
+    assert m == 60
