@@ -166,9 +166,16 @@ def md_run(outdir, *, alpha, N, density, seed, tau_equil, tau_run, sample_every,
     return path
 
 
+STOP_MARGIN = 1.0   # s of samples dropped before an FH run's stop (the excursion that ended it builds up)
+
+
 def fh_run(outdir, *, alpha, N, density, seed, fh, s_run, s_sample, ks):
     """One FH run (table ``fh``) from the uniform state to ``fh["s_equil"] + s_run``, sampled every
-    ``s_sample`` at ``ks``: ``outdir/pde.h5`` (:func:`confgas.pde.run.run`)."""
+    ``s_sample`` at ``ks`` (``outdir/pde.h5``, :func:`confgas.pde.run.run`), reduced to
+    ``outdir/fh.h5``: ``s`` (n,) and canonical ``amplitudes`` (n, K, 4) after ``s_equil``, attrs
+    ``status`` ("complete", or "stopped" when a cell went unphysical: Gaussian noise has tails, the
+    samples up to :data:`STOP_MARGIN` before the stop are kept), ``error``, ``s_stop``."""
+    from ..errors import UnphysicalStateError
     from ..pde import ConfinedGasPDE, initial
     from ..pde.run import run
 
@@ -176,10 +183,19 @@ def fh_run(outdir, *, alpha, N, density, seed, fh, s_run, s_sample, ks):
     d0 = steady_delta_star(alpha) or 1e-12     # alpha = 1: the reference stays at rest (zeta* ~ 1e-12)
     pde = ConfinedGasPDE(alpha, d0, fluctuations=noise(density, fh, seed))
     state = initial.from_primitives(g, *np.zeros((4, *g.shape)))
-    path, _, _ = run(pde, state, fh["s_equil"] + s_run, Path(outdir) / "pde.h5", solver="fluctuating",
-                     adaptive=False, dt=fh["dt"], track=[tuple(k) for k in ks], sample_interval=s_sample,
-                     progress=False)
-    return path
+    path, status, error, s_stop = Path(outdir) / "pde.h5", "complete", "", math.nan
+    try:
+        run(pde, state, fh["s_equil"] + s_run, path, solver="fluctuating", adaptive=False, dt=fh["dt"],
+            track=[tuple(k) for k in ks], sample_interval=s_sample, progress=False)
+    except UnphysicalStateError as err:
+        path, status, error, s_stop = path.with_name(path.name + ".part"), "stopped", str(err), err.time
+    s_axis, amps = read_modes(path)
+    keep = (s_axis >= fh["s_equil"] - 1e-9) & ~(s_axis > s_stop - STOP_MARGIN)
+    out = Path(outdir) / "fh.h5"
+    with atomic_h5(out) as h5:
+        h5.attrs.update(status=status, error=error, s_stop=s_stop, alpha=alpha, seed=seed)
+        h5["s"], h5["amplitudes"] = s_axis[keep], amps[keep]
+    return out
 
 
 def s_per_tau(density, a2) -> float:
@@ -207,11 +223,11 @@ def run_scene(scene, outdir) -> Path:
         fh_tasks = [Task(f"fh{alpha:g}_seed{i}", fh_run, outdir / "fh" / f"{alpha:g}_seed{i}",
                          dict(alpha=alpha, N=sec["N"], density=sec["density"], seed=i, fh=fh,
                               s_run=sec["tau_run"] * sps, s_sample=sec["sample_every"] * sps, ks=ks),
-                         expect="pde.h5") for i in range(fh["seeds"])]
+                         expect="fh.h5") for i in range(fh["seeds"])]
         outcomes = run_tasks(md_tasks + fh_tasks, executor=sec["executor"], scheduler=sec["scheduler"],
                              workers=sec["workers"], report=outdir / f"tasks_{alpha:g}.json")
         failed = [o for o in outcomes if o.status not in ("ok", "skipped")]
-        if failed:
+        if failed:   # a run that went unphysical is not a failed task (fh_run keeps its samples)
             raise RuntimeError(f"fluctuations: {len(failed)} task(s) failed, first {failed[0].key}: {failed[0].error}")
         md = [o.path for o in outcomes if o.key.startswith("md")]
         fhp = [o.path for o in outcomes if o.key.startswith("fh")]
@@ -248,11 +264,15 @@ def reduce(sec, alpha, md_paths, fh_paths, ks) -> dict:
     ds = sec["sample_every"] * sps
     lags = np.arange(int(sec["lag_max"] / ds) + 1)
     c_md = [np.stack([_correlation(a[:, :2, f], lags) for f in range(4)], axis=-1) for a in c_md]
-    s_fh, c_fh = [], []
+    s_fh, c_fh, stops = [], [], []
     for p in fh_paths:
-        s_axis, amps = read_modes(p)
+        with h5py.File(p, "r") as h5:
+            s_axis, amps = h5["s"][()], h5["amplitudes"][()]
+            if h5.attrs["status"] != "complete":
+                stops.append(float(h5.attrs["s_stop"]))
+        if len(s_axis) <= 4 * len(lags):        # stopped too early to contribute
+            continue
         ds_fh = float(s_axis[1] - s_axis[0])    # the first-Sonine a2's clock: within 0.1 % of the MD's
-        amps = amps[s_axis >= sec["fh"]["s_equil"] - 1e-9]
         s_fh.append(N * np.mean(np.abs(amps) ** 2, axis=0) / 4)
         c_fh.append(np.stack([_correlation(amps[:, :2, f], lags) for f in range(4)], axis=-1))
     (smd, smd_e), (sfh, sfh_e) = _mean_err(s_md), _mean_err(s_fh)
@@ -262,7 +282,8 @@ def reduce(sec, alpha, md_paths, fh_paths, ks) -> dict:
     ratio_e = ratio * np.hypot(smd_e / smd, sfh_e / sfh)
     return dict(s_md=smd, s_md_err=smd_e, s_fh=sfh, s_fh_err=sfh_e, lag_s=lags * ds, lag_s_fh=lags * ds_fh,
                 c_md=cmd, c_md_err=cmd_e, c_fh=cfh, c_fh_err=cfh_e, c_theory=theory, ratio=ratio, ratio_err=ratio_e,
-                a2_md=float(np.mean(a2s)), temperature_md=float(np.mean(temps)))
+                a2_md=float(np.mean(a2s)), temperature_md=float(np.mean(temps)), fh_runs=float(len(s_fh)),
+                fh_stops=np.array(stops, dtype=float))
 
 
 def linear_correlations(alpha, k, lag_s) -> np.ndarray:
@@ -283,7 +304,8 @@ def write_summary(outdir, sec, ks, results) -> Path:
     """``fluctuations.h5``: ``parameters/`` (the table), ``k`` (K, 2) in 1/l, attr ``fields``; per alpha a
     group ``alpha<a>`` with ``s_md``, ``s_md_err``, ``s_fh``, ``s_fh_err``, ``ratio``, ``ratio_err`` (K, 4),
     ``lag_s``, ``lag_s_fh`` (L,: the MD's and the FH's lags in s), ``c_md``, ``c_md_err``, ``c_fh``,
-    ``c_fh_err``, ``c_theory`` (L, 4), attrs ``a2_md``, ``temperature_md``, ``s0_hard_disks``; and
+    ``c_fh_err``, ``c_theory`` (L, 4), ``fh_stops`` (s at which FH runs stopped on an unphysical cell),
+    attrs ``a2_md``, ``temperature_md``, ``fh_runs`` (those used), ``s0_hard_disks``; and
     ``fluctuations.md``, ``fluctuations.png``."""
 
     path = Path(outdir) / "fluctuations.h5"
@@ -311,7 +333,9 @@ def table_text(sec, ks, results, s0) -> str:
              f"FH {sec['fh']['seeds']} seeds on {sec['fh']['grid']}",
              "", f"Ideal gas S = 1, 1/2, 1/2, 1; hard disks S_rho(0) = {s0:.4f}.", ""]
     for alpha, r in results.items():
-        lines += [f"## alpha = {alpha:g} (MD a2 = {r['a2_md']:.4f}, T = {r['temperature_md']:.4f})", "",
+        stops = ", ".join(f"{x:.0f}" for x in r["fh_stops"]) or "none"
+        lines += [f"## alpha = {alpha:g} (MD a2 = {r['a2_md']:.4f}, T = {r['temperature_md']:.4f}; "
+                  f"{r['fh_runs']:.0f} FH runs used, stopped on an unphysical cell at s = {stops})", "",
                   "| |k| l | " + " | ".join(f"S_{f} MD | S_{f} FH" for f in FIELDS) + " | w_perp MD/FH | theta MD/FH |",
                   "|---|" + "---|" * 10]
         for i, k in enumerate(kmag):

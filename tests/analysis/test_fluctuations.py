@@ -56,3 +56,18 @@ def test_small_equilibrium_scene_end_to_end(tmp_path):
         np.testing.assert_allclose(g["c_md"][0], 1.0)          # normalised at lag 0
         np.testing.assert_allclose(g["c_theory"][0], 1.0, atol=1e-9)
     assert (tmp_path / "fluctuations.png").exists() and "alpha = 1" in (tmp_path / "fluctuations.md").read_text()
+
+
+@pytest.mark.filterwarnings("ignore:grid .* particles per cell")
+def test_an_fh_run_that_goes_unphysical_keeps_its_samples(tmp_path):
+    # 4.7 particles per cell (8^2 on the 300-disk box): Gaussian tails drive a cell to N or T <= 0
+    # within a few s (measured 0.8-1.5 for three seeds); the run is kept as "stopped" with its samples
+    # up to STOP_MARGIN before the stop (here few or none)
+    fh = dict(fl.DEFAULTS["fh"], grid=[8, 8], s_equil=0.0, dt=0.1)
+    ks = fl.wavevectors(dict(N=300, density=0.05, harmonics=1))
+    path = fl.fh_run(tmp_path, alpha=1.0, N=300, density=0.05, seed=0, fh=fh, s_run=400.0, s_sample=0.25, ks=ks)
+    with h5py.File(path) as h5:
+        assert h5.attrs["status"] == "stopped" and "<= 0" in h5.attrs["error"]
+        s_stop, s = h5.attrs["s_stop"], h5["s"][()]
+        assert s_stop < 400.0 and np.all(s <= s_stop - fl.STOP_MARGIN)
+        assert h5["amplitudes"].shape == (len(s), len(ks), 4)
