@@ -264,7 +264,7 @@ def reduce(sec, alpha, md_paths, fh_paths, ks) -> dict:
     ds = sec["sample_every"] * sps
     lags = np.arange(int(sec["lag_max"] / ds) + 1)
     c_md = [np.stack([_correlation(a[:, :2, f], lags) for f in range(4)], axis=-1) for a in c_md]
-    s_fh, c_fh, stops = [], [], []
+    s_fh, c_fh, stops, ds_fh = [], [], [], ds
     for p in fh_paths:
         with h5py.File(p, "r") as h5:
             s_axis, amps = h5["s"][()], h5["amplitudes"][()]
@@ -275,8 +275,11 @@ def reduce(sec, alpha, md_paths, fh_paths, ks) -> dict:
         ds_fh = float(s_axis[1] - s_axis[0])    # the first-Sonine a2's clock: within 0.1 % of the MD's
         s_fh.append(N * np.mean(np.abs(amps) ** 2, axis=0) / 4)
         c_fh.append(np.stack([_correlation(amps[:, :2, f], lags) for f in range(4)], axis=-1))
-    (smd, smd_e), (sfh, sfh_e) = _mean_err(s_md), _mean_err(s_fh)
-    (cmd, cmd_e), (cfh, cfh_e) = _mean_err(c_md), _mean_err(c_fh)
+    (smd, smd_e), (cmd, cmd_e) = _mean_err(s_md), _mean_err(c_md)
+    if len(s_fh) < 2:   # every FH run (but one) stopped before it had a correlation time of samples
+        (sfh, sfh_e), (cfh, cfh_e) = ((np.full_like(a, np.nan), np.full_like(a, np.nan)) for a in (smd, cmd))
+    else:
+        (sfh, sfh_e), (cfh, cfh_e) = _mean_err(s_fh), _mean_err(c_fh)
     theory = linear_correlations(alpha, float(np.hypot(*ks[0])), lags * ds)
     ratio = smd / sfh
     ratio_e = ratio * np.hypot(smd_e / smd, sfh_e / sfh)
