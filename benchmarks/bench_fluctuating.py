@@ -4,7 +4,7 @@
 
 The nonlinear case of ``bench_pde_scale`` (alpha = 0.8, two modes of amplitude 0.2, box 10 l) to
 ``s``, on each grid: (a) ``solver = "fluctuating"`` with the local-equilibrium noise in every
-resolved mode at n* = 1e-3 (the cost does not depend on n*; 0.05 would put fewer than one particle
+resolved mode at n* = 1e-5 (the cost does not depend on n*; 0.05 would put fewer than one particle
 in a cell of the finer grids); (b) the same solver and steps without noise; (c) the deterministic
 default, IMEX ``ext5`` at tolerance 1e-7 (adaptive). CPU seconds of ``solve`` (Numba caches warm: one untimed run
 first). Writes ``benchmarks/results/bench_fluctuating.md``.
@@ -30,7 +30,7 @@ def state(grid):
 
 def solve(n, s_end, kind):
     grid = make_grid([10.0, 10.0], (n, n))
-    fluct = Noise(1e-3, seed=1) if kind == "fh" else None
+    fluct = Noise(1e-5, seed=1) if kind == "fh" else None
     pde = ConfinedGasPDE(0.8, 1e-3, fluctuations=fluct)
     options = dict(solver="imex", tolerance=1e-7) if kind == "imex" else dict(solver="fluctuating", adaptive=False,
                                                                               dt=0.05)
@@ -53,7 +53,7 @@ def main():
         print(n, times, flush=True)
     lines = [f"# Fluctuating hydrodynamics: cost against the deterministic solvers (s = {args.s:g})", "",
              "Case of bench_pde_scale (alpha 0.8, modes of 0.2, box 10 l); fluctuating: dt = 0.05, noise at "
-             "n* = 1e-3 in every resolved mode; CPU s of solve, one process, same run.", "",
+             "n* = 1e-5 in every resolved mode; CPU s of solve, one process, same run.", "",
              "| grid | FH s (steps) | no noise s | IMEX ext5 s (steps) | FH / no noise | FH / IMEX |",
              "|---|---|---|---|---|---|"]
     for n, t in rows:
