@@ -71,3 +71,24 @@ def test_an_fh_run_that_goes_unphysical_keeps_its_samples(tmp_path):
         s_stop, s = h5.attrs["s_stop"], h5["s"][()]
         assert s_stop < 400.0 and np.all(s <= s_stop - fl.STOP_MARGIN)
         assert h5["amplitudes"].shape == (len(s), len(ks), 4)
+
+
+def test_reduce_reports_fh_as_nan_when_every_fh_run_stopped_early(tmp_path):
+    # synthetic runs: MD amplitudes of known variance; FH runs with too few samples (stopped at once)
+    sec = fl.check(dict(N=2000, seeds=2, harmonics=1, lag_max=2.0, tau_run=100.0))
+    ks = fl.wavevectors(sec)
+    rng = np.random.default_rng(0)
+    md, fh = [], []
+    for i in range(2):
+        amps = (rng.normal(size=(100, len(ks), 4)) + 1j * rng.normal(size=(100, len(ks), 4))) * 0.02
+        md.append(tmp_path / f"md{i}.h5")
+        with h5py.File(md[-1], "w") as h5:
+            h5["amplitudes"], h5["a2"], h5["temperature"] = amps, np.zeros(100), np.ones(100)
+        fh.append(tmp_path / f"fh{i}.h5")
+        with h5py.File(fh[-1], "w") as h5:
+            h5.attrs.update(status="stopped", s_stop=3.0)
+            h5["s"], h5["amplitudes"] = np.arange(2) * 0.4, amps[:2]
+    res = fl.reduce(sec, 1.0, md, fh, ks)
+    assert res["fh_runs"] == 0 and np.all(np.isnan(res["s_fh"])) and list(res["fh_stops"]) == [3.0, 3.0]
+    # S = N <|A|^2>/4 with <|A|^2> = 2 x 0.02^2: 0.4, within the scatter of 200 samples
+    np.testing.assert_allclose(res["s_md"], 0.4, rtol=0.35)
