@@ -90,5 +90,6 @@ def test_reduce_reports_fh_as_nan_when_every_fh_run_stopped_early(tmp_path):
             h5["s"], h5["amplitudes"] = np.arange(2) * 0.4, amps[:2]
     res = fl.reduce(sec, 1.0, md, fh, ks)
     assert res["fh_runs"] == 0 and np.all(np.isnan(res["s_fh"])) and list(res["fh_stops"]) == [3.0, 3.0]
-    # S = N <|A|^2>/4 with <|A|^2> = 2 x 0.02^2: 0.4, within the scatter of 200 samples
+    # S = N <|A|^2>/4 with <|A|^2> = 2 x 0.02^2: 0.4; each entry a mean of 100 exponential variates per
+    # run, 2 runs (7 % relative scatter): 5 sigma
     np.testing.assert_allclose(res["s_md"], 0.4, rtol=0.35)
