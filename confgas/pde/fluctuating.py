@@ -30,7 +30,8 @@ from . import imex
 from .noise import N_NORMALS
 
 SOLVER_NAME = "confgas-fluctuating"   # py-pde registry name (unique to this package)
-CFL = 0.5    # default step: CFL (|w| + sqrt(T~)) h/dx at the start (sound at the grid scale resolved)
+CFL = 0.5    # default step: CFL (|w| + sqrt(T~)) h/dx at the start (sound at the grid scale resolved); the
+             # granular steady states need less (docs/fluctuations.md#time-stepping)
 
 
 class Stepper:
@@ -42,9 +43,7 @@ class Stepper:
         self.disc = pde.discretisation(grid)
         self.symbols = imex.operator_symbols(self.disc)
         self.noise = pde.fluctuations
-        if self.noise is not None:
-            if not self.disc.fluctuating:
-                self.disc.stochastic_increment_hat(None, 0.0, None, 0.0, None, None, None)   # raises, naming it
+        if self.noise is not None:   # ConfinedGasPDE admits fluctuations only with a fluctuating scheme
             self._band = self.noise.band(self.disc.mask, self.symbols[3])
             self.noise.check_grid(grid, self._band)
             self.rng = np.random.default_rng(self.noise.seed)
