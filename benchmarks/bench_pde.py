@@ -359,7 +359,7 @@ def main():
     s_lin = np.linspace(0, 100, 51)
     amps = {f: 0.01 * a for f, a in SEED_AMPS.items()}
     m = linear_modes(alpha=ALPHA, delta_star0=D0, k=K, s=s_lin, **amps)
-    ref_lin = np.array([m.rho, m.w_par, m.w_perp, m.theta]).T[:, None, :]
+    ref_lin = m.amplitudes()[:, None, :]
     print("\n".join(head))
     rows = sweep("linear", amps, s_lin, [(K, 0)], ref_lin, grids, [1e-10, 1e-12, 1e-13])
 
@@ -384,7 +384,7 @@ def main():
         s = np.linspace(0, 20, 11)
         amps_s = {f: 0.1 * a for f, a in SEED_AMPS.items()}
         mm = linear_modes(alpha=ALPHA, delta_star0=D0, k=k, s=s, **amps_s)
-        ref = np.array([mm.rho, mm.w_par, mm.w_perp, mm.theta]).T[:, None, :]
+        ref = mm.amplitudes()[:, None, :]
         for solver, tol in (("runge-kutta", 1e-9), ("imex", 1e-9), ("imex", 1e-11)):
             got, seconds, info = evolve("spectral", solver, n, tol, amps_s, s, [(k, 0)], k=k)
             dt_mean = info["dt_statistics"]["mean"]
@@ -402,7 +402,7 @@ def main():
     for f in factors:
         amps_f = {k_: f * a for k_, a in SEED_AMPS.items()}
         mm = linear_modes(alpha=ALPHA, delta_star0=D0, k=K, s=s_a, **amps_f)
-        ref = np.array([mm.rho, mm.w_par, mm.w_perp, mm.theta]).T[:, None, :]
+        ref = mm.amplitudes()[:, None, :]
         got, _, _ = evolve("spectral", "runge-kutta", 32, 1e-9 * f, amps_f, s_a, [(K, 0)])
         errs.append(rel_error(got, ref))
         lines.append(f"| {f} | {f * 1e-3:.1e} | {errs[-1]:.2e} |")

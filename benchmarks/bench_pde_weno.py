@@ -56,7 +56,7 @@ def linear_case(scheme, solver, n):
                                        interrupts=s[1] - s[0])
     _, seconds, steps = solve(pde, state, s[-1], solver, 1e-11, [tracker])
     m = linear_modes(alpha=alpha, delta_star0=d0, k=k, s=s, **amps)
-    ref = np.array([m.rho, m.w_par, m.w_perp, m.theta]).T
+    ref = m.amplitudes()
     got = np.array(got[: len(s)])
     return (np.abs(got - ref).max(axis=0) / np.abs(ref).max(axis=0)).max(), seconds, steps
 

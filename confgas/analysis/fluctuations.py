@@ -298,8 +298,7 @@ def linear_correlations(alpha, k, lag_s) -> np.ndarray:
     d0 = steady_delta_star(alpha) or 1e-12
     out = np.empty((len(lag_s), 4))
     for f, name in enumerate(FIELDS):
-        m = linear_modes(alpha, d0, k, np.asarray(lag_s, float), **{name: 1.0})
-        out[:, f] = np.real(getattr(m, name))
+        out[:, f] = np.real(linear_modes(alpha, d0, k, np.asarray(lag_s, float), **{name: 1.0}).amplitudes()[:, f])
     return out
 
 

@@ -157,7 +157,7 @@ def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
     else:
         s = s_of_tau(alpha, delta_star0, tau)
     lin = linear_modes(alpha, delta_star0, k, s, **{sec["field"]: sec["amplitude"]})
-    linear = np.stack([getattr(lin, f) for f in FIELDS], axis=-1)
+    linear = lin.amplitudes()
     s_pde, pde_modes = run_pde(sec, alpha, delta_star0, s[-1], outdir)
     pde = resample(s, s_pde, pde_modes)
     curves = {"md": md_mean, "pde": pde, "linear": linear}

@@ -137,7 +137,7 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         md_modes = md.modes(direction)[after]
         pde = resample(s, s_pde, pde_raw[:, j])
         lin = linear_modes(alpha, d_start, k, s, **dict(zip(FIELDS, md_modes[0])))
-        linear = np.stack([getattr(lin, f) for f in FIELDS], axis=-1)
+        linear = lin.amplitudes()
         results[direction] = {"md": md_modes, "pde": pde, "linear": linear}
         sub = grp.create_group(f"k_{direction}")
         for key, value in results[direction].items():

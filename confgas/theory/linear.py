@@ -70,6 +70,10 @@ class LinearModes:
     lambda_perp: np.ndarray   # (3.2) along the trajectory
     k_perp: np.ndarray        # (3.3) along the trajectory; 0 where zeta* <= 0
 
+    def amplitudes(self) -> np.ndarray:
+        """The complex amplitudes as one array (len(s), 4), fields in :data:`MODE_FIELDS` order."""
+        return np.stack([getattr(self, f) for f in MODE_FIELDS], axis=-1)
+
 
 def linear_modes(alpha, delta_star0, k, s, *, rho=0.0, w_par=0.0, w_perp=0.0, theta=0.0, rtol=1e-10,
                  table: TransportTable | None = None) -> LinearModes:

@@ -95,3 +95,13 @@ def test_k_perp_vanishes_at_the_steady_state():
     tab = TransportTable(0.8)
     assert tab(tab.steady.delta_star).k_perp < 1e-6
     assert tab(0.3).k_perp == 0.0                     # heating branch: no growing band
+
+
+def test_amplitudes_stack_the_fields_in_mode_order():
+    from confgas.theory.linear import MODE_FIELDS
+
+    m = linear_modes(0.9, 1e-3, 0.2, np.linspace(0, 5, 6), rho=1e-3, w_perp=2e-3j, theta=-1e-3)
+    a = m.amplitudes()
+    assert a.shape == (6, 4)
+    for j, f in enumerate(MODE_FIELDS):
+        np.testing.assert_array_equal(a[:, j], getattr(m, f))
