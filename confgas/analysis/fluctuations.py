@@ -107,13 +107,23 @@ def wavevectors(sec) -> np.ndarray:
     return 2 * math.pi / box_length(sec) * np.array(ms, dtype=float)
 
 
-def steady_delta_star(alpha) -> float:
-    """Delta*_st of the first-Sonine theory; 0 at alpha = 1 (equilibrium)."""
+EQUILIBRIUM_DELTA_STAR = 1e-12   # the PDE's and the linear theory's Delta*_H(0) at alpha = 1 (they need > 0;
+                                 # zeta* ~ 1e-12 keeps the reference at rest)
+
+
+def steady(alpha) -> tuple[float, float]:
+    """(Delta*_st, a2) of the first-Sonine steady state; (0, 0) at alpha = 1 (equilibrium)."""
     if alpha == 1.0:
-        return 0.0
+        return 0.0, 0.0
     from ..theory import steady_state
 
-    return float(steady_state(alpha).delta_star)
+    st = steady_state(alpha)
+    return float(st.delta_star), float(st.a2)
+
+
+def reference_delta_star(alpha) -> float:
+    """Delta*_H(0) of the FH runs and the linear theory: Delta*_st, or :data:`EQUILIBRIUM_DELTA_STAR`."""
+    return steady(alpha)[0] or EQUILIBRIUM_DELTA_STAR
 
 
 def noise(density, fh, seed=0):
@@ -145,7 +155,7 @@ def md_run(outdir, *, alpha, N, density, seed, tau_equil, tau_run, sample_every,
     from ..md import EDMD  # the MD kernels are compiled only when a scene needs them
     from ..md.observables import sample
 
-    delta = steady_delta_star(alpha) * math.sqrt(2.0)
+    delta = steady(alpha)[0] * math.sqrt(2.0)
     sim = EDMD.random(N, density, T0=1.0, seed=seed, alpha=alpha, delta=delta)
     per_tau = N / 2
     sim.run(int(round(tau_equil * per_tau)))
@@ -180,7 +190,7 @@ def fh_run(outdir, *, alpha, N, density, seed, fh, s_run, s_sample, ks):
     from ..pde.run import run
 
     g = _grid(math.sqrt(N * density), fh["grid"])
-    d0 = steady_delta_star(alpha) or 1e-12     # alpha = 1: the reference stays at rest (zeta* ~ 1e-12)
+    d0 = reference_delta_star(alpha)
     pde = ConfinedGasPDE(alpha, d0, fluctuations=noise(density, fh, seed))
     state = initial.from_primitives(g, *np.zeros((4, *g.shape)))
     path, status, error, s_stop = Path(outdir) / "pde.h5", "complete", "", math.nan
@@ -212,10 +222,7 @@ def run_scene(scene, outdir) -> Path:
     # the FH runs as long as the MD, in s, with the MD's sample interval; a2 of the first-Sonine steady state
     results = {}
     for alpha in tqdm(sec["alphas"], desc="fluctuations", unit="alpha"):
-        from ..theory import steady_state
-
-        a2 = 0.0 if alpha == 1.0 else float(steady_state(alpha).a2)
-        sps = s_per_tau(sec["density"], a2)
+        sps = s_per_tau(sec["density"], steady(alpha)[1])
         md_tasks = [Task(f"md{alpha:g}_seed{i}", md_run, outdir / "md" / f"{alpha:g}_seed{i}",
                          dict(alpha=alpha, N=sec["N"], density=sec["density"], seed=i, tau_equil=sec["tau_equil"],
                               tau_run=sec["tau_run"], sample_every=sec["sample_every"], ks=ks),
@@ -295,7 +302,7 @@ def linear_correlations(alpha, k, lag_s) -> np.ndarray:
     equilibrium, so this is the normalised autocorrelation there)."""
     from ..theory import linear_modes
 
-    d0 = steady_delta_star(alpha) or 1e-12
+    d0 = reference_delta_star(alpha)
     out = np.empty((len(lag_s), 4))
     for f, name in enumerate(FIELDS):
         out[:, f] = np.real(linear_modes(alpha, d0, k, np.asarray(lag_s, float), **{name: 1.0}).amplitudes()[:, f])

@@ -26,6 +26,7 @@ import math
 
 import numpy as np
 
+from . import equations as eq
 from . import imex
 from .noise import N_NORMALS
 
@@ -69,7 +70,7 @@ class Stepper:
         z = self.rng.standard_normal(self._shape)
         status, _ = self.disc.stochastic_increment_hat(u, self.pde.delta_h(t), z, self._var_per_step * h,
                                                        self.noise.amplitudes, self._band, w)
-        if status != 0:
+        if status != eq.OK:
             self.pde.check(u, t, self.grid)
             raise self.pde.stage_failure("in the noise of a step")
         return w
