@@ -31,24 +31,21 @@ def holder(folder) -> str:
             f"({' '.join(info['command'])[:200]})")
 
 
-_HELD = {}    # resolved folder -> [lock, depth] of the locks this process holds (re-entrancy)
+_HELD = set()    # resolved folders whose lock this process holds (a nested claim just runs)
 
 
 @contextlib.contextmanager
 def output_folder(folder):
     """Hold the lock of ``folder`` (created if missing) while the block runs; FolderInUseError at
-    once if another process holds it.  Re-entrant within the process (counted per resolved path)."""
+    once if another process holds it.  Re-entrant within the process (by resolved path: a nested
+    claim holds nothing more, the outermost releases)."""
     from filelock import FileLock, Timeout
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     key = folder.resolve()
     if key in _HELD:
-        _HELD[key][1] += 1
-        try:
-            yield folder
-        finally:
-            _HELD[key][1] -= 1
+        yield folder
         return
     lock = FileLock(folder / LOCK)
     try:
@@ -56,7 +53,7 @@ def output_folder(folder):
     except Timeout:
         raise FolderInUseError(f"output folder {folder} is in use by {holder(folder)}: wait for that run, "
                                "or give another --out") from None
-    _HELD[key] = [lock, 1]
+    _HELD.add(key)
     try:
         record = dict(pid=os.getpid(), host=socket.gethostname(), command=sys.argv,
                       since=time.strftime("%Y-%m-%d %H:%M:%S"))
@@ -65,7 +62,7 @@ def output_folder(folder):
         os.replace(tmp, folder / HOLDER)
         yield folder
     finally:
-        del _HELD[key]
+        _HELD.discard(key)
         lock.release()
 
 
