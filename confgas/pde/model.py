@@ -91,6 +91,9 @@ class ConfinedGasPDE(PDEBase):
         self.table = table or TransportTable(self.alpha, delta_range=(0.0, D_FAR))
         if self.table.alpha != self.alpha:
             raise ValueError(f"table.alpha = {self.table.alpha!r} must equal alpha = {self.alpha!r}")
+        if self.table.density > 0:   # the kernels carry the dilute pressure and coefficients only
+            raise ValueError(f"table.density = {self.table.density!r}: the nonlinear PDE is dilute (density = 0); "
+                             "the Enskog model is in the theory (linear_modes, homogeneous), docs/enskog.md")
         self.kernel_data = self.table.kernel_data
         self.d_max = float(self.kernel_data[0][lookup.D_MAX])   # largest tabulated Delta*
         self.reference = Reference(self.table, self.delta_star0)

@@ -25,18 +25,21 @@ from .table import TransportTable
 N_HOM = 1 + ns.N_FIELDS + 2   # (Delta*, Y, tau, t)
 
 
-def augmented_rhs(alpha, d0, y):
+def augmented_rhs(alpha, d0, y, chi=1.0):
     """d/ds of (Delta*, a2, p, eta, kappa, mu, eps, tau, t) as a list (``y`` a list of floats:
-    Python-float arithmetic is what keeps this hot path cheap)."""
+    Python-float arithmetic is what keeps this hot path cheap).  At finite density the gas runs on the
+    Enskog clock, ``chi`` times the seed's s (docs/enskog.md#homogeneous-state): every rate but dt/ds
+    is multiplied by ``chi``."""
     d, a2 = y[0], y[1]
-    return [cf.zeta(alpha, d, a2) * d / 2, *ns.rhs_s(alpha, d, y[1:1 + ns.N_FIELDS]), cf.collision_rate(a2), d / d0]
+    rates = [cf.zeta(alpha, d, a2) * d / 2, *ns.rhs_s(alpha, d, y[1:1 + ns.N_FIELDS]), cf.collision_rate(a2)]
+    return [chi * r for r in rates] + [d / d0] if chi != 1.0 else rates + [d / d0]
 
 
 def initial_state(table: TransportTable, delta_star0: float) -> np.ndarray:
     """Augmented state at s = 0: Delta*(0), the normal solution there, tau = t = 0."""
     y = np.zeros(N_HOM)
     y[0] = delta_star0
-    y[1:1 + ns.N_FIELDS] = table.normal_state(delta_star0)
+    y[1:1 + ns.N_FIELDS] = table.normal_state(delta_star0)[:ns.N_FIELDS]
     return y
 
 
@@ -61,7 +64,7 @@ class Homogeneous:
     s: np.ndarray
     delta_star: np.ndarray
     T_ratio: np.ndarray    # T_H(s)/T_H(0)
-    tau: np.ndarray        # collisions per particle since s = 0
+    tau: np.ndarray        # collisions per particle since s = 0 (chi times more at finite density)
     t: np.ndarray          # real time in units of l/v0_H(0)
     a2: np.ndarray
 
@@ -91,7 +94,8 @@ def dense_trajectory(table: TransportTable, delta_star0, s_max, rtol=1e-10):
     y0 = initial_state(table, d0)
     if s_max == 0:
         return lambda s: np.repeat(y0[:, None], np.size(s), axis=1)
-    sol = solve_ivp(lambda _, y: augmented_rhs(table.alpha, d0, y.tolist()), (0.0, s_max), y0,
+    chi = table.factors.chi
+    sol = solve_ivp(lambda _, y: augmented_rhs(table.alpha, d0, y.tolist(), chi), (0.0, s_max), y0,
                     method="DOP853", dense_output=True, rtol=rtol, atol=rtol * 1e-3)
     if not sol.success:
         raise RuntimeError(f"homogeneous evolution failed: {sol.message}")

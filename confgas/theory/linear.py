@@ -20,6 +20,7 @@ from scipy.integrate import quad, solve_ivp
 
 from ..params import check_nonnegative
 from . import closed_forms as cf
+from . import enskog
 from . import normal_solutions as ns
 from .homogeneous import N_HOM, augmented_rhs, check_delta_star0, check_s_grid, dense_trajectory, initial_state
 from .table import TransportTable
@@ -36,20 +37,35 @@ def directions(k):
     return par, np.array([-par[1], par[0]])
 
 
-def mode_rhs(alpha, d, y_normal, k, modes):
+def mode_rhs(alpha, d, y_normal, k, modes, factors=None):
     """d/ds of the complex amplitudes (rho, w_par, w_perp, theta) at one instant (Python
-    numbers in and out)."""
-    a2, p, eta, kappa, mu, eps = y_normal
-    z = cf.zeta(alpha, d, a2)
-    zeta1 = cf.z_coef(alpha, d, a2) * eps
-    psi = cf.psi(alpha, d, a2, p)
+    numbers in and out).  ``y_normal``: the six dilute fields, or with ``factors``
+    (:class:`~confgas.theory.enskog.DensityFactors`) the eleven of an Enskog table, whose modes are
+    those of docs/enskog.md#linear-equations."""
     rho, w_par, w_perp, theta = modes
-    lam = z / 2 - eta * k * k
+    if factors is None:
+        a2, p, eta, kappa, mu, eps = y_normal
+        z = cf.zeta(alpha, d, a2)
+        zeta1 = cf.z_coef(alpha, d, a2) * eps
+        psi = cf.psi(alpha, d, a2, p)
+        lam = z / 2 - eta * k * k
+        return [
+            -1j * k * w_par,
+            lam * w_par - 0.5j * k * (theta + rho),
+            lam * w_perp,
+            -(1 + zeta1) * 1j * k * w_par - k * k * (kappa * theta + mu * rho) - z * rho - psi * theta,
+        ]
+    c = enskog.coefficients(alpha, d, y_normal, factors)
+    a2, p = y_normal[0], y_normal[1]
+    c_n = 1 + factors.c1 * (2 + factors.beta) * enskog.pressure(alpha, d, a2)     # d(phi p*)/d phi
+    c_t = c["pressure"] - d / 2 * factors.c1 * enskog.pressure_d(alpha, d, a2, p)  # p* + T dp*/dT
+    lam = c["zeta"] / 2 - c["eta"] * k * k
     return [
         -1j * k * w_par,
-        lam * w_par - 0.5j * k * (theta + rho),
+        (lam - c["bulk_viscosity"] * k * k) * w_par - 0.5j * k * (c_t * theta + c_n * rho),
         lam * w_perp,
-        -(1 + zeta1) * 1j * k * w_par - k * k * (kappa * theta + mu * rho) - z * rho - psi * theta,
+        -(c["pressure"] + c["zeta1"]) * 1j * k * w_par - k * k * (c["kappa"] * theta + c["mu"] * rho)
+        - (1 + factors.beta) * c["zeta"] * rho - c["psi"] * theta,
     ]
 
 
@@ -90,14 +106,24 @@ def linear_modes(alpha, delta_star0, k, s, *, rho=0.0, w_par=0.0, w_perp=0.0, th
     s = check_s_grid(s)
     m0 = np.array([rho, w_par, w_perp, theta], dtype=complex)
     scale = np.max(np.abs(m0)) or 1.0
-    y0 = np.concatenate([initial_state(table, d0), (m0 / scale).real, (m0 / scale).imag])
-    a = table.alpha
+    dense = table.density > 0
+    extra = table.normal_state(d0)[ns.N_FIELDS:]   # the Enskog basis fields, carried after the modes
+    y0 = np.concatenate([initial_state(table, d0), (m0 / scale).real, (m0 / scale).imag, extra])
+    a, f = table.alpha, table.factors
+    basis = enskog.EnskogNormalSolution(a) if dense else None
+    end = N_HOM + 8
 
     def rhs(_, y):
         y = y.tolist()
-        modes = [complex(re, im) for re, im in zip(y[N_HOM:N_HOM + 4], y[N_HOM + 4:])]
-        dm = mode_rhs(a, y[0], y[1:1 + ns.N_FIELDS], k, modes)
-        return np.array(augmented_rhs(a, d0, y[:N_HOM]) + [z.real for z in dm] + [z.imag for z in dm])
+        modes = [complex(re, im) for re, im in zip(y[N_HOM:N_HOM + 4], y[N_HOM + 4:end])]
+        hom = augmented_rhs(a, d0, y[:N_HOM], f.chi)
+        if not dense:
+            dm = mode_rhs(a, y[0], y[1:1 + ns.N_FIELDS], k, modes)
+            return np.array(hom + [z.real for z in dm] + [z.imag for z in dm])
+        y11 = np.array(y[1:1 + ns.N_FIELDS] + y[end:])
+        dm = mode_rhs(a, y[0], y11, k, modes, f)
+        d_extra = (f.chi * basis.rhs(a, y[0], y11)[ns.N_FIELDS:]).tolist()
+        return np.array(hom + [z.real for z in dm] + [z.imag for z in dm] + d_extra)
 
     if s[-1] == 0:
         y = np.repeat(y0[:, None], s.size, axis=1)
@@ -106,9 +132,14 @@ def linear_modes(alpha, delta_star0, k, s, *, rho=0.0, w_par=0.0, w_perp=0.0, th
         if not sol.success:
             raise RuntimeError(f"linear-mode integration failed: {sol.message}")
         y = sol.y
-    modes = scale * (y[N_HOM:N_HOM + 4] + 1j * y[N_HOM + 4:])
-    d, a2, eta = y[0], y[1], y[3]
-    z = cf.zeta(a, d, a2)
+    modes = scale * (y[N_HOM:N_HOM + 4] + 1j * y[N_HOM + 4:end])
+    d = y[0]
+    if dense:
+        c = enskog.coefficients(a, d, np.concatenate([y[1:1 + ns.N_FIELDS], y[end:]]), f)
+        z, eta = c["zeta"], c["eta"]
+    else:
+        a2, eta = y[1], y[3]
+        z = cf.zeta(a, d, a2)
     return LinearModes(a, k, s, d, (d0 / d) ** 2, y[N_HOM - 2], *modes, z / 2 - eta * k * k,
                        np.sqrt(np.clip(z, 0.0, None) / (2 * eta)))
 

@@ -5,10 +5,11 @@ A table is the tuple ``(meta, y_cool, m_cool, y_heat, m_heat, special)`` built b
 
 * ``meta`` (float64[N_META]): alpha, Delta*_st, and per branch the uniform x grid (x0, h, n), then
   the largest tabulated Delta*;
-* ``y_*``, ``m_*`` (float64[n, 6]): values ``Y = (a2, p, eta, kappa, mu, eps)`` and ``dY/dx`` on
+* ``y_*``, ``m_*`` (float64[n, 6]; [n, 11] for an Enskog table, :mod:`.enskog`): values ``Y = (a2, p,
+  eta, kappa, mu, eps[, eta_b, kappa_b, mu_1, mu_2, mu_3])`` and ``dY/dx`` on
   the grid, interpolated by cubic Hermite polynomials in x (x(Delta*) of
   :class:`confgas.theory.normal_solutions.Branch`);
-* ``special`` (float64[3, 6]): Y at Delta* -> 0, its slope dY/dDelta* there, and Y at the steady
+* ``special`` (float64[3, n_fields]): Y at Delta* -> 0, its slope dY/dDelta* there, and Y at the steady
   state (used within the gap |Delta* - Delta*_st| < GAP Delta*_st).
 
 :func:`coefficients` fills ``out`` with :data:`COEFF_FIELDS` and returns a status code
@@ -24,7 +25,7 @@ from numba import njit
 
 from ..numba_cache import refresh
 from . import closed_forms as cf
-from .normal_solutions import D_START, GAP, N_FIELDS
+from .normal_solutions import D_START, GAP
 
 COEFF_FIELDS = ("a2", "da2", "zeta", "eta", "kappa", "mu", "zeta1", "psi")
 N_COEFF = len(COEFF_FIELDS)
@@ -60,7 +61,8 @@ def hermite(x, x0, h, y, m, out):
 
 @njit(cache=True)
 def normal_solution(meta, y_cool, m_cool, y_heat, m_heat, special, d, out):
-    """Fill ``out[:6]`` with Y(Delta* = d); return a status code."""
+    """Fill ``out`` with the tabulated fields Y(Delta* = d) (six, or eleven for an Enskog table); return a
+    status code."""
     if not (d > 0.0) or not math.isfinite(d):
         return INVALID
     if d > meta[D_MAX]:
@@ -69,11 +71,11 @@ def normal_solution(meta, y_cool, m_cool, y_heat, m_heat, special, d, out):
     if d < D_START:   # Y_HCS + d Y1: exact to O(D_START^2)
         if meta[N_COOL] == 0 and d_st > 0.0:
             return NOT_TABULATED
-        for f in range(N_FIELDS):
+        for f in range(special.shape[1]):
             out[f] = special[0, f] + d * special[1, f]
         return OK
     if abs(d - d_st) <= GAP * d_st:
-        for f in range(N_FIELDS):
+        for f in range(special.shape[1]):
             out[f] = special[2, f]
         return OK
     if d < d_st:
@@ -90,7 +92,7 @@ def normal_solution(meta, y_cool, m_cool, y_heat, m_heat, special, d, out):
 @njit(cache=True)
 def coefficients(meta, y_cool, m_cool, y_heat, m_heat, special, d, out):
     """Fill ``out`` with COEFF_FIELDS = (a2, da2, zeta, eta, kappa, mu, zeta1, psi) at Delta* = d."""
-    y = np.empty(N_FIELDS)
+    y = np.empty(special.shape[1])
     status = normal_solution(meta, y_cool, m_cool, y_heat, m_heat, special, d, y)
     if status != OK:
         return status
@@ -118,6 +120,17 @@ def coefficients_many(meta, y_cool, m_cool, y_heat, m_heat, special, d):
     return values, status
 
 
+@njit(cache=True)
+def normal_solutions_many(meta, y_cool, m_cool, y_heat, m_heat, special, d):
+    """Vectorised :func:`normal_solution`: returns (values[len(d), n_fields], status[len(d)])."""
+    n = d.shape[0]
+    values = np.empty((n, special.shape[1]))
+    status = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        status[i] = normal_solution(meta, y_cool, m_cool, y_heat, m_heat, special, d[i], values[i])
+    return values, status
+
+
 # the kernels embed closed_forms and the constants of normal_solutions: recompile when they change
-refresh([_zeta, _z_coef, _psi, hermite, normal_solution, coefficients, coefficients_many],
+refresh([_zeta, _z_coef, _psi, hermite, normal_solution, coefficients, coefficients_many, normal_solutions_many],
         [Path(cf.__file__), Path(__file__).parent / "normal_solutions.py"])

@@ -26,7 +26,7 @@ from .. import __version__
 from ..io import atomic_h5
 from ..params import check_alpha, check_int, check_positive, check_range
 from . import closed_forms as cf
-from . import heating_tail, lookup, sonine_transport
+from . import enskog, heating_tail, lookup, sonine_transport
 from . import normal_solutions as ns
 
 FORMAT = 1  # bump when the file layout changes
@@ -49,6 +49,8 @@ class Coefficients:
     nu_eta: np.ndarray
     nu_kappa: np.ndarray
     k_perp: np.ndarray    # (3.3) on the cooling branch; 0 where zeta* <= 0 (no growing band)
+    pressure: np.ndarray  # p* = p/(n T): 1 dilute, docs/enskog.md#equation-of-state
+    bulk_viscosity: np.ndarray   # gamma* (units of eta*): 0 dilute, docs/enskog.md#navier-stokes-coefficients
 
 
 def cache_dir() -> Path:
@@ -56,11 +58,11 @@ def cache_dir() -> Path:
     return Path(os.environ.get("CONFGAS_CACHE_DIR", Path.home() / ".cache" / "confgas"))
 
 
-def _theory_source_hash() -> str:
+def _theory_source_hash(dense=False) -> str:
     here = Path(__file__).parent
     h = hashlib.sha1()
     for name in ("closed_forms.py", "normal_solutions.py", "table.py", "collision_integrals.py",
-                 "sonine_transport.py"):
+                 "sonine_transport.py") + (("enskog.py",) if dense else ()):
         h.update((here / name).read_bytes())
     return h.hexdigest()[:16]
 
@@ -86,6 +88,12 @@ class TransportTable:
         sonine: Sonine terms in the Chapman–Enskog solution for eta*, kappa*, mu* (1, 2 or 3;
             :mod:`confgas.theory.sonine_transport`).  1 is the seed's first-Sonine result; the
             homogeneous state (a2, zeta*, psi, Delta*_st) and zeta_1 are the seed's in every case.
+        density: reduced number density ``n sigma^2`` of the Enskog theory (docs/enskog.md), 0 (default) for
+            the dilute (Boltzmann) gas; ``phi = pi density/4 <=`` :data:`~confgas.theory.enskog.PHI_MAX`.
+            One basis table per alpha serves every density (:class:`~confgas.theory.enskog.EnskogNormalSolution`);
+            with ``sonine > 1`` the dilute parts carry the K-term corrections, the collisional parts stay
+            first-Sonine.
+        contact: the closure chi(phi) (a key of :data:`~confgas.theory.enskog.CONTACT_VALUES`).
 
     Calling the table, ``tab(delta_star)``, returns :class:`Coefficients`.  Below the smallest
     tabulated Delta* (1e-12) the HCS expansion Y_HCS + Delta* Y1 is used (exact to 1e-24);
@@ -93,9 +101,11 @@ class TransportTable:
     """
 
     def __init__(self, alpha, *, delta_range=(0.0, ns.D_FAR), d_far=ns.D_FAR, points=4000, rtol=1e-12, cache=True,
-                 sonine=1):
+                 sonine=1, density=0.0, contact=enskog.DEFAULT_CONTACT):
         self.alpha = check_alpha(alpha)
         self.sonine = check_int("sonine", sonine, 1, SONINE_MAX)
+        self.factors = enskog.density_factors(density, contact)
+        self.density = self.factors.density
         # beyond heating_tail's anti-damping limit (~4-5.7) a start at d_far is amplified, not forgotten
         self.d_far = float(check_range("d_far", d_far, 0.0, heating_tail.limits(self.alpha).d_antidamped,
                                        lo_open=True, hi_open=True))
@@ -107,6 +117,9 @@ class TransportTable:
         self.rtol = float(check_range("rtol", rtol, 1e-14, 1e-3))
         self.steady = ns.steady_state(self.alpha)
         self._extended = None if self.sonine == 1 else sonine_transport.ExtendedNormalSolution(self.alpha, self.sonine)
+        if self.density > 0:
+            self._extended = enskog.EnskogNormalSolution(self.alpha, self._extended)
+        self.fields = ns.FIELDS + (enskog.EXTRA_FIELDS if self.density > 0 else ())
         if self._extended:
             ext = self._extended
             self.steady = ns.SteadyState(self.alpha, self.steady.delta_star,
@@ -114,6 +127,7 @@ class TransportTable:
         self.cooling = lo < self.steady.delta_star
         self.heating = hi > self.steady.delta_star
         self.key = self._key()
+        self._cache = cache
         data = (_MEMORY.get(self.key) or self._load()) if cache else None
         if data is None:
             data = self._build()
@@ -133,31 +147,39 @@ class TransportTable:
     def interpolation_error(self) -> dict[str, float]:
         """Max interpolation error per field at the cell midpoints, relative to the field's
         largest magnitude on its branch (measured against the ODE solution itself)."""
-        return {f: float(e) for f, e in zip(ns.FIELDS, self._data["midpoint_error"])}
+        return {f: float(e) for f, e in zip(self.fields, self._data["midpoint_error"])}
 
     def __call__(self, delta_star) -> Coefficients:
         d = np.asarray(delta_star, dtype=float)
         check_positive("delta_star", d)
         flat = np.ascontiguousarray(d.ravel())
-        values, status = lookup.coefficients_many(*self.kernel_data, flat)
-        self._raise_for(status, flat)
-        cols = {f: values[:, i].reshape(d.shape) for i, f in enumerate(lookup.COEFF_FIELDS)}
-        a2 = cols["a2"]
-        extra = dict(
-            nu_eta=cf.nu_eta(self.alpha, d, a2),
-            nu_kappa=cf.nu_kappa(self.alpha, d, a2),
-            k_perp=np.sqrt(np.clip(cols["zeta"], 0.0, None) / (2 * cols["eta"])),
-        )
-        out = {"delta_star": d, **cols, **extra}
+        if self.density > 0:
+            values, status = lookup.normal_solutions_many(*self.kernel_data, flat)
+            self._raise_for(status, flat)
+            cols = enskog.coefficients(self.alpha, flat, values.T, self.factors)
+            out = {"delta_star": d, **{k: v.reshape(d.shape) for k, v in cols.items()}}
+        else:
+            values, status = lookup.coefficients_many(*self.kernel_data, flat)
+            self._raise_for(status, flat)
+            cols = {f: values[:, i].reshape(d.shape) for i, f in enumerate(lookup.COEFF_FIELDS)}
+            a2 = cols["a2"]
+            extra = dict(
+                nu_eta=cf.nu_eta(self.alpha, d, a2),
+                nu_kappa=cf.nu_kappa(self.alpha, d, a2),
+                k_perp=np.sqrt(np.clip(cols["zeta"], 0.0, None) / (2 * cols["eta"])),
+                pressure=np.ones_like(d), bulk_viscosity=np.zeros_like(d),
+            )
+            out = {"delta_star": d, **cols, **extra}
         if d.ndim == 0:
             out = {k: float(v) for k, v in out.items()}
         return Coefficients(**out)
 
     def normal_state(self, delta_star) -> np.ndarray:
-        """The normal-solution state (a2, da2/dDelta*, eta*, kappa*, mu*, eps) at one Delta*
-        (:data:`confgas.theory.normal_solutions.FIELDS`), as the ODEs of docs/theory.md#normal-solutions carry it."""
+        """The tabulated normal-solution state at one Delta*: (a2, da2/dDelta*, eta*, kappa*, mu*, eps)
+        (:data:`confgas.theory.normal_solutions.FIELDS`), as the ODEs of docs/theory.md#normal-solutions carry it,
+        then for an Enskog table the five basis fields (:attr:`fields`)."""
         d = float(check_positive("delta_star", delta_star))
-        y = np.empty(ns.N_FIELDS)
+        y = np.empty(len(self.fields))
         self._raise_for(np.array([lookup.normal_solution(*self.kernel_data, d, y)]), np.array([d]))
         return y
 
@@ -179,7 +201,9 @@ class TransportTable:
         spec = dict(alpha=repr(self.alpha), d_far=repr(self.d_far), points=self.points, rtol=repr(self.rtol),
                     cooling=self.cooling, heating=self.heating,
                     hi=repr(self.delta_range[1]) if self.heating else None,
-                    format=FORMAT, source=_theory_source_hash(), sonine=self.sonine)
+                    format=FORMAT, source=_theory_source_hash(self.density > 0), sonine=self.sonine)
+        if self.density > 0:   # one basis table for every density and closure
+            spec["enskog"] = True
         return hashlib.sha1(json.dumps(spec, sort_keys=True).encode()).hexdigest()[:20]
 
     def _build(self) -> dict:
@@ -188,12 +212,12 @@ class TransportTable:
         ext = self._extended
         y_hcs = ns.hcs_point(alpha) if ext is None else ext.extend(0.0, ns.hcs_point(alpha))
         y1 = ns.hcs_slope(alpha, y_hcs) if ext is None else ns.hcs_slope(alpha, y_hcs, ext.rhs)
-        empty = np.zeros((0, ns.N_FIELDS))
+        empty = np.zeros((0, len(self.fields)))
         meta = np.zeros(lookup.N_META)
         meta[lookup.ALPHA], meta[lookup.D_ST] = alpha, d_st
         meta[lookup.D_MAX] = self.delta_range[1] if self.heating else self.d_far
         data = dict(y_cool=empty, m_cool=empty, y_heat=empty, m_heat=empty)
-        errors = np.zeros(ns.N_FIELDS)
+        errors = np.zeros(len(self.fields))
         if self.cooling:
             br = ns.Branch(-1, d_st) if ext is None else ns.Branch(-1, d_st, ext.rhs)
             x0 = float(br.x_of(ns.D_START))
@@ -215,14 +239,20 @@ class TransportTable:
             errors = np.maximum(errors, err)
         if ext is not None:
             y_hcs, y1 = ext.project(y_hcs), ext.project(y1)
-        data.update(meta=meta, special=np.array([y_hcs, y1, self.steady.y]), midpoint_error=errors,
-                    build_time=time.perf_counter() - t0)
+        data.update(meta=meta, special=np.array([y_hcs, y1, self.steady.y]), midpoint_error=errors)
+        if self.density > 0:   # the dilute columns are the dilute table's own: phi -> 0 is that table exactly
+            dilute = TransportTable(alpha, delta_range=self.delta_range, d_far=self.d_far, points=n, rtol=self.rtol,
+                                    sonine=self.sonine, cache=self._cache)._data
+            for k in ("y_cool", "m_cool", "y_heat", "m_heat", "special"):
+                data[k][:, :ns.N_FIELDS] = dilute[k]
+            data["midpoint_error"][:ns.N_FIELDS] = dilute["midpoint_error"]
+        data["build_time"] = time.perf_counter() - t0
         return {k: np.ascontiguousarray(v) if isinstance(v, np.ndarray) else v for k, v in data.items()}
 
     def _solve(self, branch, y_start, x_start, xs):
         y, dy, _ = ns.solve_branch(self.alpha, branch, y_start, x_start, xs, rtol=self.rtol,
                                    atol=self.rtol * 1e-2)
-        if self._extended is not None:   # tabulate the six fields; the projection is linear
+        if self._extended is not None:   # tabulate the projected fields; the projection is linear
             y, dy = self._extended.project(y), self._extended.project(dy)
         return y.T, dy.T
 
@@ -247,7 +277,7 @@ class TransportTable:
             with atomic_h5(self._path()) as h5:
                 h5.attrs.update(key=self.key, alpha=self.alpha, d_far=self.d_far, points=self.points,
                                 rtol=self.rtol, build_time=data["build_time"], confgas=__version__,
-                                fields=json.dumps(ns.FIELDS))
+                                fields=json.dumps(self.fields))
                 for k, v in data.items():
                     if isinstance(v, np.ndarray):
                         h5[k] = v
