@@ -314,6 +314,43 @@ def _fluctuations(scene, outdir):
     return fluctuations.run_scene(scene, outdir)
 
 
+def _enskog_keys():
+    from . import enskog_md as em
+
+    return _with_defaults(
+        em.DEFAULTS,
+        alphas=(list[Annotated[float, Interval(gt=0, le=1)]], "restitution coefficients (1: equilibrium, Delta = 0)"),
+        densities=(list[Annotated[float, Interval(gt=0, le=em.DENSITY_MAX)]], "number densities n sigma^2"),
+        N=(Annotated[int, Ge(16)], "disks per state run"),
+        seeds=(COUNT, "state runs per (alpha, density)"),
+        tau_equil=(POSITIVE, "collisions per particle to reach the steady state"),
+        tau_measure=(POSITIVE, "collisions per particle measured per state run"),
+        samples=(Annotated[int, Ge(4)], "T, a2 samples per state run"),
+        eta_N=(Annotated[int, Ge(16)], "disks per viscosity run (transverse-mode decay)"),
+        eta_seeds=(COUNT, "viscosity runs per (alpha, density)"),
+        harmonics=(list[Annotated[int, Ge(1)]], "harmonics h of the imposed modes, k = 2 pi h/L"),
+        amplitude=(Annotated[float, Interval(gt=0, le=0.5)], "imposed v_x amplitude, units v0"),
+        efolds=(POSITIVE, "viscosity run length in first-Sonine decay times of the lowest harmonic"),
+        eta_samples=(Annotated[int, Ge(4)], "samples per viscosity run"),
+        executor=(Literal[EXECUTORS], "where the runs go: local (process pool), serial, dask"),
+        workers=(Annotated[int, Ge(1)] | None, "parallel runs (default: one per core)"))
+
+
+def _check_enskog(scene):
+    from . import enskog_md
+
+    enskog_md.check(scene["enskog_md"])
+
+
+@component("enskog_md", doc="Finite density in the MD: steady T, a2, pressure (collisional virial), contact value "
+                            "and eta* against the dilute and the Enskog theory (confgas.analysis.enskog_md).",
+           keys=_enskog_keys, check=_check_enskog, writes="enskog_md.h5", heavy=True)
+def _enskog_md(scene, outdir):
+    from . import enskog_md
+
+    return enskog_md.run_scene(scene, outdir)
+
+
 # --- running -------------------------------------------------------------------------------------
 
 @locks_folder("outdir")
