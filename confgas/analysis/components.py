@@ -351,6 +351,34 @@ def _enskog_md(scene, outdir):
     return enskog_md.run_scene(scene, outdir)
 
 
+def _stability_keys():
+    from . import stability as st
+
+    return _with_defaults(
+        st.DEFAULTS,
+        alphas=(list[Annotated[float, Interval(gt=0, lt=1)]], "restitution coefficients"),
+        densities=(list[Annotated[float, Interval(ge=0, le=0.6366)]], "number densities n sigma^2 (0: dilute)"),
+        k=(list[POSITIVE], "wavenumbers, units 1/l"),
+        starts=(list[Annotated[float, Interval(gt=0, le=D_FAR)]], "Delta*(0) of the homogeneous trajectories"),
+        s_max=(POSITIVE, "final time s"),
+        samples=(COUNT, "samples in [0, s_max]"))
+
+
+def _check_stability(scene):
+    from . import stability
+
+    stability.check(scene["stability"])
+
+
+@component("stability", doc="Linear stability of the homogeneous states against density and k: transient growth "
+                            "along cooling and heating trajectories, steady-state rates (confgas.analysis.stability).",
+           keys=_stability_keys, check=_check_stability, writes="stability.h5")
+def _stability(scene, outdir):
+    from . import stability
+
+    return stability.run_scene(scene, outdir)
+
+
 # --- running -------------------------------------------------------------------------------------
 
 @locks_folder("outdir")
