@@ -15,7 +15,7 @@ k != 0), in the mode convention of :mod:`.modes` (``A = 2 <f e^{-ik.l}>``, field
 theta).  Results:
 
 * static structure factors ``S_f(k) = N <|A_f(k)|^2>/4`` (ideal-gas equilibrium: 1, 1/2, 1/2, 1;
-  hard disks: ``S_rho(k -> 0)`` = :func:`~confgas.analysis.md_data.hard_disk_s0`);
+  hard disks: ``S_rho(k -> 0)`` = :func:`~confgas.theory.enskog.structure_factor_zero`);
 * the normalised time correlations ``C_f(t) = Re<A_f(t) A_f(0)*>/<|A_f|^2>`` at the smallest |k|
   (the x and y wavevectors together), against the linearised theory: ``C_f(t) = Re G_ff(t)`` with
   G the propagator of (2.18)–(2.20) (:func:`confgas.theory.linear_modes` from a unit amplitude);
@@ -44,8 +44,8 @@ from ..io import atomic_h5, write_parameters, write_text_atomic
 from ..locks import locks_folder
 from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
 from ..theory import closed_forms as cf
+from ..theory.enskog import density_factors, structure_factor_zero
 from .executor import Task, run_tasks
-from .md_data import enskog_chi, hard_disk_s0
 from .modes import FIELDS, particle_modes
 from .pde_data import read_modes
 
@@ -210,7 +210,7 @@ def fh_run(outdir, *, alpha, N, density, seed, fh, s_run, s_sample, ks):
 
 def s_per_tau(density, a2) -> float:
     """s per collision per particle in the steady state (module docstring)."""
-    return 1.0 / (enskog_chi(density) * cf.collision_rate(a2))
+    return 1.0 / (density_factors(density).chi * cf.collision_rate(a2))
 
 
 def run_scene(scene, outdir) -> Path:
@@ -318,7 +318,7 @@ def write_summary(outdir, sec, ks, results) -> Path:
     ``fluctuations.md``, ``fluctuations.png``."""
 
     path = Path(outdir) / "fluctuations.h5"
-    s0 = hard_disk_s0(sec["density"])
+    s0 = structure_factor_zero(sec["density"])
     with atomic_h5(path) as h5:
         write_parameters(h5, {"fluctuations": json.dumps(sec)})
         h5["k"] = ks

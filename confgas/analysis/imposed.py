@@ -28,9 +28,10 @@ import numpy as np
 
 from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
 from ..theory import linear_modes
+from ..theory.enskog import density_factors
 from . import compare_plots
 from .executor import Task, run_tasks
-from .md_data import enskog_chi, read_md, s_of_tau, s_of_temperature
+from .md_data import read_md, s_of_tau, s_of_temperature
 from .modes import FIELDS
 from .pde_data import pde_options, read_modes, resample
 from .tasks import md_task
@@ -167,7 +168,7 @@ def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
                      field=sec["field"], amplitude=sec["amplitude"], direction=sec["direction"],
                      members=len(members), antithetic=sec["antithetic"],
                      runs_failed=sum(o.status == "failed" for o in outcomes),
-                     enskog_chi=enskog_chi(sec["density"]), fields=",".join(FIELDS),
+                     enskog_chi=density_factors(sec["density"]).chi, fields=",".join(FIELDS),
                      time_axis=sec["time_axis"], time_axis_note=(
                          "s from MD collisions per particle via the dilute theory's tau(s); the seed's (2.15) "
                          "time is s/enskog_chi" if sec["time_axis"] == "collisions" else

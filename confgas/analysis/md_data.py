@@ -5,9 +5,10 @@ Time axis, two mappings of a measured MD sample to the theory's time ``s``:
 * by collisions (default): the MD counts collisions per particle ``tau``; the dilute theory has
   ``dtau/ds = sqrt(2 pi)(1 - a2/16)`` (docs/theory.md#homogeneous-state), and :func:`s_of_tau` gives the ``s`` at which
   the
-  homogeneous theory has had as many collisions.  At density ``n`` the Enskog factor ``chi(n)``
-  (:func:`enskog_chi`, 1.065 at n = 0.05) raises the collision rate per unit of the seed's (2.15)
-  time, so that time is ``s / chi``; cooling per collision is the same to Enskog order.
+  homogeneous theory has had as many collisions.  At density ``n`` the contact value ``chi(n)``
+  (:func:`confgas.theory.enskog.density_factors`, 1.065 at n = 0.05) raises the collision rate per unit
+  of the seed's (2.15) time, so that time is ``s / chi``; cooling per collision is the same to Enskog
+  order (docs/enskog.md#homogeneous-state).
 * by temperature: :func:`s_of_temperature` gives the ``s`` at which ``T_H(s)/T_H(0)`` equals the
   MD's measured ``T(tau)/T(0)``, so the homogeneous state (Delta*) is matched exactly whatever the
   MD's cooling per collision (it lags the dilute theory by ~2 collisions per particle at
@@ -22,21 +23,6 @@ import numpy as np
 
 from ..theory import homogeneous
 from .modes import from_md_observables
-
-
-def enskog_chi(density):
-    """Contact value of the pair correlation of hard disks, chi = (1 - 7 phi/16)/(1 - phi)^2
-    with phi = pi n sigma^2/4 (Henderson)."""
-    phi = math.pi * density / 4
-    return (1 - 7 * phi / 16) / (1 - phi) ** 2
-
-
-def hard_disk_s0(density):
-    """S(k -> 0) of elastic hard disks at number density n, the compressibility 1/(d(beta p)/dn) of
-    the equation of state beta p/n = 1 + 2 phi chi = (1 + phi^2/8)/(1 - phi)^2 (Henderson, the
-    ``chi`` of :func:`enskog_chi`): (1 - phi)^3/(1 + phi + 3 phi^2/8 - phi^3/8); 0.853 at n = 0.05."""
-    phi = math.pi * density / 4
-    return (1 - phi) ** 3 / (1 + phi + 3 * phi**2 / 8 - phi**3 / 8)
 
 
 def s_of_tau(alpha, delta_star0, tau):

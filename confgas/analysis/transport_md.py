@@ -20,10 +20,9 @@ units 1/l) is eta*.  Per alpha and seed, one run:
 
 Across seeds: mean and standard error; eta*(k) is extrapolated to k -> 0 by a weighted straight
 line in k^2.  The MD is at finite density: eta* in units of the dilute ``m n l v0`` is divided by
-the Enskog factor of elastic hard disks ``1/chi + 2 phi + (1 + 8/pi) chi phi^2`` (Gass, J. Chem.
-Phys. 54, 1898 (1971)), 1.0235 at n = 0.05, to compare with the dilute theory; its inelastic
-corrections are not known for the Delta model (for inelastic hard disks they are of order
-``phi chi (1 - alpha)``, about 1 % at alpha = 0.5, n = 0.05).
+the Enskog factor of the Delta model at its steady state (:func:`enskog_viscosity_factor`,
+docs/enskog.md; 1.019 at alpha = 0.7, n = 0.05, and Gass's elastic 1.0235 at alpha -> 1) to compare
+with the dilute theory; :mod:`.enskog_md` compares with the Enskog theory directly at several densities.
 
 Scene table ``[transport_md]`` (defaults in :data:`DEFAULTS`)::
 
@@ -49,7 +48,7 @@ from tqdm import tqdm
 from ..io import atomic_h5, write_parameters, write_text_atomic
 from ..params import check_alpha, check_int, check_positive, check_range
 from ..theory import closed_forms as cf
-from .md_data import enskog_chi
+from ..theory.enskog import density_factors
 
 DEFAULTS = dict(alphas=[0.5, 0.7, 0.9], N=8000, density=0.05, harmonics=[1, 2, 3], amplitude=0.2, seeds=8,
                 tau_equil=40.0, efolds=2.0, samples=90, steady_densities=[], steady_N=4000, steady_seeds=4)
@@ -82,11 +81,13 @@ def check(sec) -> dict:
     return sec
 
 
-def enskog_viscosity_factor(density) -> float:
-    """eta_Enskog/eta_dilute of elastic hard disks at number density n (sigma = 1), Gass (1971)."""
-    phi = math.pi * density / 4
-    chi = enskog_chi(density)
-    return 1 / chi + 2 * phi + (1 + 8 / math.pi) * chi * phi**2
+def enskog_viscosity_factor(alpha, density) -> float:
+    """eta*_Enskog/eta*_dilute of the Delta model at its steady state (docs/enskog.md#navier-stokes-coefficients);
+    for alpha = 1 (Delta* -> 0) the elastic factor of Gass (1971)."""
+    from ..theory import TransportTable
+
+    d = max(_first_sonine_steady(alpha).delta_star, 1e-13)
+    return float(TransportTable(alpha, density=density)(d).eta / TransportTable(alpha)(d).eta)
 
 
 def mode_projections(pos, vel, ks, v0):
@@ -130,7 +131,7 @@ def steady_run(alpha, sec, seed):
     ks = np.array([2 * math.pi * h / box for h in sec["harmonics"]])
     s_end = sec["efolds"] / (eta1 * (ks.min() * ell) ** 2)
     # collisions per unit s: sqrt(2 pi)(1 - a2/16) times the Enskog factor chi of the collision rate
-    step = max(1, int(s_end * cf.collision_rate(float(stats[:, 1].mean())) * enskog_chi(sec["density"])
+    step = max(1, int(s_end * cf.collision_rate(float(stats[:, 1].mean())) * density_factors(sec["density"]).chi
                       * per_tau / sec["samples"]))
     pos0, vel0 = sim.positions, sim.velocities
     records = []
@@ -263,7 +264,7 @@ def collect(outdir, sec) -> dict:
                     k_star[h] = float(g.attrs["k_star"])
                     rec = dict(k_star=k_star[h], s=g["s"][()], member=g["member"][()])
                     rates[h].append(member_rate(alpha, sec["efolds"], rec))
-        factor = enskog_viscosity_factor(sec["density"])
+        factor = enskog_viscosity_factor(alpha, sec["density"])
         k2 = np.array([k_star[h] ** 2 for h in sec["harmonics"]])
         eta_k = np.array([np.mean(rates[h]) for h in sec["harmonics"]]) / factor
         eta_err = np.array([_se(rates[h]) for h in sec["harmonics"]]) / factor
@@ -328,7 +329,8 @@ def write_summary(outdir, sec, run_time) -> Path:
     ``dilute_<T_st|a2|a3>`` (rows: density, mean, SE) and attrs of the same name (value at n = 0, SE)."""
     res = collect(outdir, sec)
     lines = [f"MD: N = {sec['N']}, n = {sec['density']}, {sec['seeds']} seeds, harmonics {sec['harmonics']}; "
-             f"eta* divided by the Enskog factor {enskog_viscosity_factor(sec['density']):.4f}; MD run time "
+             "eta* divided by the Enskog factor of each alpha (" + ", ".join(
+                 f"{a:g}: {enskog_viscosity_factor(a, sec['density']):.4f}" for a in sec["alphas"]) + "); MD run time "
              f"{run_time:.0f} s (sum over the run files; nan if one has no record)", "",
              "| alpha | source | a2 | a3 | T_st | eta*_st |", "|---|---|---|---|---|---|"]
     path = Path(outdir) / "transport_md.h5"

@@ -116,6 +116,23 @@ def pressure_d(alpha, d, a2, p):
     return 2 * R * (1 - a2 / 16 - d * p / 16)
 
 
+def pressure_n(alpha, d, a2, f):
+    """d(phi p*)/dphi at fixed T: the density derivative of the pressure, d p/dn = T pressure_n
+    (docs/enskog.md#linear-equations); ``f`` the :class:`DensityFactors`."""
+    return 1 + f.c1 * (2 + f.beta) * pressure(alpha, d, a2)
+
+
+def pressure_t(alpha, d, a2, p, f):
+    """p* + T dp*/dT at fixed n along the normal solution (Delta* ∝ T^(-1/2)): d p/dT = n pressure_t."""
+    return 1 + f.c1 * (pressure(alpha, d, a2) - d / 2 * pressure_d(alpha, d, a2, p))
+
+
+def structure_factor_zero(density, contact=DEFAULT_CONTACT):
+    """S(k -> 0) = 1/(d(beta p)/dn) of elastic hard disks at ``density`` (the compressibility of the
+    closure's equation of state; 0.853 at n = 0.05 with Henderson's chi)."""
+    return 1 / pressure_n(1.0, 0.0, 0.0, density_factors(density, contact))
+
+
 def eta_source(alpha, d, a2):
     """Collisional source of the kinetic shear viscosity: its equation has 1/2 (1 + phi chi eta_source)."""
     return (1 + alpha) * (3 * alpha - 1) / 4 + R * (1 + 2 * alpha) * (1 - a2 / 16) * d + d**2

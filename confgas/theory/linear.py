@@ -57,8 +57,7 @@ def mode_rhs(alpha, d, y_normal, k, modes, factors=None):
         ]
     c = enskog.coefficients(alpha, d, y_normal, factors)
     a2, p = y_normal[0], y_normal[1]
-    c_n = 1 + factors.c1 * (2 + factors.beta) * enskog.pressure(alpha, d, a2)     # d(phi p*)/d phi
-    c_t = c["pressure"] - d / 2 * factors.c1 * enskog.pressure_d(alpha, d, a2, p)  # p* + T dp*/dT
+    c_n, c_t = enskog.pressure_n(alpha, d, a2, factors), enskog.pressure_t(alpha, d, a2, p, factors)
     lam = c["zeta"] / 2 - c["eta"] * k * k
     return [
         -1j * k * w_par,

@@ -7,16 +7,16 @@ import numpy as np
 import pytest
 
 from confgas.analysis import fluctuations as fl
-from confgas.analysis.md_data import hard_disk_s0
 from confgas.analysis.scene import run_scene
+from confgas.theory.enskog import structure_factor_zero
 
 
 def test_hard_disk_compressibility_has_the_second_virial_coefficient():
     # S(0) = 1 - 2 B2 n + O(n^2) with B2 = pi sigma^2/2 for disks (independent of the EOS used); the
     # expansion's next term is 6.6 phi^2 = 4.1 n^2, i.e. a relative 1.3 n on (1 - S0)/n: bound 2 n
     for n in (1e-4, 1e-3, 1e-2):
-        assert (1 - hard_disk_s0(n)) / n == pytest.approx(math.pi, rel=2 * n)
-    assert hard_disk_s0(0.05) == pytest.approx(0.8528, abs=1e-4)   # the value docs/fluctuations.md quotes
+        assert (1 - structure_factor_zero(n)) / n == pytest.approx(math.pi, rel=2 * n)
+    assert structure_factor_zero(0.05) == pytest.approx(0.8528, abs=1e-4)   # the value docs/fluctuations.md quotes
 
 
 def test_wavevectors_half_plane_sorted_with_the_axes_first():

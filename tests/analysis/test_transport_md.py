@@ -25,8 +25,10 @@ def test_decay_rate_and_extrapolation_on_synthetic_data():
 def test_enskog_factor():
     # -> 1 in the dilute limit; at n = 0.05 the series 1/chi + 2 phi + (1 + 8/pi) chi phi^2 of Gass
     # (1971) with chi = 1.0649, phi = 0.03927: 1.0235 (hand evaluation)
-    assert tm.enskog_viscosity_factor(1e-9) == pytest.approx(1.0, abs=1e-8)
-    assert tm.enskog_viscosity_factor(0.05) == pytest.approx(1.0235, abs=2e-4)
+    assert tm.enskog_viscosity_factor(0.7, 1e-9) == pytest.approx(1.0, abs=1e-8)
+    assert tm.enskog_viscosity_factor(1.0, 0.05) == pytest.approx(1.0235, abs=2e-4)
+    # the Delta model's inelastic correction is about -0.4 % at alpha = 0.7 (docs/enskog.md)
+    assert tm.enskog_viscosity_factor(0.7, 0.05) == pytest.approx(1.0194, abs=5e-4)
 
 
 def test_check_refuses_bad_input():
@@ -54,7 +56,7 @@ def test_small_md_measurement():
         # steady T: started at T = 1 = T_st (first Sonine), it stays within 1 % (the theory is within
         # 0.2 %; 1500 disks fluctuate by ~0.5 % between samples)
         assert abs(r["T"].mean() - 1) < 0.01
-        etas.append(tm.member_rate(0.9, sec["efolds"], r["harmonics"][1]) / tm.enskog_viscosity_factor(0.05))
+        etas.append(tm.member_rate(0.9, sec["efolds"], r["harmonics"][1]) / tm.enskog_viscosity_factor(0.9, 0.05))
     mean, se = np.mean(etas), np.std(etas, ddof=1) / 2
     # one antithetic pair of 1500 disks gives eta* to ~20 % (the spontaneous mode 1/sqrt(N) = 0.026
     # against an amplitude 0.3 decaying to 0.07); 3.5 SE of the mean of four plus 5 % for the k^2
