@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
-from ..theory import linear_modes
+from ..theory import TransportTable, linear_modes
 from ..theory.enskog import density_factors
 from . import compare_plots
 from .executor import Task, run_tasks
@@ -159,9 +159,14 @@ def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
         s = s_of_tau(alpha, delta_star0, tau)
     lin = linear_modes(alpha, delta_star0, k, s, **{sec["field"]: sec["amplitude"]})
     linear = lin.amplitudes()
+    # the Enskog theory at the MD's density (docs/enskog.md#linear-equations): the same MD samples are at
+    # seed time s/chi, since its collisions (and cooling) run chi times faster
+    chi = density_factors(sec["density"]).chi
+    enskog = linear_modes(alpha, delta_star0, k, s / chi, table=TransportTable(alpha, density=sec["density"]),
+                          **{sec["field"]: sec["amplitude"]}).amplitudes()
     s_pde, pde_modes = run_pde(sec, alpha, delta_star0, s[-1], outdir)
     pde = resample(s, s_pde, pde_modes)
-    curves = {"md": md_mean, "pde": pde, "linear": linear}
+    curves = {"md": md_mean, "pde": pde, "linear": linear, "linear_enskog": enskog}
     table = discrepancy_table(curves, md_se, sec["amplitude"])
     grp = h5.create_group("compare/imposed")
     grp.attrs.update(alpha=alpha, delta_star0=delta_star0, k=k, box_sigma=box, length_unit_sigma=length,
@@ -174,7 +179,7 @@ def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
                          "time is s/enskog_chi" if sec["time_axis"] == "collisions" else
                          "s where the theory's T_H(s)/T_H(0) equals the MD ensemble's T(tau)/T(0)"))
     for key, value in dict(tau=tau, s=s, md_T_ratio=t_ratio, md_mean=md_mean, md_se=md_se, pde=pde,
-                           linear=linear).items():
+                           linear=linear, linear_enskog=enskog).items():
         grp[key] = value
     for a, b, rms, z2 in table:
         grp[f"rms_{a}_vs_{b}"] = rms
