@@ -107,7 +107,8 @@ def _check_coefficients(scene):
                fields=(list[Literal[theory_runs.COEFF_NAMES]], ["a2"], "coefficients to plot (all are stored)"),
                title=TITLE))
 def _coefficients(scene, outdir, h5):
-    return theory_runs.run_coefficients(scene["coefficients"], scene["model"]["alpha"], h5, outdir, scene["name"])
+    return theory_runs.run_coefficients(scene["coefficients"], scene["model"]["alpha"], h5, outdir, scene["name"],
+                                        scene["model"]["density"])
 
 
 @component("homogeneous", doc="Homogeneous evolution T_H(s), Delta*_H(s), tau(s).",
@@ -115,7 +116,7 @@ def _coefficients(scene, outdir, h5):
                s_max=(POSITIVE, 100.0, "final time s"), samples=(COUNT, 501, "samples in [0, s_max]"), title=TITLE))
 def _homogeneous(scene, outdir, h5):
     return theory_runs.run_homogeneous(scene["homogeneous"], scene["model"]["alpha"], scene["initial"], h5, outdir,
-                                       scene["name"])
+                                       scene["name"], scene["model"]["density"])
 
 
 @component("linear", doc="Linear modes (2.18)-(2.20) from the `[initial]` mode (Figs. 3-4).",
@@ -124,7 +125,7 @@ def _homogeneous(scene, outdir, h5):
                rtol=(POSITIVE, 1e-10, "relative tolerance of the mode ODE"), title=TITLE))
 def _linear(scene, outdir, h5):
     return theory_runs.run_linear(scene["linear"], scene["model"]["alpha"], scene["initial"], h5, outdir,
-                                  scene["name"])
+                                  scene["name"], scene["model"]["density"])
 
 
 # --- comparisons -------------------------------------------------------------------------------
@@ -218,6 +219,9 @@ def _check_pde(scene):
     from ..pde import imex, schemes
     from ..pde.run import scene_config
 
+    if scene.get("model", {}).get("density", 0.0) > 0:
+        raise ValueError(f"model.density = {scene['model']['density']!r}: the nonlinear PDE is dilute (density 0); "
+                         "the Enskog theory is in the theory components (docs/enskog.md#approximations)")
     cfg = scene_config(scene)
     schemes.solver_for(cfg["scheme"], cfg.get("solver"))
     if cfg.get("imex_scheme") is not None and cfg["imex_scheme"] not in imex.TABLEAUX:

@@ -33,7 +33,10 @@ from . import schema, sweep
 from .components import REGISTRY, run_point, summarise
 
 MODEL = {"alpha": (Annotated[float, Interval(gt=0, le=1)], None,
-                   "coefficient of normal restitution (required by the theory components)")}
+                   "coefficient of normal restitution (required by the theory components)"),
+         "density": (Annotated[float, Interval(ge=0, le=0.6366)], 0.0,
+                     "n sigma^2 of the theory components' Enskog theory (0: dilute; docs/enskog.md); the "
+                     "comparisons take the MD's density from their own table")}
 INITIAL = {
     "delta_star0": (Annotated[float, Interval(gt=0, le=D_FAR)], None,
                     "Delta*(0), up to d_far (below it for a PDE)"),

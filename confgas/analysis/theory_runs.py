@@ -12,28 +12,30 @@ from ..theory.homogeneous import delta_T_star
 from ..theory.linear import MODE_FIELDS
 from . import theory_plots
 
-COEFF_NAMES = ("a2", "da2", "zeta", "eta", "kappa", "mu", "psi", "zeta1", "nu_eta", "nu_kappa", "k_perp")
+COEFF_NAMES = ("a2", "da2", "zeta", "eta", "kappa", "mu", "psi", "zeta1", "nu_eta", "nu_kappa", "k_perp", "pressure",
+               "bulk_viscosity")
 
 
-def table_for(alpha, *deltas) -> TransportTable:
+def table_for(alpha, *deltas, density=0.0) -> TransportTable:
     """A table over just the Delta* range a run visits: from the given values to the steady
     state.  Only the branches touched are built (the heating branch still starts at d_far,
-    docs/theory.md#normal-solutions; the cooling branch at the HCS)."""
+    docs/theory.md#normal-solutions; the cooling branch at the HCS).  ``density > 0``: the Enskog
+    theory at ``n sigma^2 = density`` (docs/enskog.md)."""
     d_st = steady_state(alpha).delta_star
     lo, hi = min(*deltas, d_st), max(*deltas, d_st)
-    return TransportTable(alpha, delta_range=(0.0 if lo < d_st or lo == hi else d_st, hi))
+    return TransportTable(alpha, delta_range=(0.0 if lo < d_st or lo == hi else d_st, hi), density=density)
 
 
-def run_coefficients(sec, alpha, h5, outdir, name):
-    """Normal-solution coefficients on a Delta* grid (Figs. 1–2)."""
+def run_coefficients(sec, alpha, h5, outdir, name, density=0.0):
+    """Normal-solution coefficients on a Delta* grid (Figs. 1–2), at ``density`` (0: dilute)."""
     unknown = set(sec["fields"]) - set(COEFF_NAMES)
     if unknown:
         raise ValueError(f"coefficients.fields: unknown {sorted(unknown)}; allowed {list(COEFF_NAMES)}")
     d = np.linspace(sec["delta_min"], sec["delta_max"], sec["points"])
-    tab = table_for(alpha, sec["delta_min"], sec["delta_max"])
+    tab = table_for(alpha, sec["delta_min"], sec["delta_max"], density=density)
     c = tab(d)
     grp = h5.create_group("theory/coefficients")
-    grp.attrs.update(alpha=alpha, delta_star_st=tab.steady.delta_star, a2_st=tab.steady.a2,
+    grp.attrs.update(alpha=alpha, density=density, delta_star_st=tab.steady.delta_star, a2_st=tab.steady.a2,
                      table_delta_range=tab.delta_range)
     grp["delta_star"] = d
     for f in COEFF_NAMES:
@@ -57,16 +59,16 @@ def mode_amplitudes(sec) -> dict:
     return amps
 
 
-def run_linear(sec, alpha, init, h5, outdir, name):
-    """Linear modes (2.18)–(2.20) from the scene's initial mode (Figs. 3–4)."""
+def run_linear(sec, alpha, init, h5, outdir, name, density=0.0):
+    """Linear modes (2.18)–(2.20) from the scene's initial mode (Figs. 3–4), at ``density`` (0: dilute)."""
     s = np.linspace(0.0, sec["s_max"], sec["samples"])
     d0 = init["delta_star0"]
-    tab = table_for(alpha, d0)
+    tab = table_for(alpha, d0, density=density)
     m = linear_modes(alpha, d0, init["k"], s, rtol=sec["rtol"], table=tab, **mode_amplitudes(init))
     delta_T = delta_T_star(alpha, m.delta_star)
     grp = h5.create_group("theory/linear")
-    grp.attrs.update(alpha=alpha, k=init["k"], delta_star0=d0, w_par_reading=init.get("w_par_reading", "literal"),
-                     table_delta_range=tab.delta_range)
+    grp.attrs.update(alpha=alpha, density=density, k=init["k"], delta_star0=d0,
+                     w_par_reading=init.get("w_par_reading", "literal"), table_delta_range=tab.delta_range)
     for f in ("s", "delta_star", "T_ratio", "tau", "rho", "w_par", "w_perp", "theta", "lambda_perp"):
         grp[f] = getattr(m, f)
     grp["delta_T_star"] = delta_T
@@ -75,13 +77,13 @@ def run_linear(sec, alpha, init, h5, outdir, name):
     return [path]
 
 
-def run_homogeneous(sec, alpha, init, h5, outdir, name):
-    """Homogeneous evolution T_H(s), Delta*_H(s), tau(s)."""
+def run_homogeneous(sec, alpha, init, h5, outdir, name, density=0.0):
+    """Homogeneous evolution T_H(s), Delta*_H(s), tau(s), at ``density`` (0: dilute)."""
     s = np.linspace(0.0, sec["s_max"], sec["samples"])
-    tab = table_for(alpha, init["delta_star0"])
+    tab = table_for(alpha, init["delta_star0"], density=density)
     h = homogeneous(alpha, init["delta_star0"], s, table=tab)
     grp = h5.create_group("theory/homogeneous")
-    grp.attrs.update(alpha=alpha, delta_star0=init["delta_star0"], table_delta_range=tab.delta_range)
+    grp.attrs.update(alpha=alpha, density=density, delta_star0=init["delta_star0"], table_delta_range=tab.delta_range)
     for f in ("s", "delta_star", "T_ratio", "tau", "t", "a2"):
         grp[f] = getattr(h, f)
     path = outdir / f"{name}_homogeneous.png"

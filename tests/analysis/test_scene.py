@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from confgas.analysis import load_scene, packaged_scenes, run_scene
-from confgas.theory import linear_modes
+from confgas.theory import TransportTable, linear_modes
 
 
 def test_packaged_figure_scenes_exist():
@@ -28,6 +28,29 @@ def test_fig4_scene_writes_data_and_figure(tmp_path):
     # the stored curve is the library's linear solution for the scene's initial data
     ref = linear_modes(0.9, 1e-3, 0.2, s[::100], rho=1e-3, w_par=1e-3, w_perp=1e-4, theta=-1e-3)
     np.testing.assert_allclose(w[::100], ref.w_perp, rtol=1e-8)
+
+
+def test_model_density_runs_the_theory_components_with_enskog(tmp_path):
+    base = load_scene("fig4")
+    base["model"]["density"] = 0.2
+    base["linear"].update(s_max=20.0, samples=11)
+    out = run_scene(base, tmp_path)
+    with h5py.File(out / "run.h5") as h5:
+        assert h5["theory/linear"].attrs["density"] == 0.2
+        s, w = h5["theory/linear/s"][()], h5["theory/linear/w_perp"][()]
+    ref = linear_modes(0.9, 1e-3, 0.2, s, rho=1e-3, w_par=1e-3, w_perp=1e-4, theta=-1e-3,
+                       table=TransportTable(0.9, density=0.2))
+    np.testing.assert_allclose(w, ref.w_perp, rtol=1e-8)
+    dilute = linear_modes(0.9, 1e-3, 0.2, s, w_perp=1e-4)
+    assert abs(w[-1] - dilute.w_perp[-1]) > 1e-3 * abs(w[-1])   # the density does enter
+
+
+def test_model_density_is_refused_by_the_pde():
+    scene = load_scene("compare_imposed")
+    scene["model"]["density"] = 0.1
+    scene["pde"] = {"t_end": 1.0}
+    with pytest.raises(ValueError, match="model.density"):
+        load_scene(scene)
 
 
 def test_w_par_reading_W(tmp_path):
