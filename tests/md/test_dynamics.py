@@ -58,12 +58,13 @@ def test_matches_brute_force(n, alpha, delta):
     np.testing.assert_allclose(log.time, ref[:, 0], rtol=1e-9)
 
 
-@pytest.mark.parametrize("n", [4, 30])
+@pytest.mark.parametrize("n, density", [(4, 0.15), (30, 0.15), (30, 0.5), (60, 0.5)])
 @pytest.mark.parametrize("alpha, delta", [(1.0, 0.0), (0.7, 0.2)])
-def test_each_event_matches_brute_force(n, alpha, delta):
+def test_each_event_matches_brute_force(n, density, alpha, delta):
     """Collision by collision from the engine's own state (no chaotic growth): each next event
-    is the brute-force one, its time within a few ulp of the flight time."""
-    pos, vel, box = random_state(n, 0.15, 1.0, seed=n)
+    is the brute-force one, its time within a few ulp of the flight time; also at n = 0.5
+    (phi = 0.39), where a cell holds about one disk and a disk has several neighbours in reach."""
+    pos, vel, box = random_state(n, density, 1.0, seed=n)
     sim = EDMD(pos, vel, box, alpha=alpha, delta=delta)
     for _ in range(20):
         t0 = sim.time

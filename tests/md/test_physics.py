@@ -42,6 +42,25 @@ def test_elastic_collision_rate_is_enskog():
     assert abs(mean / enskog - 1) < 0.015  # and the test is sharp: chi - 1 = 6.5 %
 
 
+def test_dense_elastic_pressure_is_the_hard_disk_equation_of_state():
+    """At n = 0.5 (phi = 0.39) the virial pressure p = n T + sum sigma K/(2 A t) of elastic disks against
+    Henderson's 1 + 2 phi chi, which is within 0.2 % of the hard-disk virial series (B2..B10) there:
+    4 runs of 2000 disks over 100 collisions per disk give a 0.1 % standard error; 4 s.e. + 0.3 %."""
+    n, N, zs = 0.5, 2000, []
+    for seed in range(4):
+        sim = EDMD.random(N, n, 1.0, seed=seed, alpha=1.0)
+        sim.run(20 * N // 2)
+        t0, T = sim.time, temperature(sim)
+        log = sim.run(100 * N // 2, record_events=True)
+        virial = np.sum(np.abs(log.g_n))   # elastic impulse K = |g_n| (m = sigma = 1)
+        zs.append(1 + virial / (2 * (N / n) * (sim.time - t0)) / (n * T))
+    phi = math.pi * n / 4
+    z_henderson = 1 + 2 * phi * (1 - 7 * phi / 16) / (1 - phi) ** 2
+    mean, err = np.mean(zs), np.std(zs, ddof=1) / 2
+    assert mean == pytest.approx(z_henderson, abs=4 * err + 0.003 * z_henderson)
+    assert abs(mean - 1) > 1.5   # the test is a dense one: p* = 2.76
+
+
 def test_haff_law_per_collision():
     """Delta = 0: dT/dtau = -(1 - alpha^2)/2 T c(a2), c = (1 + 3a2/16)/(1 - a2/16) (each collision
     removes (1 - alpha^2) T on average, <g_n^2>_coll = 4T for a Maxwellian; N/2 collisions per
