@@ -50,9 +50,18 @@ def add_scene_options(parser):
 def guarded(prog, command, args) -> int:
     """``command(args)`` with the error convention: bad input or a failed run becomes one line
     ``<prog>: error: ...`` on stderr and exit status :data:`EXIT_ERROR`; with the environment
-    variable ``CONFGAS_DEBUG`` set (not empty or 0) the exception propagates, traceback and all."""
+    variable ``CONFGAS_DEBUG`` set (not empty or 0) the exception propagates, traceback and all.
+    ``CONFGAS_LOG`` (e.g. ``INFO``) is the level of the log on stderr, which tells every reuse of a saved
+    result (:mod:`confgas.reuse`); default WARNING."""
+    import logging
     import os
 
+    level = os.environ.get("CONFGAS_LOG", "WARNING").upper()
+    if level not in logging.getLevelNamesMapping():
+        print(f"{prog}: error: CONFGAS_LOG = {level!r} is not a logging level (DEBUG, INFO, WARNING, ERROR)",
+              file=sys.stderr)
+        return EXIT_ERROR
+    logging.basicConfig(level=level, format="%(name)s: %(message)s")
     if os.environ.get("CONFGAS_DEBUG", "0") not in ("", "0"):
         return command(args) or 0
     try:

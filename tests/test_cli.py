@@ -85,6 +85,19 @@ def test_confgas_debug_shows_the_traceback(tmp_path):
     assert res.returncode != 0 and "Traceback (most recent call last)" in res.stderr, res.stderr
 
 
+def test_confgas_log_info_tells_every_reuse(tmp_path):
+    env = {**__import__("os").environ, "CONFGAS_LOG": "INFO"}
+    scene = tmp_path / "tiny.toml"
+    scene.write_text(TINY_MD)
+    args = [sys.executable, "-m", "confgas.md", str(scene), "--out", str(tmp_path / "out")]
+    subprocess.run(args, capture_output=True, text=True, env=env, check=True)
+    res = subprocess.run(args, capture_output=True, text=True, env=env)   # the same run again: reused
+    assert "confgas.reuse: reuse MD run" in res.stderr, res.stderr
+    env["CONFGAS_LOG"] = "LOUD"
+    res = subprocess.run(args, capture_output=True, text=True, env=env)
+    assert res.returncode == 2 and "CONFGAS_LOG" in res.stderr
+
+
 TINY_MD = '[md]\nN = 40\ndensity = 0.05\nalpha = 0.9\ntau_max = 2\nsample_every = 1\ncheckpoint_every = 1\n'
 
 

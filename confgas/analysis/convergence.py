@@ -28,6 +28,7 @@ import h5py
 import numpy as np
 from matplotlib.figure import Figure
 
+from .. import reuse
 from ..io import Series, atomic_h5, open_run_file, write_text_atomic
 from ..params import check_int, check_range
 from . import spontaneous
@@ -80,7 +81,7 @@ def run_case(sec, alpha, delta_star0, n, outdir, cfl=0.9):
 
     seed_dir = Path(outdir) / f"seed{sec['seed']}"
     md_path = spontaneous.run_md(sec, alpha, delta_star0, seed_dir)
-    path, settings = seed_dir / f"n{n}" / "pde.h5", _settings(sec, alpha, delta_star0, n, cfl)
+    path, stamp = seed_dir / f"n{n}" / "pde.h5", _fingerprint(outdir, sec, alpha, delta_star0, n, cfl)
     if (done := completed(outdir, sec, alpha, delta_star0, n, cfl)) is not None:
         return done
     fields, d_start, box_l, t_end = start_case(md_path, sec, alpha, n)
@@ -91,7 +92,7 @@ def run_case(sec, alpha, delta_star0, n, outdir, cfl=0.9):
     interval = min(0.25, t_end / 200)
     with open_run_file(path) as h5:
         group = h5.create_group("pde")
-        group.attrs.update(settings=settings, status="running", seed=sec["seed"], n=n, t_end=t_end, k=k,
+        group.attrs.update(fingerprint=stamp, status="running", seed=sec["seed"], n=n, t_end=t_end, k=k,
                            delta_star_start=d_start, scheme="weno", solver=ssp.SPLIT_SOLVER_NAME)
         writer = H5Tracker(group, pde, grid, [[k, 0.0], [0.0, k]], interrupts=interval)
         extremes = trackers.CallbackTracker(_Extremes(group), interrupts=interval)
@@ -131,20 +132,25 @@ def md_reference(md_path, tau_start, alpha, d_start):
     return s, np.stack([md.modes(d)[after] for d in "xy"], axis=1)
 
 
-def _settings(sec, alpha, delta_star0, n, cfl):
-    return json.dumps(dict(sec=sec, alpha=alpha, delta_star0=delta_star0, n=n, cfl=cfl), sort_keys=True)
+def _fingerprint(outdir, sec, alpha, delta_star0, n, cfl):
+    """:func:`confgas.reuse.fingerprint` of a run: its settings, the PDE's code and the MD run it starts from."""
+    md = Path(outdir) / f"seed{sec['seed']}" / "md" / "md.h5"
+    return reuse.fingerprint(dict(sec=sec, alpha=alpha, delta_star0=delta_star0, n=n, cfl=cfl),
+                             code=[reuse.PACKAGE / "pde" / "model.py", reuse.PACKAGE / "pde" / "ssp.py"],
+                             inputs=[md] if md.exists() else ())
 
 
 def completed(outdir, sec, alpha, delta_star0, n, cfl=0.9, partial=False):
-    """The record of the complete run file of these settings in ``outdir``, or None;
+    """The record of the complete run file of these settings, code and MD start in ``outdir``, or None;
     ``partial``: else that of a failed or unfinished run (``pde.h5.part``, compared as far as it got)."""
     path = Path(outdir) / f"seed{sec['seed']}" / f"n{n}" / "pde.h5"
+    want = _fingerprint(outdir, sec, alpha, delta_star0, n, cfl)
     for candidate in (path, path.with_name(path.name + ".part")) if partial else (path,):
         if candidate.exists():
             with h5py.File(candidate, "r") as h5:
-                ok = h5["pde"].attrs.get("settings") == _settings(sec, alpha, delta_star0, n, cfl) and (
-                    partial or h5["pde"].attrs["status"] == "complete")
-            if ok:
+                stored = h5["pde"].attrs.get("fingerprint")
+                finished = partial or h5["pde"].attrs["status"] == "complete"
+            if reuse.decide(f"PDE run {candidate}", stored if finished else None, want):
                 return read_case(candidate)
     return None
 
@@ -154,7 +160,7 @@ def read_case(path):
     with h5py.File(path, "r") as h5:
         g = h5["pde"]
         record = {key: (v.decode() if isinstance(v, bytes) else v) for key, v in g.attrs.items()
-                  if key != "settings"}
+                  if key != "fingerprint"}
         record["extremes_time"] = g["extremes/time"][()]
         record["extremes"] = g["extremes/value"][()]
     record["s_pde"], record["modes"] = read_modes(path)

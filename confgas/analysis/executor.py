@@ -3,9 +3,9 @@
 A task is a picklable top-level function called as ``fn(outdir=..., **kwargs)`` that writes its
 own file(s) below ``outdir`` and returns the path of its main output.  :func:`run_tasks` skips
 tasks whose output already exists and was made by the same function with the same arguments
-and the same code (a fingerprint in ``outdir/task.json``: the function's name, its arguments, a
-hash of the confgas sources and of the file defining the function), so rerunning a sweep redoes
-only what crashed, is missing, was asked differently or was made by other code;
+and the same code (a fingerprint in ``outdir/task.json``, :mod:`confgas.reuse`: the function's name, its
+arguments and the code it imports), so rerunning a sweep redoes only what crashed, is missing, was asked
+differently or was made by other code;
 records every failure instead of stopping the others, and writes ``tasks.json`` with one entry
 per task (key, status, path, error, wall time).
 
@@ -14,44 +14,19 @@ debugging) and ``"dask"`` (``dask.distributed``: ``scheduler`` is a scheduler ad
 ``None`` for a :class:`~distributed.LocalCluster` started here).
 """
 
-import hashlib
-import inspect
 import json
 import os
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
-from functools import lru_cache
 from multiprocessing import get_context
 from pathlib import Path
 
+from .. import reuse
 from ..io import write_text_atomic
 
 EXECUTORS = ("local", "serial", "dask")
-PACKAGE = Path(__file__).resolve().parents[1]
-
-
-def code_hash(fn) -> str:
-    """Hash of the code that runs ``fn``: every ``.py`` file of the confgas package and the file
-    that defines ``fn`` (which may lie outside it)."""
-    files = sorted(PACKAGE.rglob("*.py"))
-    digest = hashlib.sha1(_package_hash(tuple((str(p), p.stat().st_mtime_ns, p.stat().st_size) for p in files))
-                          .encode())
-    own = inspect.getsourcefile(fn)
-    if own is not None:
-        digest.update(Path(own).read_bytes())
-    return digest.hexdigest()
-
-
-@lru_cache(maxsize=4)
-def _package_hash(stats) -> str:
-    """Content hash of the files in ``stats`` ((path, mtime, size), the cache key), by path below
-    the package, so a moved checkout keeps its hash."""
-    digest = hashlib.sha1()
-    for path, _, _ in stats:
-        digest.update(str(Path(path).relative_to(PACKAGE)).encode() + b"\0" + Path(path).read_bytes())
-    return digest.hexdigest()
 
 
 @dataclass
@@ -66,14 +41,13 @@ class Task:
 
     def fingerprint(self) -> str:
         """Hash of the function, its arguments and its code (what makes an existing output reusable)."""
-        text = json.dumps([self.fn.__module__, self.fn.__qualname__, self.kwargs, code_hash(self.fn)], sort_keys=True,
-                          default=repr)
-        return hashlib.sha1(text.encode()).hexdigest()
+        return reuse.fingerprint([self.fn.__module__, self.fn.__qualname__, self.kwargs], code=[self.fn])
 
     def done(self) -> bool:
         stamp = Path(self.outdir) / "task.json"
-        return (self.expect is not None and (Path(self.outdir) / self.expect).exists() and stamp.exists()
-                and json.loads(stamp.read_text()).get("fingerprint") == self.fingerprint())
+        saved = (self.expect is not None and (Path(self.outdir) / self.expect).exists() and stamp.exists())
+        stored = json.loads(stamp.read_text()).get("fingerprint") if saved else None
+        return reuse.decide(f"task {self.key} in {self.outdir}", stored, self.fingerprint())
 
 
 @dataclass

@@ -45,6 +45,7 @@ from matplotlib.figure import Figure
 from scipy.optimize import curve_fit
 from tqdm import tqdm
 
+from .. import reuse
 from ..io import atomic_h5, write_parameters, write_text_atomic
 from ..params import check_alpha, check_int, check_positive, check_range
 from ..theory import closed_forms as cf
@@ -203,11 +204,17 @@ def run_file(outdir, alpha, seed, density=None) -> Path:
     return Path(outdir) / "transport_md" / name
 
 
+def run_fingerprint(alpha, seed, sec, keys) -> str:
+    """:func:`confgas.reuse.fingerprint` of a run: alpha, seed, the settings ``keys`` and the code of the runs."""
+    return reuse.fingerprint(dict(alpha=alpha, seed=seed, **{k: sec[k] for k in keys}), code=[steady_run])
+
+
 def write_run(path, alpha, seed, sec, res, seconds, keys=RUN_KEYS):
-    """One run file: attrs alpha, seed, scene (JSON), seconds (its wall time); datasets T, a2, a3 (steady samples);
-    groups h<harmonic>/ with attr k_star and datasets s, member."""
+    """One run file: attrs alpha, seed, scene (JSON), fingerprint, seconds (its wall time); datasets T, a2, a3
+    (steady samples); groups h<harmonic>/ with attr k_star and datasets s, member."""
     with atomic_h5(path) as h5:
-        h5.attrs.update(alpha=alpha, seed=seed, scene=json.dumps({k: sec[k] for k in keys}), seconds=seconds)
+        h5.attrs.update(alpha=alpha, seed=seed, scene=json.dumps({k: sec[k] for k in keys}), seconds=seconds,
+                        fingerprint=run_fingerprint(alpha, seed, sec, keys))
         for key in ("T", "a2", "a3"):
             h5[key] = res[key]
         for h, rec in res.get("harmonics", {}).items():
@@ -226,7 +233,7 @@ def run_scene(scene, outdir) -> Path:
     for alpha, seed, density in tqdm(jobs, desc="transport_md", unit="run"):
         path = run_file(outdir, alpha, seed, density)
         keys = RUN_KEYS if density is None else STEADY_KEYS
-        if not _done(path, sec, keys):
+        if not _done(path, alpha, seed, sec, keys):
             start = time.perf_counter()
             if density is None:
                 res = steady_run(alpha, sec, seed)
@@ -239,13 +246,13 @@ def run_scene(scene, outdir) -> Path:
     return write_summary(outdir, sec, run_time)
 
 
-def _done(path, sec, keys) -> bool:
-    """A run file of the same settings (``keys`` of ``sec``) exists; other files are recomputed."""
-    if not path.exists():
-        return False
-    with h5py.File(path, "r") as h5:
-        stored = json.loads(h5.attrs["scene"])
-    return all(stored.get(k) == sec[k] for k in keys)
+def _done(path, alpha, seed, sec, keys) -> bool:
+    """A run file of the same settings (``keys`` of ``sec``) and code exists; other files are recomputed."""
+    stored = None
+    if path.exists():
+        with h5py.File(path, "r") as h5:
+            stored = h5.attrs.get("fingerprint")
+    return reuse.decide(f"transport_md run {path}", stored, run_fingerprint(alpha, seed, sec, keys))
 
 
 def collect(outdir, sec) -> dict:

@@ -13,7 +13,6 @@ there only draws its figures from that file.
 """
 
 import copy
-import hashlib
 import json
 import math
 from pathlib import Path
@@ -24,6 +23,7 @@ import numpy as np
 from annotated_types import Ge, Gt, Interval
 from tqdm import tqdm
 
+from .. import reuse
 from ..io import open_run_file
 from ..locks import locks_folder
 from ..params import check_nonnegative, check_positive, check_range
@@ -100,9 +100,11 @@ PRESENTATION_KEYS = ("plots", "name", "description", "flush_every", "checkpoint_
 
 
 def fingerprint(md):
-    """Hash of the keys of an md section that determine the run file's data."""
+    """:func:`confgas.reuse.fingerprint` of the keys of an md section that determine the run file's data and of
+    the engine's code (:mod:`confgas.md.engine` and what it imports; not the plots or the storage)."""
     data = {k: v for k, v in md.items() if k not in PRESENTATION_KEYS}
-    return hashlib.sha1(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()
+    return reuse.fingerprint(json.loads(json.dumps(data, sort_keys=True, default=str)),
+                             code=[reuse.PACKAGE / "md" / "engine.py"])
 
 
 def find_run(md, dirs):
@@ -111,10 +113,11 @@ def find_run(md, dirs):
     for path in (Path(d) / "md.h5" for d in dirs):
         try:
             with h5py.File(path, "r") as h5:
-                if h5["parameters"].attrs.get("fingerprint") == want:
-                    return path
+                stored = h5["parameters"].attrs.get("fingerprint")
         except (OSError, KeyError):
-            continue
+            stored = None
+        if reuse.decide(f"MD run {path}", stored, want):
+            return path
     return None
 
 

@@ -22,7 +22,7 @@ import h5py
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .. import __version__
+from .. import __version__, reuse
 from ..io import atomic_h5
 from ..params import check_alpha, check_int, check_positive, check_range
 from . import closed_forms as cf
@@ -264,12 +264,13 @@ class TransportTable:
         path = self._path()
         try:
             with h5py.File(path, "r") as h5:
-                if h5.attrs.get("key") != self.key:
+                if not reuse.decide(f"transport table {path}", h5.attrs.get("key"), self.key):
                     return None
                 data = {k: h5[k][()] for k in h5}
                 data["build_time"] = float(h5.attrs["build_time"])
                 return data
         except (OSError, KeyError):
+            reuse.decide(f"transport table {path}", None, self.key)
             return None   # missing, partial or foreign file: rebuild
 
     def _save(self, data):

@@ -8,7 +8,8 @@ import h5py
 import numpy as np
 import pytest
 
-from confgas.analysis import executor, load_scene, tasks
+from confgas import reuse
+from confgas.analysis import load_scene, tasks
 from confgas.analysis import sweep as sweep_module
 from confgas.analysis.executor import Task, run_tasks
 
@@ -95,13 +96,8 @@ def test_a_code_change_invalidates_the_output(tmp_path, monkeypatch):
     assert run() == "ok"
 
 
-def test_the_package_sources_are_in_the_fingerprint(tmp_path, monkeypatch):
-    package = tmp_path / "package"
-    package.mkdir()
-    (package / "a.py").write_text("x = 1\n")
-    monkeypatch.setattr(executor, "PACKAGE", package)
-    task = Task("t", tasks.md_task, tmp_path / "t")
-    before = task.fingerprint()
-    assert task.fingerprint() == before
-    (package / "a.py").write_text("x = 22\n")
-    assert task.fingerprint() != before
+def test_the_imported_package_sources_are_in_the_fingerprint():
+    # the md task's code: the engine it imports is in its fingerprint, the PDE it never imports is not
+    files = {p.relative_to(reuse.PACKAGE).as_posix() for p in reuse.code_files(tasks.md_task)}
+    assert {"md/engine.py", "md/kernels.py", "md/collision.py", "analysis/tasks.py"} <= files
+    assert "pde/weno.py" not in files
