@@ -32,6 +32,14 @@ def _show(value):
     return repr(float(arr)) if arr.ndim == 0 else repr(arr.tolist())
 
 
+def with_defaults(table, sec, defaults) -> dict:
+    """``sec`` (the scene table ``[table]``) over ``defaults``; ValueError naming any key ``defaults`` lacks."""
+    unknown = set(sec) - set(defaults)
+    if unknown:
+        raise ValueError(f"{table}: unknown keys {sorted(unknown)}; allowed {sorted(defaults)}")
+    return {**defaults, **sec}
+
+
 def check_alpha(alpha):
     """Coefficient of normal restitution, 0 < alpha <= 1."""
     return float(check_range("alpha", alpha, 0.0, 1.0, lo_open=True))

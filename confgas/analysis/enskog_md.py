@@ -32,7 +32,7 @@ from matplotlib.figure import Figure
 from tqdm import tqdm
 
 from ..io import atomic_h5, write_parameters, write_text_atomic
-from ..params import check_alpha, check_int, check_positive, check_range
+from ..params import check_alpha, check_int, check_positive, check_range, with_defaults
 from ..theory import TransportTable, enskog, steady_state
 from ..theory import closed_forms as cf
 from . import transport_md as tm
@@ -46,10 +46,7 @@ DENSITY_MAX = 0.4   # n sigma^2 (phi = 0.31): the Enskog closure's validated ran
 
 def check(sec) -> dict:
     """Validated ``[enskog_md]`` with defaults filled in (ValueError naming the key)."""
-    unknown = set(sec) - set(DEFAULTS)
-    if unknown:
-        raise ValueError(f"enskog_md: unknown keys {sorted(unknown)}; allowed {sorted(DEFAULTS)}")
-    sec = {**DEFAULTS, **sec}
+    sec = with_defaults("enskog_md", sec, DEFAULTS)
     for a in sec["alphas"]:
         check_alpha(a)
     for n in sec["densities"]:

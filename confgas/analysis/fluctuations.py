@@ -42,7 +42,7 @@ from tqdm import tqdm
 
 from ..io import atomic_h5, write_parameters, write_text_atomic
 from ..locks import locks_folder
-from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
+from ..params import check_hydrodynamic_box, check_int, check_positive, check_range, with_defaults
 from ..theory import closed_forms as cf
 from ..theory.enskog import density_factors, structure_factor_zero
 from .executor import Task, run_tasks
@@ -58,9 +58,7 @@ S_IDEAL = np.array([1.0, 0.5, 0.5, 1.0])     # ideal-gas equilibrium per particl
 
 def check(sec) -> dict:
     """Validated ``[fluctuations]`` with defaults filled in (ValueError naming the key)."""
-    unknown = set(sec) - set(DEFAULTS)
-    if unknown:
-        raise ValueError(f"fluctuations: unknown keys {sorted(unknown)}; allowed {sorted(DEFAULTS)}")
+    with_defaults("fluctuations", sec, DEFAULTS)   # the unknown keys; fh is merged below
     fh = {**DEFAULTS["fh"], **sec.get("fh", {})}
     if set(fh) - FH_KEYS:
         raise ValueError(f"fluctuations.fh: unknown keys {sorted(set(fh) - FH_KEYS)}; allowed {sorted(FH_KEYS)}")

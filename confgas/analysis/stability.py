@@ -23,7 +23,7 @@ from matplotlib.figure import Figure
 from tqdm import tqdm
 
 from ..io import atomic_h5, write_parameters, write_text_atomic
-from ..params import check_alpha, check_int, check_positive, check_range
+from ..params import check_alpha, check_int, check_positive, check_range, with_defaults
 from ..theory import D_FAR, TransportTable, linear_modes, steady_state
 from ..theory.enskog import PHI_MAX
 from ..theory.linear import mode_rhs
@@ -35,10 +35,7 @@ LONGITUDINAL = (0, 1, 3)   # rho, w_par, theta in MODE_FIELDS order
 
 def check(sec) -> dict:
     """Validated ``[stability]`` with defaults (ValueError naming the key)."""
-    unknown = set(sec) - set(DEFAULTS)
-    if unknown:
-        raise ValueError(f"stability: unknown keys {sorted(unknown)}; allowed {sorted(DEFAULTS)}")
-    sec = {**DEFAULTS, **sec}
+    sec = with_defaults("stability", sec, DEFAULTS)
     for a in sec["alphas"]:
         check_range("stability.alphas", check_alpha(a), 0.0, 1.0, hi_open=True)
     for n in sec["densities"]:

@@ -47,7 +47,7 @@ from tqdm import tqdm
 
 from .. import reuse
 from ..io import atomic_h5, write_parameters, write_text_atomic
-from ..params import check_alpha, check_int, check_positive, check_range
+from ..params import check_alpha, check_int, check_positive, check_range, with_defaults
 from ..theory import closed_forms as cf
 from ..theory.enskog import density_factors
 
@@ -60,10 +60,7 @@ STRETCH = 1e-9
 
 def check(sec) -> dict:
     """Validated ``[transport_md]`` with defaults filled in (ValueError naming the key)."""
-    unknown = set(sec) - set(DEFAULTS)
-    if unknown:
-        raise ValueError(f"transport_md: unknown keys {sorted(unknown)}; allowed {sorted(DEFAULTS)}")
-    sec = {**DEFAULTS, **sec}
+    sec = with_defaults("transport_md", sec, DEFAULTS)
     for a in sec["alphas"]:
         check_range("transport_md.alphas", check_alpha(a), 0.0, 1.0, hi_open=True)
     for h in sec["harmonics"]:
