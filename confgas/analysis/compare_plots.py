@@ -57,7 +57,8 @@ def plot_spontaneous(s, tau, results, noise, path, title=""):
                 ax = axes[row, j]
                 ax.plot(tau, part(results[direction]["md"][:, j]), color="C0", lw=0.8, label="MD")
                 for name, style in STYLE.items():
-                    ax.plot(tau, part(results[direction][name][:, j]), label=name, **style)
+                    if name in results[direction]:
+                        ax.plot(tau, part(results[direction][name][:, j]), label=name, **style)
                 ax.axhspan(-noise[j], noise[j], color="0.9", zorder=0)
                 ax.set_title(f"{'Re' if part_i == 0 else 'Im'} {MODE_LABELS[f]}, $k\\parallel {direction}$",
                              fontsize=9)

@@ -25,7 +25,7 @@ import h5py
 import numpy as np
 
 from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
-from ..theory import linear_modes
+from ..theory import TransportTable, linear_modes
 from . import compare_plots
 from .coarse import coarse_grain
 from .executor import Task, run_tasks
@@ -133,16 +133,19 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     results, rows = {}, []
     noise = noise_level(sec["N"])
     grp = h5.create_group("compare/spontaneous")
+    dense = TransportTable(alpha, density=sec["density"])
     for j, direction in enumerate("xy"):
         md_modes = md.modes(direction)[after]
         pde = resample(s, s_pde, pde_raw[:, j])
-        lin = linear_modes(alpha, d_start, k, s, **dict(zip(FIELDS, md_modes[0])))
-        linear = lin.amplitudes()
-        results[direction] = {"md": md_modes, "pde": pde, "linear": linear}
+        start = dict(zip(FIELDS, md_modes[0]))
+        linear = linear_modes(alpha, d_start, k, s, **start).amplitudes()
+        # the Enskog theory at the MD's density, at seed time s/chi (docs/enskog.md#linear-equations)
+        enskog = linear_modes(alpha, d_start, k, s / dense.factors.chi, table=dense, **start).amplitudes()
+        results[direction] = {"md": md_modes, "pde": pde, "linear": linear, "linear_enskog": enskog}
         sub = grp.create_group(f"k_{direction}")
         for key, value in results[direction].items():
             sub[key] = value
-        for other in ("pde", "linear"):
+        for other in ("pde", "linear", "linear_enskog"):
             first = [float(s[i]) if i >= 0 else math.inf
                      for i in first_departures(results[direction][other], md_modes, noise)]
             rms = np.sqrt(np.mean(np.abs(results[direction][other] - md_modes) ** 2, axis=0))
