@@ -25,6 +25,8 @@ non-zero
 modes that land on k are dropped (second order in the perturbation).
 """
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..theory.linear import MODE_FIELDS, directions
@@ -33,22 +35,34 @@ FIELDS = MODE_FIELDS   # the linear theory's (2.18)-(2.20) order
 
 
 def particle_modes(positions, velocities, box, wavevectors, length_unit):
-    """Complex amplitudes (len(wavevectors), 4) of FIELDS from one particle configuration.
+    """Complex amplitudes (len(wavevectors), 4) of FIELDS from one particle configuration, all
+    wavevectors from one non-uniform FFT (:class:`confgas.md.spectra.Spectra`).
 
-    ``positions``, ``box`` in units sigma; ``wavevectors`` in units 1/l with
-    ``l = length_unit`` (in sigma; ``l = box^2/N`` for the whole box).
+    ``positions``, ``box`` in units sigma; ``wavevectors`` in units 1/l with ``l = length_unit`` (in
+    sigma; ``l = box^2/N`` for the whole box), on the box's lattice ``2 pi m/box`` (ValueError otherwise).
     """
-    v2 = np.sum(velocities**2, axis=1)
-    temperature = 0.5 * np.mean(v2)
-    w = velocities / np.sqrt(2 * temperature)
-    theta = v2 / (2 * temperature) - 1
-    out = np.empty((len(wavevectors), 4), dtype=complex)
-    for i, k in enumerate(wavevectors):
-        phase = np.exp(-1j * (positions @ (np.asarray(k, dtype=float) / length_unit)))
-        par, perp = directions(k)
-        out[i] = 2 * np.array([phase.mean(), ((w @ par) * phase).mean(), ((w @ perp) * phase).mean(),
-                               (theta * phase).mean()])
+    k = np.asarray(wavevectors, dtype=float).reshape(-1, 2)
+    m = k * box / (2 * np.pi * length_unit)
+    if np.abs(m - np.round(m)).max(initial=0.0) > 1e-6:
+        raise ValueError("wavevectors: not on the lattice 2 pi m/box of the periodic box")
+    n, jx, jy, e = _spectra(float(box), np.round(m).astype(np.int64).tobytes())(positions, velocities).T
+    count = len(positions)
+    temperature = 0.5 * np.mean(np.sum(velocities**2, axis=1))
+    v0 = np.sqrt(2 * temperature)
+    out = np.empty((len(k), 4), dtype=complex)
+    for i, kv in enumerate(k):
+        par, perp = directions(kv)
+        out[i] = 2 / count * np.array([n[i], (par[0] * jx[i] + par[1] * jy[i]) / v0,
+                                       (perp[0] * jx[i] + perp[1] * jy[i]) / v0, e[i] / temperature - n[i]])
     return out
+
+
+@lru_cache(maxsize=8)
+def _spectra(box, m_bytes):
+    """One transform plan per box and set of modes (a trajectory samples the same modes every time)."""
+    from ..md.spectra import Spectra
+
+    return Spectra(box, np.frombuffer(m_bytes, dtype=np.int64).reshape(-1, 2))
 
 
 def from_md_observables(modes: dict, n_particles: int, direction: str) -> np.ndarray:
