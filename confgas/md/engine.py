@@ -33,7 +33,8 @@ class EDMD:
     """Event-driven MD of inelastic hard disks with the Delta collision rule (2.1)-(2.2).
 
     Args:
-        positions, velocities: arrays of shape (N, 2); positions in ``[0, box)``, no overlaps.
+        positions: array of shape (N, 2) in ``[0, box)``, no overlaps.
+        velocities: array of shape (N, 2).
         box: side ``L`` of the periodic square (``L >= 4``: at least 4 x 4 cells of side >= 1).
         alpha: coefficient of normal restitution, ``0 < alpha <= 1``.
         delta: the speed ``Delta >= 0`` added to the normal relative velocity.

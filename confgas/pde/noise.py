@@ -48,8 +48,8 @@ class Noise:
     Args:
         density: ``n* = n_H sigma^2`` of the gas the fields describe, in (0, :data:`CLOSE_PACKING`];
             1/density particles per l^2.
-        stress, heat: amplitude factors of the stress and heat-flux covariances (>= 0; 1 is local
-            equilibrium).
+        stress: amplitude factor of the stress covariance (>= 0; 1 is local equilibrium).
+        heat: amplitude factor of the heat-flux covariance (>= 0; 1 is local equilibrium).
         cooling: amplitude factor of the non-conserved energy noise (>= 0; 0: none).
         seed: seed of the generator (>= 0): the same seed gives the same run bit for bit.
         k_max: noise only in the modes with |k| <= k_max (1/l; None: every resolved mode), the

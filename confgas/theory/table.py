@@ -78,7 +78,7 @@ class TransportTable:
         delta_range: (lo, hi), the Delta* interval lookups need; only the branches it touches
             are built (lo = 0 means "down to the HCS").  hi <= d_far.
         d_far: start of the heating branch (docs/theory.md#normal-solutions convention, default
-        :data:`~confgas.theory.normal_solutions.D_FAR`); below the Delta* where
+            :data:`~confgas.theory.normal_solutions.D_FAR`); below the Delta* where
             its damping rates change sign (:func:`confgas.theory.heating_tail.limits`, 4.6 at
             alpha = 0.7), beyond which no normal solution exists.
         points: grid points per branch (uniform in the branch variable x).
