@@ -49,7 +49,9 @@ def test_md_observables_convert_to_the_same_amplitudes():
     for direction, k in (("x", [k_min, 0.0]), ("y", [0.0, k_min])):
         direct = modes.particle_modes(pos, vel, box, [k], length)[0]
         converted = modes.from_md_observables(obs["modes"], n, direction)
-        np.testing.assert_allclose(converted, direct, rtol=1e-12, atol=1e-14)
+        # particle_modes takes its sums from the NUFFT, whose tolerance 1e-9 is relative to sum |c_j| (< 3 n
+        # here): the amplitudes (2/n) sum agree within 6e-9
+        np.testing.assert_allclose(converted, direct, rtol=0, atol=1e-8)
 
 
 def test_bad_direction():

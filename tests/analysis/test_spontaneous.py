@@ -27,7 +27,8 @@ def test_coarse_graining_keeps_totals_and_modes():
     grid = make_grid([box, box], [32, 32])
     k = [2 * np.pi / box, 0.0]
     want = modes.particle_modes(pos, vel, box, [k], 1.0)[0]
-    assert mode_amplitude(rho, grid, k) == pytest.approx(want[0], abs=1e-12)
+    # (particle_modes' NUFFT has a tolerance 1e-9 relative to sum |c_j|: 2e-9 on an amplitude of a density sum)
+    assert mode_amplitude(rho, grid, k) == pytest.approx(want[0], abs=1e-8)
     # velocity: primitive u = p/n differs from p at second order (rho_k ~ 0.05 x w ~ 0.2)
     assert mode_amplitude(wy, grid, k) == pytest.approx(want[2], abs=0.02)
     assert abs(want[2] - 0.2) < 0.08          # the imposed mode, within thermal noise
