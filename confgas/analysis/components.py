@@ -383,6 +383,38 @@ def _stability(scene, outdir):
     return stability.run_scene(scene, outdir)
 
 
+def _md_ensemble_keys():
+    from . import md_ensemble as me
+
+    return _with_defaults(
+        me.DEFAULTS,
+        alpha=(Annotated[float, Interval(gt=0, le=1)], "coefficient of normal restitution"),
+        N=(Annotated[int, Ge(16)], "disks per member"),
+        density=(Annotated[float, Interval(gt=0, le=0.5)], "number density n sigma^2"),
+        delta_star0=(POSITIVE, "Delta*(0): Delta = delta_star0 sqrt(2) at T(0) = 1"),
+        seeds=(COUNT, "members (seeds 0 .. seeds - 1)"),
+        tau_max=(POSITIVE, "collisions per particle per member"),
+        sample_every=(POSITIVE, "collisions per particle between samples"),
+        k_max=(POSITIVE, "modes with |k| <= k_max (units 1/l; at least k_min)"),
+        executor=(Literal[EXECUTORS], "where the members go: local (process pool), serial, dask"),
+        workers=(Annotated[int, Ge(1)] | None, "parallel members (default: one per core)"))
+
+
+def _check_md_ensemble(scene):
+    from . import md_ensemble
+
+    md_ensemble.check(scene["md_ensemble"])
+
+
+@component("md_ensemble", doc="An MD ensemble as one labelled dataset (seed x tau x k x field) of every mode with "
+                              "|k| <= k_max (confgas.analysis.md_ensemble).",
+           keys=_md_ensemble_keys, check=_check_md_ensemble, writes="md_ensemble.h5", heavy=True)
+def _md_ensemble(scene, outdir):
+    from . import md_ensemble
+
+    return md_ensemble.run_scene(scene, outdir)
+
+
 # --- running -------------------------------------------------------------------------------------
 
 @locks_folder("outdir")
