@@ -9,26 +9,17 @@ field at a time skipping the k_y columns beyond the 2/3 band (``Discretisation.i
 Writes ``results/bench_fft.md``.
 """
 
-import time
 from pathlib import Path
 
 import numpy as np
 import scipy.fft as sfft
+from timing import best_of
 
 from confgas.pde import make_grid
 from confgas.pde.schemes import get
 
 RESULTS = Path(__file__).parent / "results"
 
-
-def best(f, reps=30):
-    f()
-    times = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t0)
-    return 1e3 * min(times)
 
 
 def main():
@@ -41,10 +32,10 @@ def main():
         spectra = disc.fft(fields)
         spectra[..., disc.band:] = 0.0
         assert np.allclose(disc.ifft(spectra, disc.band), sfft.irfft2(spectra, s=(n, n)))
-        peer = best(lambda: sfft.rfft2(fields, workers=1))
-        batched = best(lambda: sfft.irfft2(spectra, s=(n, n), workers=1))
-        per_field = best(lambda: disc.ifft(spectra))
-        band = best(lambda: disc.ifft(spectra, disc.band))
+        peer = 1e3 * best_of(lambda: sfft.rfft2(fields, workers=1), 30, warm=True)
+        batched = 1e3 * best_of(lambda: sfft.irfft2(spectra, s=(n, n), workers=1), 30, warm=True)
+        per_field = 1e3 * best_of(lambda: disc.ifft(spectra), 30, warm=True)
+        band = 1e3 * best_of(lambda: disc.ifft(spectra, disc.band), 30, warm=True)
         lines.append(f"| {n} | {peer:.2f} | {batched:.2f} | {per_field:.2f} | {band:.2f} | {batched / band:.1f}x |")
         print(lines[-1], flush=True)
     RESULTS.mkdir(exist_ok=True)

@@ -12,10 +12,10 @@ per particle between two samples (alpha = 1). Best of three wall times each. Wri
 
 import argparse
 import math
-import time
 from pathlib import Path
 
 import numpy as np
+from timing import best_of
 
 from confgas.md import EDMD
 from confgas.md.spectra import Spectra, lattice
@@ -33,15 +33,6 @@ def direct(pos, vel, box, m):
     return out
 
 
-def best(fn, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--N", type=int, default=20000)
@@ -55,9 +46,9 @@ def main():
     m = lattice(box, 2 * math.pi / box * args.harmonics)
     pos, vel = sim.positions, sim.velocities
     ref = direct(pos, vel, box, m)
-    t_direct = best(lambda: direct(sim.positions, sim.velocities, box, m))
+    t_direct = best_of(lambda: direct(sim.positions, sim.velocities, box, m))
     step = int(args.tau * args.N / 2)
-    t_md = best(lambda: sim.run(step))
+    t_md = best_of(lambda: sim.run(step))
     lines = [f"N = {args.N}, n = 0.05, K = {len(m)} modes (|m| <= {args.harmonics}), one sample every tau = "
              f"{args.tau:g} ({step} collisions); best of 3, wall seconds on this machine, same run", "",
              "| what | seconds | / direct sum | / EDMD between two samples | max error / N |", "|---|---|---|---|---|",
@@ -66,7 +57,7 @@ def main():
     for eps in args.eps:
         spectra = Spectra(box, m, eps=eps)
         err = np.abs(spectra(pos, vel) - ref).max() / args.N
-        t = best(lambda: spectra(sim.positions, sim.velocities))   # noqa: B023 - timed right here
+        t = best_of(lambda: spectra(sim.positions, sim.velocities))   # noqa: B023 - timed right here
         lines.append(f"| NUFFT, eps = {eps:g} (plan reused) | {t:.4f} | {t / t_direct:.3f} | {t / t_md:.2f} | "
                      f"{err:.1e} |")
     OUT.mkdir(exist_ok=True)

@@ -18,19 +18,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 os.environ["CONFGAS_CACHE_DIR"] = tempfile.mkdtemp()   # cold disk cache for this run
+from timing import best_of  # noqa: E402
+
 from confgas.theory import TransportTable, linear_modes, lookup, table  # noqa: E402
 
 OUT = Path(__file__).parent / "results"
 ALPHA = 0.8
-
-
-def best_of(fn, repeat=5):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def bench_table():
