@@ -101,11 +101,16 @@ def _content_hash(key) -> str:
 
 def code_files(*targets) -> list[Path]:
     """The files of :func:`code_hash`: those defining ``targets`` (functions, classes, modules or paths) and
-    their import closure within confgas."""
+    their import closure within confgas.  A target without a source file (a builtin, code typed at a
+    prompt) adds nothing: its settings still count."""
     start = []
     for t in targets:
-        f = Path(t) if isinstance(t, (str, Path)) else Path(inspect.getsourcefile(t))
-        start.append(str(f.resolve()))
+        try:
+            src = t if isinstance(t, (str, Path)) else inspect.getsourcefile(t)
+        except TypeError:   # builtins
+            src = None
+        if src is not None:
+            start.append(str(Path(src).resolve()))
     return [Path(p) for p in _closure(tuple(sorted(start)))]
 
 

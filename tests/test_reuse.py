@@ -38,6 +38,11 @@ def test_hash_follows_the_closure_only(package):
     assert reuse.code_hash(package / "a.py") != before
 
 
+def test_code_without_a_source_file_adds_nothing():
+    assert reuse.code_files(len) == []
+    assert reuse.fingerprint({"n": 1}, code=[len]) == reuse.fingerprint({"n": 1}, code=[len])
+
+
 def test_inputs_enter_by_content(tmp_path):
     f = tmp_path / "start.h5"
     f.write_bytes(b"one")
