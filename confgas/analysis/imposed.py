@@ -23,16 +23,17 @@ The MD time axis is mapped to s by the collision count or by the temperature (``
 """
 
 import math
+import warnings
 
 import numpy as np
 
-from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
+from ..params import HydrodynamicsWarning, check_hydrodynamic_box, check_int, check_positive, check_range
 from ..theory import TransportTable, linear_modes
 from ..theory.enskog import density_factors
 from . import compare_plots
 from .executor import Task, run_tasks
 from .md_data import read_md, s_of_tau, s_of_temperature
-from .modes import FIELDS
+from .modes import FIELDS, mode_noise
 from .pde_data import pde_options, read_modes, resample
 from .tasks import md_task
 
@@ -57,6 +58,13 @@ def check(sec):
     for key in ("density", "tau_max", "sample_every"):
         check_positive(f"imposed.{key}", sec[key])
     check_hydrodynamic_box("imposed", sec["N"], sec["density"])
+    # the ensemble mean of the imposed mode must stand out of its noise (three standard errors)
+    se = mode_noise(sec["N"])[FIELDS.index(sec["field"])] / math.sqrt(sec["seeds"])
+    if abs(sec["amplitude"]) < 3 * se:
+        need = math.ceil(sec["N"] * sec["seeds"] * (3 * se / abs(sec["amplitude"])) ** 2)
+        warnings.warn(f"imposed: amplitude = {abs(sec['amplitude']):g} of {sec['field']} is below three standard "
+                      f"errors ({3 * se:.3g}) of the mean of {sec['seeds']} runs of {sec['N']} disks: the mode cannot "
+                      f"be measured; raise N x seeds to >= {need}", HydrodynamicsWarning, stacklevel=2)
 
 
 def geometry(sec):

@@ -57,6 +57,16 @@ def particle_modes(positions, velocities, box, wavevectors, length_unit):
     return out
 
 
+SIGMA = np.array([1.0, 1 / np.sqrt(2), 1 / np.sqrt(2), 1.0])   # per-particle spread of each field in FIELDS
+
+
+def mode_noise(n_particles) -> np.ndarray:
+    """Standard deviation of one mode amplitude of each field in FIELDS from N particles in equilibrium,
+    ``2 sigma_f/sqrt(N)`` (the (2/N) sum of N independent terms of spread sigma_f; sigma_f = 1 for rho and
+    theta, 1/sqrt 2 for each velocity component in units v0)."""
+    return 2 * SIGMA / np.sqrt(n_particles)
+
+
 @lru_cache(maxsize=8)
 def _spectra(box, m_bytes):
     """One transform plan per box and set of modes (a trajectory samples the same modes every time)."""

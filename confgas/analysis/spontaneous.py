@@ -30,20 +30,20 @@ from . import compare_plots
 from .coarse import coarse_grain
 from .executor import Task, run_tasks
 from .md_data import read_md, s_of_tau
-from .modes import FIELDS
+from .modes import FIELDS, mode_noise
 from .pde_data import pde_options, read_modes, resample
 from .tasks import md_task
 
 DEFAULTS = dict(N=2000, density=0.05, seed=1, tau_max=150.0, sample_every=0.5, tau_start=10.0, harmonics=3,
                 snapshots=[],
                 pde=dict(grid=[64, 64], scheme="weno", solver="ssp-rk3-rkl2"))
-SIGMA = np.array([1.0, 1 / math.sqrt(2), 1 / math.sqrt(2), 1.0])   # per-particle spread of each field
 SEED_DELTA_STAR = 1e-4 / math.sqrt(2)   # Delta*(0) of the seed's MD (Sec. 4: Delta = 1e-4 v0(0)/sqrt 2)
 
 
 def noise_level(n_particles):
-    """Twice the single-mode noise 2 sigma_f/sqrt(N) of each field (module docstring)."""
-    return 2 * 2 * SIGMA / math.sqrt(n_particles)
+    """Twice the single-mode noise 2 sigma_f/sqrt(N) of each field (module docstring,
+    :func:`~confgas.analysis.modes.mode_noise`)."""
+    return 2 * mode_noise(n_particles)
 
 
 def first_departures(model, md, noise):

@@ -69,3 +69,19 @@ def test_delta_star0_must_be_below_d_far_for_a_pde(tmp_path):
     sc["initial"]["delta_star0"] = 2.0
     with pytest.raises(ValueError, match="delta_star0"):
         load_scene(sc)
+
+
+def test_an_amplitude_below_the_ensemble_noise_is_flagged():
+    import warnings as _w
+
+    from confgas.analysis import imposed
+    from confgas.params import HydrodynamicsWarning
+
+    base = dict(N=4000, seeds=1, field="w_perp")
+    # one run of 4000 disks: a w_perp mode fluctuates by 2 (1/sqrt 2)/sqrt(4000) = 0.022
+    with pytest.warns(HydrodynamicsWarning, match="cannot be measured"):
+        imposed.check({**base, "amplitude": 0.01})
+    with _w.catch_warnings():
+        _w.simplefilter("error", HydrodynamicsWarning)
+        imposed.check({**base, "amplitude": 0.1})              # 4.5 standard errors: measurable
+        imposed.check({**base, "amplitude": 0.05, "seeds": 16})   # the packaged compare_imposed
