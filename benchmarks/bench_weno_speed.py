@@ -96,7 +96,7 @@ def worker(start, s_end):
     data, n, pde, state = _start(start)
     u, (dx, dy) = state.data.copy(), state.grid.discretization
     d_h, kd, out = pde.delta_h(0.0), pde.kernel_data, np.empty_like(state.data)
-    z = eq.reference_rate(d_h, kd)
+    z = pde.reference.rates(0.0)[1] if hasattr(pde.reference, "rates") else eq.reference_rate(d_h, kd)
     work = (weno.work_array(n, n),) if "work" in inspect.signature(weno.rhs.py_func).parameters else ()
     calls = {"rate (all parts)": (weno.rhs, (u, out, dx, dy, d_h, z, kd, *work, weno.ALL)),
              "rate (Euler part)": (weno.rhs, (u, out, dx, dy, d_h, z, kd, *work, weno.EULER)),

@@ -26,10 +26,10 @@ import math
 import numpy as np
 from numba import njit
 
-from ..theory import lookup
+from ..theory import enskog, lookup
 
 FIELDS = ("n", "m_x", "m_y", "e")          # conservative state, in this order
-N_COEF = 5                                  # visc, cond, dufour, sink, zeta1 (see transport.py)
+N_COEF = 7                                  # visc, cond, dufour, sink, zeta1, pressure, bulk (transport.py)
 
 # status codes of the kernels (first bad cell is reported alongside)
 OK = 0
@@ -37,11 +37,13 @@ BAD_DENSITY = 1
 BAD_TEMPERATURE = 2
 NOT_FINITE = 3
 OUT_OF_TABLE = 4
+TOO_DENSE = 5
 CAUSES = {
     BAD_DENSITY: "density n/n_H <= 0",
     BAD_TEMPERATURE: "temperature T/T_H <= 0",
     NOT_FINITE: "non-finite field value (NaN or inf)",
     OUT_OF_TABLE: "local Delta* outside the transport table",
+    TOO_DENSE: "local packing fraction beyond the Enskog gas (phi > PHI_MAX of confgas.theory.enskog)",
 }
 
 
@@ -76,22 +78,23 @@ def primitives(u, prim):
 
 
 @njit(cache=True)
-def flux(a, n, wx, wy, t, visc, cond, duf, dwxx, dwxy, dwyx, dwyy, dta, dna):
+def flux(a, n, wx, wy, t, pres, visc, bulk, cond, duf, dwxx, dwxy, dwyx, dwyy, dta, dna):
     """Fluxes of (N, M_x, M_y, E) through a face with normal along axis ``a`` (0: x, 1: y).
 
-    ``dwxy`` = d omega_x/dy etc.; ``dta``, ``dna`` are the derivatives of T~ and N along ``a``.
+    ``pres`` = p* = p/(n T) (1 dilute), ``bulk`` = sqrt(T~) gamma* (0 dilute); ``dwxy`` = d omega_x/dy etc.;
+    ``dta``, ``dna`` are the derivatives of T~ and N along ``a``.
     """
     div = dwxx + dwyy
-    p = 0.5 * n * t
+    p = 0.5 * n * t * pres
     if a == 0:
         wa = wx
-        pax = p - visc * (2 * dwxx - div)
+        pax = p - visc * (2 * dwxx - div) - bulk * div
         pay = -visc * (dwxy + dwyx)
     else:
         wa = wy
         pax = -visc * (dwxy + dwyx)
-        pay = p - visc * (2 * dwyy - div)
-    e = p + 0.5 * n * (wx * wx + wy * wy)
+        pay = p - visc * (2 * dwyy - div) - bulk * div
+    e = 0.5 * n * t + 0.5 * n * (wx * wx + wy * wy)    # E: the internal energy is kinetic, N T~/2, at any density
     fn = n * wa
     fmx = fn * wx + pax
     fmy = fn * wy + pay
@@ -111,12 +114,18 @@ def add_sources(u, coef, div_w, zeta_h, out):
             out[3, i, j] += zeta_h * u[3, i, j] - coef[3, i, j] - coef[4, i, j] * div_w[i, j]
 
 
-@njit(cache=True)
-def reference_rate(d_h, kd):
-    """zeta*_H = zeta*(Delta*_H, a2(Delta*_H)); NaN outside the table."""
-    c = np.empty(lookup.N_COEFF)
-    status = lookup.coefficients(kd[0], kd[1], kd[2], kd[3], kd[4], kd[5], d_h, c)
-    return c[2] if status == lookup.OK else math.nan
+def local_coefficients_reference(table, n, d):
+    """The transport coefficients of ``table`` in cells of density ``n`` = N and local Delta* = ``d`` (arrays), as a
+    dict of arrays (the :class:`~confgas.theory.Coefficients` fields): the dilute table at Delta* = d, or the
+    Enskog coefficients at the local density ``n table.density`` (docs/enskog.md).  Plain numpy, for tests."""
+    if table.density == 0:
+        return vars(table(d))
+    f, shape = table.factors, d.shape
+    cv = enskog.CONTACT_VALUES[f.contact]
+    phi = f.phi * np.ravel(n)
+    y, _ = lookup.normal_solutions_many(*table.kernel_data, np.ascontiguousarray(np.ravel(d)))
+    local = enskog.DensityFactors(f.density * np.ravel(n), phi, cv.chi(phi), cv.dlog(phi), f.contact)
+    return {k: np.reshape(v, shape) for k, v in enskog.coefficients(table.alpha, np.ravel(d), y.T, local).items()}
 
 
 def rhs_reference(u, grad, d_h, table):
@@ -128,18 +137,19 @@ def rhs_reference(u, grad, d_h, table):
             ``grad(Fx)[0] + grad(Fy)[1]`` (so the check is of the physics, with any consistent
             derivative, e.g. spectral).
         d_h: Delta*_H at this time.
-        table: :class:`confgas.theory.TransportTable`.
+        table: :class:`confgas.theory.TransportTable` (dilute, or Enskog: docs/enskog.md).
     """
     n = u[0]
     wx, wy = u[1] / n, u[2] / n
     t = 2 * u[3] / n - wx ** 2 - wy ** 2
-    c = table(d_h / np.sqrt(t))
+    c = local_coefficients_reference(table, n, d_h / np.sqrt(t))
     zeta_h = float(table(d_h).zeta)
-    visc = np.sqrt(t) * c.eta
+    visc, bulk = np.sqrt(t) * c["eta"], np.sqrt(t) * c["bulk_viscosity"]
     (dwxx, dwxy), (dwyx, dwyy) = grad(wx), grad(wy)
     div = dwxx + dwyy
-    tau = [[visc * (2 * dwxx - div), visc * (dwxy + dwyx)], [visc * (dwxy + dwyx), visc * (2 * dwyy - div)]]
-    p = n * t / 2
+    tau = [[visc * (2 * dwxx - div) + bulk * div, visc * (dwxy + dwyx)],
+           [visc * (dwxy + dwyx), visc * (2 * dwyy - div) + bulk * div]]
+    p = n * t * c["pressure"] / 2
     w = [wx, wy]
     dt, dn = grad(t), grad(n)
     e = u[3]
@@ -148,7 +158,7 @@ def rhs_reference(u, grad, d_h, table):
     for b in range(2):
         out[1 + b] = -sum(grad(n * w[a] * w[b] + p * (a == b) - tau[a][b])[a] for a in range(2)) + zeta_h / 2 * u[1 + b]
     q = [(e + p) * w[a] - tau[a][0] * wx - tau[a][1] * wy
-         - 0.5 * np.sqrt(t) * c.kappa * dt[a] - 0.5 * t ** 1.5 * c.mu / n * dn[a] for a in range(2)]
-    out[3] = (-(grad(q[0])[0] + grad(q[1])[1]) - (n * np.sqrt(t) * c.zeta + c.zeta1 * div) * n * t / 2
+         - 0.5 * np.sqrt(t) * c["kappa"] * dt[a] - 0.5 * t ** 1.5 * c["mu"] / n * dn[a] for a in range(2)]
+    out[3] = (-(grad(q[0])[0] + grad(q[1])[1]) - (n * np.sqrt(t) * c["zeta"] + c["zeta1"] * div) * n * t / 2
               + zeta_h * e)
     return out

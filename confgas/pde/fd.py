@@ -84,7 +84,7 @@ def _face_flux(prim, coef, a, i, j, dx, dy):
 
     dwxx, dwxy, dwyx, dwyy, dta, dna = face_derivatives(prim, a, i, j, dx, dy)
     n, wx, wy, t = mean(0), mean(1), mean(2), mean(3)
-    fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, 0.5 * (coef[0, i, j] + coef[0, k, l]),
+    fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, 1.0, 0.5 * (coef[0, i, j] + coef[0, k, l]), 0.0,
                                0.5 * (coef[1, i, j] + coef[1, k, l]), 0.5 * (coef[2, i, j] + coef[2, k, l]),
                                dwxx, dwxy, dwyx, dwyy, dta, dna)
     # Rhie–Chow: the extra mass flux n (omega_f - mean omega), carrying its momentum and energy

@@ -74,7 +74,7 @@ def limited_slopes(prim, slopes):
 @njit(cache=True)
 def _euler(a, n, wx, wy, t):
     """Euler flux along axis ``a``, conservative state and max signal speed of a primitive state."""
-    fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     wa = wx if a == 0 else wy
     return fn, fmx, fmy, fe, n, n * wx, n * wy, 0.5 * n * (t + wx * wx + wy * wy), abs(wa) + math.sqrt(t)
 
@@ -107,7 +107,7 @@ def _face_flux(prim, slopes, coef, a, i, j, dx, dy):
     fn, fmx, fmy, fe = rusanov(a, left(0), left(1), left(2), left(3), right(0), right(1), right(2), right(3))
     dwxx, dwxy, dwyx, dwyy, dta, dna = fd.face_derivatives(prim, a, i, j, dx, dy)
     # dissipative part: eq.flux at N = T~ = 0 keeps only the stress, heat and Dufour terms
-    _, gmx, gmy, ge = eq.flux(a, 0.0, mean(1, prim), mean(2, prim), 0.0, mean(0, coef), mean(1, coef),
+    _, gmx, gmy, ge = eq.flux(a, 0.0, mean(1, prim), mean(2, prim), 0.0, 1.0, mean(0, coef), 0.0, mean(1, coef),
                               mean(2, coef), dwxx, dwxy, dwyx, dwyy, dta, dna)
     return fn, fmx + gmx, fmy + gmy, fe + ge
 

@@ -28,9 +28,10 @@ exactly when the scheme is stable whatever the grid:
 
 So ``L0`` takes, instead of eta*_H and kappa*_H, ``eta0 = max(nu_max/r_max, nu_min)`` from the
 range [nu_min, nu_max] of the kinematic viscosity visc/N of the state at the start of the step
-(:func:`confgas.pde.transport.diffusivities`), and likewise kappa0 from the heat diffusivity
-2 cond/N, with ``r_max`` per tableau (:attr:`Tableau.r_max`: 1.5 for ARS(4,4,3), margin for the
-growth of nu within a step; 1.15 and 1.1 for ext4 and ext5; 1.1 for ARK4, 1 for ARK3): all cells
+(:meth:`confgas.pde.transport.LocalTransport.diffusivities`), and likewise kappa0 from the heat
+diffusivity 2 cond/N (and the longitudinal eta0 + gamma0 from (visc + bulk)/N, docs/enskog.md), with
+``r_max`` per tableau (:attr:`Tableau.r_max`: 1.5 for ARS(4,4,3), margin for the growth of nu within a
+step; 1.15 and 1.1 for ext4 and ext5; 1.1 for ARK4, 1 for ARK3): all cells
 then have r <= r_max, and a uniform state keeps L0 the exact linearisation.  ARS(4,4,3) and the
 extrapolations are so unconditionally stable however the coefficients vary; the ARK pairs stay
 stable for the large z of fine grids only while nu_max/nu_min stays close to 1 (smooth, nearly
@@ -87,8 +88,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-
-from . import transport
 
 SOLVER_NAME = "confgas-imex"   # py-pde registry name (unique to this package)
 DEFAULT_TABLEAU = "ext5"       # unconditionally stable with the bounded L0, the fastest at 32^2-512^2 (docstring)
@@ -246,12 +245,15 @@ def longitudinal_block(gk, lap, pc, c, a):
     pressure-coupling term ``pc (rho + theta)/2`` in d rho/ds (zero if spectral,
     :func:`confgas.pde.fd.symbols`) and a density diffusion ``d_rho lap min(1, |lap|/K_RHO^2) rho``
     (not in the equations: the stepper's stabilisation, module docstring); ``c`` = (zeta, eta,
-    kappa, mu, zeta1, psi, d_rho).  The transverse w_T = e_perp.w decouples with rate zeta/2 + eta lap."""
+    kappa, mu, zeta1, psi, d_rho, U_x, U_y, gamma, C_n, C_T, p*, (1 + beta) zeta), the last five those of the
+    Enskog gas (docs/enskog.md#linear-equations; 0, 1, 1, 1, zeta dilute).  The transverse w_T = e_perp.w
+    decouples with rate zeta/2 + eta lap."""
     z, eta, kap, mu, z1, psi, d_rho = c[0], c[1], c[2], c[3], c[4], c[5], c[6]
+    gamma, c_n, c_t, pres, z_rho = c[9], c[10], c[11], c[12], c[13]
     ig = 1j * gk
     a[0, 0], a[0, 1], a[0, 2] = 0.5 * pc + d_rho * lap * min(1.0, -lap / K_RHO ** 2), -ig, 0.5 * pc
-    a[1, 0], a[1, 1], a[1, 2] = -0.5 * ig, 0.5 * z + eta * lap, -0.5 * ig
-    a[2, 0], a[2, 1], a[2, 2] = mu * lap - z, -(1 + z1) * ig, kap * lap - psi
+    a[1, 0], a[1, 1], a[1, 2] = -0.5 * ig * c_n, 0.5 * z + (eta + gamma) * lap, -0.5 * ig * c_t
+    a[2, 0], a[2, 1], a[2, 2] = mu * lap - z_rho, -(pres + z1) * ig, kap * lap - psi
 
 
 @njit(cache=True)
@@ -324,18 +326,22 @@ def combine(x0, base, h, w_ex, w_im, fe, fi, n, out):
 
 
 def operator_rates(pde, s, bounds=None, r_max=1.0, density_diffusion=False, frame=(0.0, 0.0)):
-    """Coefficients (zeta, eta0, kappa0, mu, zeta1, psi, d_rho, U_x, U_y) of L0 at Delta*_H(s),
-    the exact linearisation about rest (d_rho = 0, U = 0) by default; with ``bounds`` = (nu_min,
-    nu_max, chi_min, chi_max) of the state's kinematic viscosity and heat diffusivity,
-    ``eta0 = max(nu_max/r_max, nu_min)`` and likewise kappa0, with ``density_diffusion``
-    d_rho = kappa0, and ``frame`` the velocity U of the frame (module docstring)."""
+    """Coefficients (zeta, eta0, kappa0, mu, zeta1, psi, d_rho, U_x, U_y, gamma0, C_n, C_T, p*, (1 + beta) zeta)
+    of L0 at Delta*_H(s) (:func:`longitudinal_block`), the exact linearisation about rest (d_rho = 0, U = 0) by
+    default; with ``bounds`` = (nu_min, nu_max, chi_min, chi_max, lam_min, lam_max) of the state's kinematic
+    viscosity, heat diffusivity and longitudinal viscosity
+    (:meth:`~confgas.pde.transport.LocalTransport.diffusivities`), ``eta0 = max(nu_max/r_max, nu_min)``,
+    likewise kappa0 and the longitudinal ``eta0 + gamma0``; with
+    ``density_diffusion`` d_rho = kappa0, and ``frame`` the velocity U of the frame (module docstring)."""
     r = pde.homogeneous_rates(s)
-    eta, kappa = r["eta"], r["kappa"]
+    eta, kappa, gamma = r["eta"], r["kappa"], r["bulk_viscosity"]
     if bounds is not None:
-        nu_lo, nu_hi, chi_lo, chi_hi = bounds
+        nu_lo, nu_hi, chi_lo, chi_hi, lam_lo, lam_hi = bounds
         eta, kappa = max(nu_hi / r_max, nu_lo), max(chi_hi / r_max, chi_lo)
+        gamma = max(max(lam_hi / r_max, lam_lo) - eta, 0.0)
     d_rho = kappa if density_diffusion else 0.0
-    return np.array([r["zeta"], eta, kappa, r["mu"], r["zeta1"], r["psi"], d_rho, *frame])
+    return np.array([r["zeta"], eta, kappa, r["mu"], r["zeta1"], r["psi"], d_rho, *frame,
+                     gamma, r["c_n"], r["c_t"], r["pressure"], (1 + r["beta"]) * r["zeta"]])
 
 
 def frame_velocity(u):
@@ -374,7 +380,7 @@ class Stepper:
         if not pde.rate_hat(self.disc, u0, x0, t, rate0):
             pde.check(u0, t, self.grid)
             raise pde.stage_failure("at the start of a step")
-        bounds = transport.diffusivities(u0, pde.delta_h(t), pde.kernel_data)
+        bounds = self.disc.transport.diffusivities(u0, pde.delta_h(t))
         coef = operator_rates(pde, t, bounds, self.tab.r_max, self.tab.density_diffusion, frame_velocity(u0))
         self._start = (x0, u0, t, coef)
         self._first_rate(rate0)

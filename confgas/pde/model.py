@@ -30,7 +30,7 @@ from pde.pdes.base import PDEBase
 from ..errors import UnphysicalStateError
 from ..numba_cache import refresh
 from ..params import check_alpha, check_positive
-from ..theory import D_FAR, TransportTable, heating_tail, lookup
+from ..theory import D_FAR, TransportTable, enskog, heating_tail, lookup
 from . import equations as eq
 from . import fd, fluctuating, fv, imex, noise, reference, schemes, spectral, ssp, transport, weno  # noqa: F401
 from .modes import check_wavevector
@@ -38,9 +38,11 @@ from .reference import Reference, delta_h
 
 # the stale-cache guard (confgas.numba_cache), before any kernel loads from Numba's cache: every
 # kernel module is imported by now, and every solve goes through this module
-refresh([eq.primitives, transport.local_coefficients, fd.rhs, fv.rhs, spectral._nodal_fluxes,
-         imex.implicit_operator, reference._integrate, weno.rhs, weno.positive_euler_step, noise.stochastic_fluxes],
-        [Path(__file__).parent.parent / "theory" / f"{m}.py" for m in ("lookup", "closed_forms", "normal_solutions")])
+refresh([eq.primitives, transport.local_coefficients, transport.local_coefficients_dense, fd.rhs, fv.rhs,
+         spectral._nodal_fluxes, imex.implicit_operator, reference._integrate, weno.rhs, weno.positive_euler_step,
+         noise.stochastic_fluxes],
+        [Path(__file__).parent.parent / "theory" / f"{m}.py"
+         for m in ("lookup", "closed_forms", "normal_solutions", "enskog")])
 
 
 def make_grid(box, shape) -> CartesianGrid:
@@ -91,10 +93,15 @@ class ConfinedGasPDE(PDEBase):
         self.table = table or TransportTable(self.alpha, delta_range=(0.0, D_FAR))
         if self.table.alpha != self.alpha:
             raise ValueError(f"table.alpha = {self.table.alpha!r} must equal alpha = {self.alpha!r}")
-        if self.table.density > 0:   # the kernels carry the dilute pressure and coefficients only
-            raise ValueError(f"table.density = {self.table.density!r}: the nonlinear PDE is dilute (density = 0); "
-                             "the Enskog model is in the theory (linear_modes, homogeneous), docs/enskog.md")
+        if self.table.density > 0 and not self.scheme_class.dense:
+            dense = sorted(k for k, v in schemes.SCHEMES.items() if v.dense)
+            raise ValueError(f'table.density = {self.table.density!r}: scheme "{scheme}" is dilute only (density = 0); '
+                             f"the Enskog equations (docs/enskog.md) are in the scheme(s) {dense}")
+        if self.table.density > 0 and fluctuations is not None:
+            raise ValueError(f"table.density = {self.table.density!r}: the stochastic fluxes are those of the "
+                             "dilute gas; fluctuations need density = 0 (docs/fluctuations.md)")
         self.kernel_data = self.table.kernel_data
+        self.transport = transport.LocalTransport(self.table)
         self.d_max = float(self.kernel_data[0][lookup.D_MAX])   # largest tabulated Delta*
         self.reference = Reference(self.table, self.delta_star0)
         self.last_rhs_failure = None
@@ -106,18 +113,24 @@ class ConfinedGasPDE(PDEBase):
         return delta_h(self.reference.x, self.reference.r, self.reference.h, s)
 
     def homogeneous_rates(self, s: float) -> dict:
-        """The coefficients of (2.18)–(2.20) at Delta*_H(s) (for the linear operator)."""
-        c = np.empty(lookup.N_COEFF)
-        if lookup.coefficients(*self.kernel_data, self.delta_h(s), c) != lookup.OK:
-            c[:] = math.nan
-        return dict(zip(lookup.COEFF_FIELDS, c))
+        """The coefficients of (2.18)–(2.20) at Delta*_H(s) (for the linear operator; with an Enskog table those of
+        docs/enskog.md#linear-equations at the mean density): the fields of :class:`~confgas.theory.Coefficients`
+        and ``beta``; NaN outside the table."""
+        d_h = self.delta_h(s)
+        try:
+            c = vars(self.table(d_h)) if math.isfinite(d_h) else None
+        except ValueError:   # outside the table
+            c = None
+        if c is None:
+            c = {f: math.nan for f in vars(self.table(self.delta_star0))}
+        return {**c, "beta": self.table.factors.beta}
 
     # ---------------------------------------------------------------- discretisation
     def discretisation(self, grid) -> schemes.Discretisation:
         """The scheme's :class:`~confgas.pde.schemes.Discretisation` on ``grid`` (one per grid)."""
         key = (tuple(grid.shape), tuple(grid.discretization))
         if key not in self._discretisations:
-            self._discretisations[key] = self.scheme_class(grid, self.kernel_data)
+            self._discretisations[key] = self.scheme_class(grid, self.transport)
         return self._discretisations[key]
 
     def symbols(self, grid):
@@ -154,8 +167,8 @@ class ConfinedGasPDE(PDEBase):
     def _evaluate(self, evaluate, out, t, grid, u):
         """Run ``evaluate(d_h, zeta_h) -> (status, where)`` on the state ``u`` at time ``t``; on an unphysical stage
         keep the first cause in ``last_rhs_failure``, fill ``out`` with NaN and return False."""
-        d_h = delta_h(self.reference.x, self.reference.r, self.reference.h, t)
-        status, where = evaluate(d_h, eq.reference_rate(d_h, self.kernel_data)) if math.isfinite(d_h) else (-1, -1)
+        d_h, zeta_h = self.reference.rates(t)
+        status, where = evaluate(d_h, zeta_h) if math.isfinite(d_h) else (-1, -1)
         if status == eq.OK:
             return True
         if status != eq.NOT_FINITE or self.last_rhs_failure is None:   # keep the first cause
@@ -208,16 +221,23 @@ class ConfinedGasPDE(PDEBase):
         if status == eq.OK:
             d_h = self.delta_h(t)
             i = int(np.argmin(prim[3]))
+            densest = int(np.argmax(prim[0]))
             if not (math.isfinite(d_h) and d_h / math.sqrt(prim[3].flat[i]) <= self.d_max):
                 status, where = eq.OUT_OF_TABLE, i
+            elif not self.transport.phi_h * prim[0].flat[densest] <= enskog.PHI_MAX:
+                status, where = eq.TOO_DENSE, densest
         if status == eq.OK:
             self.last_accepted = (t, float(prim[3].flat[i]))
             return
         if status == eq.NOT_FINITE and self.last_rhs_failure is not None:
             raise self.stage_failure("it propagated into the accepted step")
-        cause = eq.CAUSES[status] if status != eq.OUT_OF_TABLE else \
-            self.table_limit_message(self.delta_h(t) / math.sqrt(prim[3].flat[where]), self.delta_h(t),
-                                     prim[0].flat[where], prim[0].max())
+        cause = eq.CAUSES[status]
+        if status == eq.OUT_OF_TABLE:
+            cause = self.table_limit_message(self.delta_h(t) / math.sqrt(prim[3].flat[where]), self.delta_h(t),
+                                             prim[0].flat[where], prim[0].max())
+        elif status == eq.TOO_DENSE:
+            cause += (f": phi = {self.transport.phi_h * prim[0].flat[where]:.4g} (n/n_H = {prim[0].flat[where]:.4g}) "
+                      f"> {enskog.PHI_MAX}; the cluster is no longer an Enskog gas")
         raise UnphysicalStateError(cause, time=t, where=self.describe_cell(grid, where))
 
     @staticmethod

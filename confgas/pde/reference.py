@@ -1,8 +1,9 @@
 """The homogeneous reference state Delta*_H(s) that the scaled PDE fields are measured against.
 
 The fields are scaled by the time-dependent homogeneous state (seed (2.12)–(2.16)), so the PDE
-needs Delta*_H(s), which obeys ``d ln Delta*_H/ds = zeta*(Delta*_H, a2(Delta*_H))/2``
-(docs/theory.md#homogeneous-state), and
+needs Delta*_H(s), which obeys ``d ln Delta*_H/ds = chi zeta*(Delta*_H, a2(Delta*_H))/2``
+(docs/theory.md#homogeneous-state; chi = 1 dilute, the contact value of the mean density in Enskog's gas,
+docs/enskog.md#homogeneous-state), and
 ``T_H(s)/T_H(0) = (Delta*_H(0)/Delta*_H(s))^2``.  The ODE is independent of the fields, so it is
 integrated once (classical RK4 in ``ln Delta*`` on a uniform grid of step ``H_REF``, with the same
 table lookups the PDE uses) and evaluated by cubic Hermite interpolation with the exact slopes.
@@ -28,25 +29,25 @@ H_REF = 5e-3   # RK4 step in s; local error ~ (H_REF * rate)^5, rates |zeta*/2| 
 
 
 @njit(cache=True)
-def _log_rate(kd, x, work):
-    """d ln Delta*/ds = zeta*/2 at ln Delta* = x; NaN outside the table."""
-    status = lookup.coefficients(kd[0], kd[1], kd[2], kd[3], kd[4], kd[5], math.exp(x), work)
-    return 0.5 * work[2] if status == lookup.OK else math.nan
+def reference_rate(d_h, kd, chi):
+    """zeta*_H = chi zeta*(Delta*_H, a2(Delta*_H)), the cooling rate of the reference; NaN outside the table."""
+    c = np.empty(lookup.N_COEFF)
+    status = lookup.coefficients(kd[0], kd[1], kd[2], kd[3], kd[4], kd[5], d_h, c)
+    return chi * c[2] if status == lookup.OK else math.nan
 
 
 @njit(cache=True)
-def _integrate(kd, x0, h, n, x, r):
-    """RK4 for x = ln Delta*_H on the grid s_i = i h; fills x[:n] and the rates r[:n]."""
-    work = np.empty(lookup.N_COEFF)
+def _integrate(kd, chi, x0, h, n, x, r):
+    """RK4 for x = ln Delta*_H on the grid s_i = i h (d x/ds = zeta*_H/2); fills x[:n] and the rates r[:n]."""
     x[0] = x0
-    r[0] = _log_rate(kd, x0, work)
+    r[0] = 0.5 * reference_rate(math.exp(x0), kd, chi)
     for i in range(n - 1):
         k1 = r[i]
-        k2 = _log_rate(kd, x[i] + 0.5 * h * k1, work)
-        k3 = _log_rate(kd, x[i] + 0.5 * h * k2, work)
-        k4 = _log_rate(kd, x[i] + h * k3, work)
+        k2 = 0.5 * reference_rate(math.exp(x[i] + 0.5 * h * k1), kd, chi)
+        k3 = 0.5 * reference_rate(math.exp(x[i] + 0.5 * h * k2), kd, chi)
+        k4 = 0.5 * reference_rate(math.exp(x[i] + h * k3), kd, chi)
         x[i + 1] = x[i] + h * (k1 + 2 * k2 + 2 * k3 + k4) / 6
-        r[i + 1] = _log_rate(kd, x[i + 1], work)
+        r[i + 1] = 0.5 * reference_rate(math.exp(x[i + 1]), kd, chi)
 
 
 @njit(cache=True)
@@ -89,7 +90,7 @@ class Reference:
         if n <= len(self.x):
             return
         x, r = np.empty(n), np.empty(n)
-        _integrate(self.table.kernel_data, math.log(self.delta_star0), self.h, n, x, r)
+        _integrate(self.table.kernel_data, self.table.factors.chi, math.log(self.delta_star0), self.h, n, x, r)
         bad = np.flatnonzero(~np.isfinite(r))
         if bad.size:
             raise UnphysicalStateError("the homogeneous reference Delta*_H left the transport table",
@@ -101,6 +102,11 @@ class Reference:
         s_arr = np.asarray(s, dtype=float)
         out = np.array([delta_h(self.x, self.r, self.h, v) for v in s_arr.ravel()]).reshape(s_arr.shape)
         return float(out) if out.ndim == 0 else out
+
+    def rates(self, s):
+        """(Delta*_H, zeta*_H) at the time ``s`` (float): what every right-hand side is evaluated with."""
+        d_h = delta_h(self.x, self.r, self.h, s)
+        return d_h, reference_rate(d_h, self.table.kernel_data, self.table.factors.chi)
 
     def temperature_ratio(self, s):
         """T_H(s)/T_H(0) = (Delta*_H(0)/Delta*_H(s))^2 (docs/theory.md#homogeneous-state)."""

@@ -1,10 +1,12 @@
 """Spatial discretisations of the reduced equations: a registry of :class:`Discretisation` classes.
 
-A discretisation is built for one periodic grid and the table's ``kernel_data``; it evaluates
+A discretisation is built for one periodic grid and the table's per-cell coefficients
+(:class:`~confgas.pde.transport.LocalTransport`); it evaluates
 du/ds in physical space (:meth:`~Discretisation.rate`, for py-pde's explicit solvers) and as a
 spectrum (:meth:`~Discretisation.rate_hat`, for the Fourier-space IMEX solver), and declares
 what it supports: ``linearised`` (it has Fourier symbols, so the IMEX solver can treat its
-linearisation implicitly) and ``band_limited`` (it evolves only the modes of ``mask``).
+linearisation implicitly), ``band_limited`` (it evolves only the modes of ``mask``), ``fluctuating`` (it has
+stochastic fluxes) and ``dense`` (it carries the Enskog pressure and bulk viscosity, docs/enskog.md).
 Register a new one with ``@register`` on its class (see :mod:`.spectral`, :mod:`.fd`, :mod:`.fv`).
 """
 
@@ -77,7 +79,7 @@ class Discretisation:
 
     Args:
         grid: the periodic :class:`pde.CartesianGrid`.
-        kernel_data: the transport table's ``kernel_data``.
+        transport: the table's :class:`~confgas.pde.transport.LocalTransport`.
         workers: threads of the Fourier transforms (default :data:`WORKERS`).
     """
 
@@ -85,14 +87,20 @@ class Discretisation:
     linearised = True      # has Fourier symbols (IMEX-capable)
     band_limited = False   # evolves only the modes of ``mask``
     fluctuating = False    # has stochastic fluxes (:meth:`stochastic_increment_hat`)
+    dense = False          # takes an Enskog table (finite density); else dilute only
 
-    def __init__(self, grid, kernel_data, workers=WORKERS):
+    def __init__(self, grid, transport, workers=WORKERS):
         self.grid = grid
-        self.kd = kernel_data
+        self.transport = transport
         self.shape = nx, ny = tuple(grid.shape)
         self.workers = int(workers)
         self.e0 = 0.5 * nx * ny            # spectrum of E_H = 1/2 at k = 0
         self.mask = np.ones((nx, ny // 2 + 1))
+
+    @property
+    def kd(self):
+        """The table's ``kernel_data`` (what the compiled dilute kernels take)."""
+        return self.transport.kd
 
     # ------------------------------------------------------------- transforms
     @functools.cached_property

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from . import equations as eq
-from . import noise, transport
+from . import noise
 from .schemes import WORKERS, Discretisation, register
 
 
@@ -75,12 +75,12 @@ def _nodal_fluxes(prim, grad, coef, flux):
     for i in range(nx):
         for j in range(ny):
             n, wx, wy, t = prim[0, i, j], prim[1, i, j], prim[2, i, j], prim[3, i, j]
-            visc, cond, duf = coef[0, i, j], coef[1, i, j], coef[2, i, j]
+            visc, cond, duf, pres, bulk = coef[0, i, j], coef[1, i, j], coef[2, i, j], coef[5, i, j], coef[6, i, j]
             dwxx, dwxy = grad[0, 1, i, j], grad[1, 1, i, j]
             dwyx, dwyy = grad[0, 2, i, j], grad[1, 2, i, j]
-            _, pxx, pxy, qx = eq.flux(0, n, wx, wy, t, visc, cond, duf, dwxx, dwxy, dwyx, dwyy,
+            _, pxx, pxy, qx = eq.flux(0, n, wx, wy, t, pres, visc, bulk, cond, duf, dwxx, dwxy, dwyx, dwyy,
                                       grad[0, 3, i, j], grad[0, 0, i, j])
-            _, _, pyy, qy = eq.flux(1, n, wx, wy, t, visc, cond, duf, dwxx, dwxy, dwyx, dwyy,
+            _, _, pyy, qy = eq.flux(1, n, wx, wy, t, pres, visc, bulk, cond, duf, dwxx, dwxy, dwyx, dwyy,
                                     grad[1, 3, i, j], grad[1, 0, i, j])
             flux[0, i, j], flux[1, i, j], flux[2, i, j] = pxx, pxy, pyy
             flux[3, i, j], flux[4, i, j] = qx, qy
@@ -114,9 +114,10 @@ class Spectral(Discretisation):
     name = "spectral"
     band_limited = True
     fluctuating = True
+    dense = True
 
-    def __init__(self, grid, kernel_data, workers=WORKERS):
-        super().__init__(grid, kernel_data, workers)
+    def __init__(self, grid, transport, workers=WORKERS):
+        super().__init__(grid, transport, workers)
         nx, ny = self.shape
         self._gx, self._gy, self._lap = symbols(grid)
         self.ikx, self.iky = np.ascontiguousarray(self._gx[:, 0]), np.ascontiguousarray(self._gy[0, :])
@@ -135,7 +136,7 @@ class Spectral(Discretisation):
         status, where = eq.primitives(u, self._prim)
         if status != eq.OK:
             return status, where
-        return transport.local_coefficients(self._prim, d_h, self.kd, self._coef)
+        return self.transport.fill(self._prim, d_h, self._coef)
 
     def rate_hat(self, u, du_hat, d_h, zeta_h, out_hat):
         """Fill ``out_hat`` with the spectrum of du/ds from the state ``u`` and the spectrum

@@ -122,9 +122,6 @@ class _SSPSolver:
         half, saved = np.empty_like(state.data), np.empty_like(state.data)
         parts = weno.EULER if self.split else weno.ALL
 
-        def reference(t):
-            d_h = pde.delta_h(t)
-            return d_h, eq.reference_rate(d_h, pde.kernel_data)
 
         def fail(status, where, t, u):
             """The error of a stage whose input ``u`` is unphysical: :meth:`ConfinedGasPDE.check
@@ -141,12 +138,12 @@ class _SSPSolver:
             current = u
             for a_u, a_q, b, save, c in stages:
                 status, where, step = disc.positive_euler_step(current, dt * fraction if dt > 0 else dt,
-                                                               *reference(t + c * max(dt, 0.0)), stage, parts)
+                                                               *pde.reference.rates(t + c * max(dt, 0.0)), stage, parts)
                 if status == eq.OK and dt < 0:              # the first stage set the step
                     dt = step / fraction
                     if dt > dt_max:                         # the last step of the interval
                         dt = dt_max
-                        status, where, _ = disc.positive_euler_step(current, dt * fraction, *reference(t),
+                        status, where, _ = disc.positive_euler_step(current, dt * fraction, *pde.reference.rates(t),
                                                                     stage, parts)
                 if status != eq.OK:
                     return status, where, t + c * max(dt, 0.0), current, (dt if dt > 0 else step / fraction)
@@ -166,7 +163,7 @@ class _SSPSolver:
             step), P(tau) by SSP-RK3 steps of the limited dissipative Euler step instead
             (:func:`confgas.pde.weno.positive_euler_step` with DISSIPATIVE: positive for any step,
             stable below the forward-Euler limit)."""
-            status, where, _, diffusive = disc.step_bounds(u, *reference(t))
+            status, where, _, diffusive = disc.step_bounds(u, *pde.reference.rates(t))
             if status != eq.OK:
                 return status, where
             s = rkl.stages(tau, FE_DIFFUSION_NUMBER * diffusive)
@@ -180,7 +177,7 @@ class _SSPSolver:
             self.info["p_fallbacks"] += 1
             current, done = u.copy(), 0.0
             while tau - done > 1e-12 * tau:
-                status, where, _, diffusive = disc.step_bounds(current, *reference(t + done))
+                status, where, _, diffusive = disc.step_bounds(current, *pde.reference.rates(t + done))
                 if status != eq.OK:
                     return status, where
                 h = min(tau - done, FE_DIFFUSION_NUMBER * diffusive)
@@ -196,7 +193,7 @@ class _SSPSolver:
             previous step's P (``pending``) merged into this one's first (``dt < 0``: |dt| x the
             bound of H at ``u``); returns as :func:`ssp_step`."""
             if dt < 0.0:
-                status, where, bound, _ = disc.step_bounds(u, *reference(t))
+                status, where, bound, _ = disc.step_bounds(u, *pde.reference.rates(t))
                 if status != eq.OK:
                     return status, where, t, u, dt
                 dt = -dt * bound / SSP93[1]

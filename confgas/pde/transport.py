@@ -16,7 +16,14 @@ one division and five cubics, ~10 ns, against ~0.2 µs for a direct lookup (meas
 The prefactors are those of the reduced equations (docs/hydrodynamics.md):
 
     visc = sqrt(T~) eta*(D),   cond = sqrt(T~) kappa*(D)/2,   duf = T~^{3/2} mu*(D)/(2N),
-    sink = N^2 T~^{3/2} zeta*(D)/2,   z1c = zeta_1(D) N T~/2.
+    sink = N^2 T~^{3/2} zeta*(D)/2,   z1c = zeta_1(D) N T~/2,   pres = p*,   bulk = sqrt(T~) gamma*,
+
+with p* = 1 and gamma* = 0 in the dilute gas.  An Enskog table (docs/enskog.md) makes every coefficient a
+function of D and of the local packing fraction phi = phi_H N as well: there the cubics are of the
+density-independent pieces of :func:`confgas.theory.enskog.pieces` (17 functions of D), and per cell
+:func:`confgas.theory.enskog.combine` assembles them with the cell's contact value chi(phi) and
+beta = phi dln(chi)/dphi (:class:`LocalTransport` evaluates the closure, :func:`local_coefficients_dense`
+the rest).  zeta* there is the local chi zeta*, the cooling of a cell of density N.
 """
 
 import math
@@ -24,7 +31,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ..theory import lookup
+from ..theory import enskog, lookup
+from ..theory import normal_solutions as ns
 from . import equations as eq
 
 H_D = 2e-3        # largest node spacing in D (interpolation error O(H_D^4) where smooth)
@@ -32,8 +40,9 @@ RTOL = 2e-9       # intervals whose midpoint error exceeds RTOL x field scale ar
                   # (the table itself is accurate to 2.5e-9 of each field's scale, TransportTable)
 SCALE_FLOOR = 0.1  # field scale = max(|field| over the nodes, SCALE_FLOOR): zeta* vanishes at
                    # Delta*_st and zeta_1 at Delta* -> 0, where a relative error means nothing
-N_TRANSPORT = 5   # eta, kappa, mu, zeta, zeta1
+N_TRANSPORT = 5   # eta, kappa, mu, zeta, zeta1: the fields resampled from a dilute table
 FIELDS = (3, 4, 5, 2, 6)   # their indices in lookup.COEFF_FIELDS
+# an Enskog table resamples the enskog.N_PIECES functions of enskog.pieces instead
 # first-derivative weights (x 12 h) on five equispaced nodes, for the node at position p = 0..4
 _FD5 = np.array([[-25.0, 48.0, -36.0, 16.0, -3.0], [-3.0, -10.0, 18.0, -6.0, 1.0],
                  [1.0, -8.0, 0.0, 8.0, -1.0], [-1.0, 6.0, -18.0, 10.0, 3.0],
@@ -42,18 +51,34 @@ OK, OUT_OF_TABLE = eq.OK, eq.OUT_OF_TABLE
 
 
 @njit(cache=True)
+def _dense(kd):
+    """True for an Enskog table (eleven tabulated fields)."""
+    return kd[5].shape[1] > ns.N_FIELDS
+
+
+@njit(cache=True)
 def work_arrays(kd, n_refine):
     """(poly, direct) work arrays of :func:`resample`: the whole table range at spacing H_D, or
     ``n_refine`` intervals, whichever is more."""
     n = max(int(math.ceil(kd[0][lookup.D_MAX] / H_D)) + 8, n_refine)
-    return np.empty((n, N_TRANSPORT, 4)), np.empty(n, dtype=np.bool_)
+    return np.empty((n, enskog.N_PIECES if _dense(kd) else N_TRANSPORT, 4)), np.empty(n, dtype=np.bool_)
 
 
 @njit(cache=True)
 def _values(kd, d, c, out, row):
-    status = lookup.coefficients(kd[0], kd[1], kd[2], kd[3], kd[4], kd[5], d, c)
-    for f in range(N_TRANSPORT):
-        out[row, f] = c[FIELDS[f]]
+    """The resampled fields at Delta* = d into ``out[row]``: (eta, kappa, mu, zeta, zeta1) of a dilute table,
+    :func:`confgas.theory.enskog.pieces` of an Enskog one; ``c`` is work space of N_COEFF."""
+    if not _dense(kd):
+        status = lookup.coefficients(kd[0], kd[1], kd[2], kd[3], kd[4], kd[5], d, c)
+        for f in range(N_TRANSPORT):
+            out[row, f] = c[FIELDS[f]]
+        return status
+    y = np.empty(kd[5].shape[1])
+    status = lookup.normal_solution(kd[0], kd[1], kd[2], kd[3], kd[4], kd[5], d, y)
+    if status == lookup.OK:
+        q = enskog.pieces(kd[0][lookup.ALPHA], d, y)
+        for f in range(enskog.N_PIECES):
+            out[row, f] = q[f]
     return status
 
 
@@ -61,20 +86,21 @@ def _values(kd, d, c, out, row):
 def _fit(kd, lo, h, n, poly, direct):
     """Cubics on the n intervals of the grid lo + i h, and their midpoint check (:func:`resample`);
     returns (status, number of intervals marked ``direct``)."""
-    y = np.empty((n + 1, N_TRANSPORT))
-    mid = np.empty((1, N_TRANSPORT))
+    nf = poly.shape[1]
+    y = np.empty((n + 1, nf))
+    mid = np.empty((1, nf))
     c = np.empty(lookup.N_COEFF)
     for i in range(n + 1):
         if _values(kd, lo + i * h, c, y, i) != lookup.OK:
             return OUT_OF_TABLE, n
-    scale = np.full(N_TRANSPORT, SCALE_FLOOR)
+    scale = np.full(nf, SCALE_FLOOR)
     for i in range(n + 1):
-        for f in range(N_TRANSPORT):
+        for f in range(nf):
             scale[f] = max(scale[f], abs(y[i, f]))
-    slope = np.empty((n + 1, N_TRANSPORT))   # h dY/dD
+    slope = np.empty((n + 1, nf))   # h dY/dD
     for i in range(n + 1):
         s = min(max(i - 2, 0), n - 4)
-        for f in range(N_TRANSPORT):
+        for f in range(nf):
             acc = 0.0
             for q in range(5):
                 acc += _FD5[i - s, q] * y[s + q, f]
@@ -83,7 +109,7 @@ def _fit(kd, lo, h, n, poly, direct):
     for k in range(n):
         _values(kd, lo + (k + 0.5) * h, c, mid, 0)
         direct[k] = False
-        for f in range(N_TRANSPORT):
+        for f in range(nf):
             y0, y1, m0, m1 = y[k, f], y[k + 1, f], slope[k, f], slope[k + 1, f]
             poly[k, f, 0] = y0
             poly[k, f, 1] = m0
@@ -98,7 +124,7 @@ def _fit(kd, lo, h, n, poly, direct):
 
 @njit(cache=True)
 def resample(kd, d_lo, d_hi, poly, direct, n_refine):
-    """Cubics of (eta, kappa, mu, zeta, zeta1) on a uniform D grid covering [d_lo, d_hi].
+    """Cubics of the fields of :func:`_values` on a uniform D grid covering [d_lo, d_hi].
 
     Fills ``poly[k, f, :]`` (coefficients in t = (D - d0)/h - k) and ``direct[k]`` for the
     intervals k < n.  The spacing starts at <= H_D and is halved while more than two intervals
@@ -177,8 +203,8 @@ def d_range(prim, d_h):
 
 @njit(cache=True, error_model="numpy")
 def local_coefficients(prim, d_h, kd, coef):
-    """Fill ``coef[:, i, j]`` = (visc, cond, duf, sink, z1c) per cell; ``prim`` = (N, w_x, w_y, T~).
-    Returns ``(status, flat index of a bad cell)`` (OUT_OF_TABLE at the coldest cell if the
+    """Fill ``coef[:, i, j]`` = (visc, cond, duf, sink, z1c, 1, 0) per cell from a dilute table; ``prim`` = (N,
+    w_x, w_y, T~).  Returns ``(status, flat index of a bad cell)`` (OUT_OF_TABLE at the coldest cell if the
     cells' D range leaves the table)."""
     nx, ny = prim.shape[1], prim.shape[2]
     n_refine = max(64, nx * ny // 16)   # refinement costs at most ~1/8 table lookup per cell
@@ -191,23 +217,89 @@ def local_coefficients(prim, d_h, kd, coef):
         for j in range(ny):
             coef[0, i, j], coef[1, i, j], coef[2, i, j], coef[3, i, j], coef[4, i, j] = prefactors(
                 d_h, prim[0, i, j], prim[3, i, j], d0, inv_h, n, poly)
+            coef[5, i, j], coef[6, i, j] = 1.0, 0.0
     correct_direct(prim, d_h, kd, coef, d0, inv_h, n, direct)
     return OK, -1
 
 
+@njit(cache=True, error_model="numpy")
+def local_coefficients_dense(prim, d_h, kd, phi, chi, beta, coef):
+    """Fill ``coef[:, i, j]`` = (visc, cond, duf, sink, z1c, pres, bulk) per cell from an Enskog table, with the
+    cells' packing fraction ``phi``, contact value ``chi`` and ``beta = phi dln(chi)/dphi`` (module docstring);
+    returns as :func:`local_coefficients`."""
+    nx, ny = prim.shape[1], prim.shape[2]
+    n_refine = max(64, nx * ny // 16)
+    poly, direct = work_arrays(kd, n_refine)
+    d_lo, d_hi = d_range(prim, d_h)
+    status, d0, inv_h, n = resample(kd, d_lo, d_hi, poly, direct, n_refine)
+    if status != OK:
+        return status, int(np.argmin(prim[3]))
+    q = np.empty(enskog.N_PIECES)
+    work = np.empty((1, enskog.N_PIECES))
+    c = np.empty(lookup.N_COEFF)
+    for i in range(nx):
+        for j in range(ny):
+            n_cell, t_cell = prim[0, i, j], prim[3, i, j]
+            r, k, t = interval(d_h, t_cell, d0, inv_h, n)
+            if direct[k]:
+                _values(kd, d_h * r, c, work, 0)
+                for f in range(enskog.N_PIECES):
+                    q[f] = work[0, f]
+            else:
+                for f in range(enskog.N_PIECES):
+                    q[f] = poly[k, f, 0] + t * (poly[k, f, 1] + t * (poly[k, f, 2] + t * poly[k, f, 3]))
+            zeta, eta, kappa, mu, zeta1, pres, bulk, _, _ = enskog.combine(q, chi[i, j], beta[i, j], phi[i, j])
+            coef[0, i, j], coef[1, i, j], coef[2, i, j], coef[3, i, j], coef[4, i, j] = scaled(
+                n_cell, t_cell, r, eta, kappa, mu, zeta, zeta1)
+            coef[5, i, j], coef[6, i, j] = pres, t_cell * r * bulk
+    return OK, -1
+
+
 @njit(cache=True)
-def diffusivities(u, d_h, kd):
-    """(min, max) over the cells of the conservative state ``u`` of the kinematic viscosity
-    visc/N (of omega) and of the heat diffusivity 2 cond/N (of T~): ``(nu_min, nu_max, chi_min,
-    chi_max)``; NaN if ``u`` is unphysical."""
-    prim = np.empty((4, u.shape[1], u.shape[2]))
-    coef = np.empty((eq.N_COEF, u.shape[1], u.shape[2]))
-    if eq.primitives(u, prim)[0] != eq.OK or local_coefficients(prim, d_h, kd, coef)[0] != OK:
-        return math.nan, math.nan, math.nan, math.nan
-    nu_lo, nu_hi, chi_lo, chi_hi = math.inf, 0.0, math.inf, 0.0
-    for i in range(u.shape[1]):
-        for j in range(u.shape[2]):
+def diffusivity_bounds(prim, coef):
+    """(min, max) over the cells of the kinematic viscosity visc/N (of omega), of the heat diffusivity
+    2 cond/N (of T~) and of the longitudinal viscosity (visc + bulk)/N: ``(nu_min, nu_max, chi_min, chi_max,
+    lam_min, lam_max)``."""
+    nu_lo, nu_hi, chi_lo, chi_hi, lam_lo, lam_hi = math.inf, 0.0, math.inf, 0.0, math.inf, 0.0
+    for i in range(prim.shape[1]):
+        for j in range(prim.shape[2]):
             nu, chi = coef[0, i, j] / prim[0, i, j], 2.0 * coef[1, i, j] / prim[0, i, j]
+            lam = nu + coef[6, i, j] / prim[0, i, j]
             nu_lo, nu_hi = min(nu_lo, nu), max(nu_hi, nu)
             chi_lo, chi_hi = min(chi_lo, chi), max(chi_hi, chi)
-    return nu_lo, nu_hi, chi_lo, chi_hi
+            lam_lo, lam_hi = min(lam_lo, lam), max(lam_hi, lam)
+    return nu_lo, nu_hi, chi_lo, chi_hi, lam_lo, lam_hi
+
+
+class LocalTransport:
+    """The per-cell prefactors of one :class:`~confgas.theory.TransportTable` (module docstring): the dilute
+    table's, or an Enskog table's at the local packing fraction ``phi_H N`` with the table's closure.
+
+    Attributes:
+        kd: the table's ``kernel_data``.
+        phi_h: the packing fraction of the mean density (0 dilute).
+    """
+
+    def __init__(self, table):
+        self.kd = table.kernel_data
+        self.phi_h = table.factors.phi
+        self.closure = enskog.CONTACT_VALUES[table.factors.contact]
+
+    def fill(self, prim, d_h, coef):
+        """``coef`` (eq.N_COEF, nx, ny) of the primitive fields ``prim`` at Delta*_H = ``d_h``; returns ``(status,
+        flat index of a bad cell)``, status TOO_DENSE where phi_H N exceeds :data:`~confgas.theory.enskog.PHI_MAX`."""
+        if self.phi_h == 0.0:
+            return local_coefficients(prim, d_h, self.kd, coef)
+        phi = self.phi_h * prim[0]
+        densest = int(np.argmax(phi))
+        if not phi.flat[densest] <= enskog.PHI_MAX:
+            return eq.TOO_DENSE, densest
+        return local_coefficients_dense(prim, d_h, self.kd, phi, self.closure.chi(phi), self.closure.dlog(phi), coef)
+
+    def diffusivities(self, u, d_h):
+        """:func:`diffusivity_bounds` of the conservative state ``u``; NaN if ``u`` is unphysical."""
+        prim = np.empty((4, u.shape[1], u.shape[2]))
+        coef = np.empty((eq.N_COEF, u.shape[1], u.shape[2]))
+        if eq.primitives(u, prim)[0] != eq.OK or self.fill(prim, d_h, coef)[0] != OK:
+            return (math.nan,) * 6
+        return diffusivity_bounds(prim, coef)

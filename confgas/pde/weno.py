@@ -87,8 +87,10 @@ G = 3                # ghost layers of the padded work arrays (the widest reach:
 # slots of the work array (work_array), each padded to (nx + 2G, ny + 2G): the primitive fields, the
 # prefactors, d omega_f/dx_b (slot DW + 2 b + f), the face states at the lower and upper faces, the face
 # fluxes F and G, the state u, the Rusanov speeds per axis, r_a then dt/W_a per axis, r_S, sources, div omega
-P, C, DW, QM, QP, F, GF, U, S, CW, RS, SRC, DIV = 0, 4, 9, 13, 17, 21, 25, 29, 33, 35, 37, 38, 42
-N_SLOTS = 43
+P, C = 0, 4
+DW = C + eq.N_COEF
+QM, QP, F, GF, U, S, CW, RS, SRC, DIV = (DW + o for o in (4, 8, 12, 16, 20, 24, 26, 28, 29, 33))
+N_SLOTS = DIV + 1
 
 
 def work_array(nx, ny):
@@ -147,16 +149,16 @@ def hllc(a, nl, wxl, wyl, tl, nr, wxr, wyr, tr):
     cl, cr = math.sqrt(tl), math.sqrt(tr)
     sl, sr = min(ul - cl, ur - cr), max(ul + cl, ur + cr)
     if sl >= 0.0:
-        return eq.flux(a, nl, wxl, wyl, tl, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return eq.flux(a, nl, wxl, wyl, tl, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     if sr <= 0.0:
-        return eq.flux(a, nr, wxr, wyr, tr, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return eq.flux(a, nr, wxr, wyr, tr, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     pl, pr = 0.5 * nl * tl, 0.5 * nr * tr
     s_star = (pr - pl + nl * ul * (sl - ul) - nr * ur * (sr - ur)) / (nl * (sl - ul) - nr * (sr - ur))
     if s_star >= 0.0:
         s, n, wx, wy, t, un, p = sl, nl, wxl, wyl, tl, ul, pl
     else:
         s, n, wx, wy, t, un, p = sr, nr, wxr, wyr, tr, ur, pr
-    fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     e = p + 0.5 * n * (wx * wx + wy * wy)
     f = n * (s - un) / (s - s_star)
     smx, smy = (f * s_star, f * wy) if a == 0 else (f * wx, f * s_star)
@@ -244,7 +246,7 @@ def _dissipative_flux(p, c, dw, a, i, j, h):
         dwxx, dwyx, dwxy, dwyy = normal(1), normal(2), tx, ty
     else:
         dwxy, dwyy, dwxx, dwyx = normal(1), normal(2), tx, ty
-    return eq.flux(a, 0.0, value(p, 1), value(p, 2), 0.0, prefactor(0), prefactor(1), prefactor(2),
+    return eq.flux(a, 0.0, value(p, 1), value(p, 2), 0.0, 1.0, prefactor(0), 0.0, prefactor(1), prefactor(2),
                    dwxx, dwxy, dwyx, dwyy, normal(3), normal(0))[1:]
 
 
@@ -544,8 +546,8 @@ class WENO(Discretisation):
     name = "weno"
     linearised = False
 
-    def __init__(self, grid, kernel_data, **kwargs):
-        super().__init__(grid, kernel_data, **kwargs)
+    def __init__(self, grid, transport, **kwargs):
+        super().__init__(grid, transport, **kwargs)
         self.work = work_array(*self.shape)
 
     def rate(self, u, out, d_h, zeta_h):

@@ -21,6 +21,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numba.extending import register_jitable
 
 from ..params import check_range
 from . import closed_forms as cf
@@ -106,53 +107,50 @@ def density_factors(density, contact=DEFAULT_CONTACT) -> DensityFactors:
 
 
 # --- collisional integrals (docs/enskog.md#collisional-integrals), d = Delta* -------------------------
+@register_jitable
 def pressure(alpha, d, a2):
     """Collisional pressure, p* = p/(n T) = 1 + phi chi pressure(...)."""
     return (1 + alpha) + 2 * R * d * (1 - a2 / 16)
 
 
+@register_jitable
 def pressure_d(alpha, d, a2, p):
     """Total derivative of :func:`pressure` along the normal solution (da2/dDelta* = p)."""
     return 2 * R * (1 - a2 / 16 - d * p / 16)
 
 
-def pressure_n(alpha, d, a2, f):
-    """d(phi p*)/dphi at fixed T: the density derivative of the pressure, d p/dn = T pressure_n
-    (docs/enskog.md#linear-equations); ``f`` the :class:`DensityFactors`."""
-    return 1 + f.c1 * (2 + f.beta) * pressure(alpha, d, a2)
-
-
-def pressure_t(alpha, d, a2, p, f):
-    """p* + T dp*/dT at fixed n along the normal solution (Delta* ∝ T^(-1/2)): d p/dT = n pressure_t."""
-    return 1 + f.c1 * (pressure(alpha, d, a2) - d / 2 * pressure_d(alpha, d, a2, p))
-
-
 def structure_factor_zero(density, contact=DEFAULT_CONTACT):
     """S(k -> 0) = 1/(d(beta p)/dn) of elastic hard disks at ``density`` (the compressibility of the
     closure's equation of state; 0.853 at n = 0.05 with Henderson's chi)."""
-    return 1 / pressure_n(1.0, 0.0, 0.0, density_factors(density, contact))
+    f = density_factors(density, contact)
+    return 1 / combine(pieces(1.0, 0.0, np.zeros(ns.N_FIELDS + N_EXTRA)), f.chi, f.beta, f.phi)[7]
 
 
+@register_jitable
 def eta_source(alpha, d, a2):
     """Collisional source of the kinetic shear viscosity: its equation has 1/2 (1 + phi chi eta_source)."""
     return (1 + alpha) * (3 * alpha - 1) / 4 + R * (1 + 2 * alpha) * (1 - a2 / 16) * d + d**2
 
 
+@register_jitable
 def eta_transfer(alpha, d, a2):
     """Collisional transfer by the first-order distribution: eta* gains eta_k* phi chi eta_transfer."""
     return (1 + alpha) / 2 + R / 2 * d * (1 + 3 * a2 / 32)
 
 
+@register_jitable
 def bulk_viscosity(alpha, d, a2):
     """Bulk viscosity gamma* = phi^2 chi bulk_viscosity (units of eta*); eta* gains half of it."""
     return 2 / math.pi * (R * (1 + alpha) * (1 - a2 / 16) + d)
 
 
+@register_jitable
 def zeta_u(alpha, d, a2):
     """Collisional part of zeta_1 (the div u term of the cooling rate): phi chi zeta_u."""
     return -1.5 * (1 - alpha**2) + 4 * R * alpha * (1 - a2 / 16) * d + 2 * d**2
 
 
+@register_jitable
 def kappa_source(alpha, d, a2, p):
     """Collisional source of the kinetic heat conductivity: its equation has (1 + 2 a2 - D p/2) - phi chi
     kappa_source."""
@@ -164,6 +162,7 @@ def kappa_source(alpha, d, a2, p):
             - d**4 * R * p / 32)
 
 
+@register_jitable
 def mu_source(alpha, d, a2):
     """Collisional source of the kinetic mu: its equation has a2 - phi chi (1 + beta/2) mu_source."""
     return (0.75 * alpha * (1 - alpha**2) - a2 * (3 * alpha**3 / 8 + 11 * alpha / 8 + 1.75)
@@ -172,11 +171,13 @@ def mu_source(alpha, d, a2):
             + d**3 * R * (a2 / 8 - 2))
 
 
+@register_jitable
 def kappa_gradient(alpha, d, a2, p):
     """Collisional heat conductivity from the temperature gradient across a contact: phi^2 chi kappa_gradient."""
     return 2 / math.pi * (R * (1 + alpha) * (1 + 7 * a2 / 16) + d * (1 - R * (1 + alpha) * p / 8))
 
 
+@register_jitable
 def kappa_transfer(alpha, d, a2):
     """Collisional transfer of heat by the first-order distribution: kappa*, mu* gain phi chi kappa_transfer
     times their kinetic parts."""
@@ -251,23 +252,50 @@ class EnskogNormalSolution:
         return np.concatenate([base, y[self.base_size:]])
 
 
+PIECES = ("eta", "eta_b", "eta_transfer", "bulk_viscosity", "kappa", "kappa_b", "kappa_transfer", "kappa_gradient",
+          "mu", "mu_1", "mu_2", "mu_3", "zeta", "zeta1", "zeta_u", "pressure", "pressure_t")
+N_PIECES = len(PIECES)
+COMBINED = ("zeta", "eta", "kappa", "mu", "zeta1", "pressure", "bulk_viscosity", "c_n", "c_t")
+
+
+@register_jitable
+def pieces(alpha, d, y):
+    """The functions of Delta* = ``d`` alone that the coefficients are made of (:data:`PIECES`), from the eleven
+    fields ``y`` (indexed along the first axis) of :meth:`EnskogNormalSolution.project`: the dilute normal
+    solutions, the basis fields, the collisional integrals, the dilute ``zeta*`` and ``zeta_1``, and
+    ``pressure - (D/2) d pressure/dD`` (for ``C_T``).  Plain arithmetic: numpy arrays, floats, Numba kernels."""
+    a2, p = y[0], y[1]
+    pr = pressure(alpha, d, a2)
+    return (y[2], y[6], eta_transfer(alpha, d, a2), bulk_viscosity(alpha, d, a2),
+            y[3], y[7], kappa_transfer(alpha, d, a2), kappa_gradient(alpha, d, a2, p),
+            y[4], y[8], y[9], y[10],
+            cf.zeta(alpha, d, a2), cf.z_coef(alpha, d, a2) * y[5], zeta_u(alpha, d, a2),
+            pr, pr - d / 2 * pressure_d(alpha, d, a2, p))
+
+
+@register_jitable
+def combine(q, chi, beta, phi):
+    """The Enskog coefficients (:data:`COMBINED`) from the :func:`pieces` ``q`` at contact value ``chi``,
+    ``beta = phi dln(chi)/dphi`` and packing fraction ``phi`` (docs/enskog.md#navier-stokes-coefficients):
+    ``zeta0* = chi zeta*``, eta*, kappa*, mu*, zeta_1, ``p* = p/(n T)``, the bulk viscosity gamma*, and the
+    pressure derivatives ``C_n = d(phi p*)/dphi``, ``C_T = p* + T dp*/dT`` (docs/enskog.md#linear-equations)."""
+    c1 = phi * chi
+    c2 = phi * c1
+    transfer = 1 + c1 * q[6]
+    eta = (q[0] + c1 * q[1]) / chi * (1 + c1 * q[2]) + c2 * q[3] / 2
+    kappa = (q[4] + c1 * q[5]) / chi * transfer + c2 * q[7]
+    mu = (q[8] + beta * q[9] + c1 * (1 + beta) * q[10] + c1 * (1 + beta / 2) * q[11]) / chi * transfer
+    return (chi * q[12], eta, kappa, mu, q[13] + c1 * q[14], 1 + c1 * q[15], c2 * q[3],
+            1 + c1 * (2 + beta) * q[15], 1 + c1 * q[16])
+
+
 def coefficients(alpha, d, y, f: DensityFactors) -> dict:
     """Enskog coefficients at Delta* = ``d`` from the eleven fields ``y`` (along axis 0) of
-    :meth:`EnskogNormalSolution.project` (docs/enskog.md#navier-stokes-coefficients), in the seed's units:
+    :meth:`EnskogNormalSolution.project` (:func:`pieces`, :func:`combine`), in the seed's units:
     zeta* and psi are chi times the dilute ones, nu_* the collision frequencies."""
-    a2, p, eta, kappa, mu, eps, eb, kb, m1, m2, m3 = y
-    chi, c1, c2 = f.chi, f.c1, f.c2
-    eta_k = (eta + c1 * eb) / chi
-    kappa_k = (kappa + c1 * kb) / chi
-    mu_k = (mu + f.beta * m1 + c1 * (1 + f.beta) * m2 + f.c_mu * m3) / chi
-    transfer = 1 + c1 * kappa_transfer(alpha, d, a2)
-    z = chi * cf.zeta(alpha, d, a2)
-    eta_t = eta_k * (1 + c1 * eta_transfer(alpha, d, a2)) + c2 * bulk_viscosity(alpha, d, a2) / 2
+    a2, p = y[0], y[1]
+    c = dict(zip(COMBINED, combine(pieces(alpha, d, y), f.chi, f.beta, f.phi)))
     return dict(
-        a2=a2, da2=p, zeta=z, eta=eta_t, kappa=kappa_k * transfer + c2 * kappa_gradient(alpha, d, a2, p),
-        mu=mu_k * transfer, zeta1=cf.z_coef(alpha, d, a2) * eps + c1 * zeta_u(alpha, d, a2),
-        psi=chi * cf.psi(alpha, d, a2, p), nu_eta=chi * cf.nu_eta(alpha, d, a2),
-        nu_kappa=chi * cf.nu_kappa(alpha, d, a2),
-        k_perp=np.sqrt(np.clip(z, 0.0, None) / (2 * eta_t)),
-        pressure=1 + c1 * pressure(alpha, d, a2), bulk_viscosity=c2 * bulk_viscosity(alpha, d, a2),
+        a2=a2, da2=p, **c, psi=f.chi * cf.psi(alpha, d, a2, p), nu_eta=f.chi * cf.nu_eta(alpha, d, a2),
+        nu_kappa=f.chi * cf.nu_kappa(alpha, d, a2), k_perp=np.sqrt(np.clip(c["zeta"], 0.0, None) / (2 * c["eta"])),
     )

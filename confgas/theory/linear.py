@@ -56,8 +56,7 @@ def mode_rhs(alpha, d, y_normal, k, modes, factors=None):
             -(1 + zeta1) * 1j * k * w_par - k * k * (kappa * theta + mu * rho) - z * rho - psi * theta,
         ]
     c = enskog.coefficients(alpha, d, y_normal, factors)
-    a2, p = y_normal[0], y_normal[1]
-    c_n, c_t = enskog.pressure_n(alpha, d, a2, factors), enskog.pressure_t(alpha, d, a2, p, factors)
+    c_n, c_t = c["c_n"], c["c_t"]
     lam = c["zeta"] / 2 - c["eta"] * k * k
     return [
         -1j * k * w_par,

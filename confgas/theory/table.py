@@ -51,6 +51,8 @@ class Coefficients:
     k_perp: np.ndarray    # (3.3) on the cooling branch; 0 where zeta* <= 0 (no growing band)
     pressure: np.ndarray  # p* = p/(n T): 1 dilute, docs/enskog.md#equation-of-state
     bulk_viscosity: np.ndarray   # gamma* (units of eta*): 0 dilute, docs/enskog.md#navier-stokes-coefficients
+    c_n: np.ndarray       # d(phi p*)/dphi: 1 dilute, docs/enskog.md#linear-equations
+    c_t: np.ndarray       # p* + T dp*/dT: 1 dilute
 
 
 def cache_dir() -> Path:
@@ -167,7 +169,7 @@ class TransportTable:
                 nu_eta=cf.nu_eta(self.alpha, d, a2),
                 nu_kappa=cf.nu_kappa(self.alpha, d, a2),
                 k_perp=np.sqrt(np.clip(cols["zeta"], 0.0, None) / (2 * cols["eta"])),
-                pressure=np.ones_like(d), bulk_viscosity=np.zeros_like(d),
+                pressure=np.ones_like(d), bulk_viscosity=np.zeros_like(d), c_n=np.ones_like(d), c_t=np.ones_like(d),
             )
             out = {"delta_star": d, **cols, **extra}
         if d.ndim == 0:

@@ -15,9 +15,9 @@ CASES = {
 
 
 def run_mode(alpha, delta_star0, k, amps, s, *, scheme="spectral", n=32, solver="runge-kutta", tolerance=1e-10,
-             **kwargs):
+             table=None, **kwargs):
     """Evolve the homogeneous state plus one mode along x; amplitudes (len(s), 4) at times s."""
-    pde = ConfinedGasPDE(alpha, delta_star0, scheme=scheme)
+    pde = ConfinedGasPDE(alpha, delta_star0, scheme=scheme, table=table)
     grid = make_grid([2 * np.pi / k] * 2, (n, n))
     state = pde.project(initial.with_modes(grid, [dict(k=k, **amps)]))
     got = []
@@ -27,8 +27,8 @@ def run_mode(alpha, delta_star0, k, amps, s, *, scheme="spectral", n=32, solver=
     return np.array(got[: len(s)])
 
 
-def linear_reference(alpha, delta_star0, k, amps, s):
-    m = linear_modes(alpha=alpha, delta_star0=delta_star0, k=k, s=s, **amps)
+def linear_reference(alpha, delta_star0, k, amps, s, table=None):
+    m = linear_modes(alpha=alpha, delta_star0=delta_star0, k=k, s=s, **amps, table=table)
     return np.array([m.rho, m.w_par, m.w_perp, m.theta]).T
 
 

@@ -162,7 +162,8 @@ def test_bounded_implicit_operator_keeps_large_steps_stable(tableau, bounded, mo
     ref = pde.solve(state, 6.0, tracker=None, solver="imex", adaptive=True, tolerance=1e-7)
     if not bounded:   # the homogeneous coefficients as the "range" of the state
         h = pde.homogeneous_rates(0.0)
-        monkeypatch.setattr(transport, "diffusivities", lambda u, d_h, kd: (h["eta"],) * 2 + (h["kappa"],) * 2)
+        monkeypatch.setattr(transport.LocalTransport, "diffusivities",
+                            lambda self, u, d_h: (h["eta"],) * 2 + (h["kappa"],) * 2 + (h["eta"],) * 2)
     try:
         out = pde.solve(state, 6.0, tracker=None, solver="imex", dt=0.5, adaptive=False, tableau=tableau)
         error = np.abs(out.data - ref.data).max()

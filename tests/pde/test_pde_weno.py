@@ -62,12 +62,12 @@ def test_lax_friedrichs_parts_are_admissible():
                             10 ** rng.uniform(-3, 1, 2000)):
         u = np.array([n, n * wx, n * wy, 0.5 * n * (t + wx * wx + wy * wy)])
         for a, w in ((0, wx), (1, wy)):
-            f = np.array(eq.flux(a, n, wx, wy, t, 0, 0, 0, 0, 0, 0, 0, 0, 0))
+            f = np.array(eq.flux(a, n, wx, wy, t, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
             s = abs(w) + math.sqrt(t)
             for v in (u - f / s, u + f / s):
                 assert v[0] > 0 and v[3] - 0.5 * (v[1] ** 2 + v[2] ** 2) / v[0] > 0
     u = np.array([1.0, 0.0, 0.0, 0.5])                       # at rest, T~ = 1: s >= 1 needed
-    f = np.array(eq.flux(0, 1.0, 0.0, 0.0, 1.0, 0, 0, 0, 0, 0, 0, 0, 0, 0))
+    f = np.array(eq.flux(0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
     v = u - f / 0.4
     assert v[3] - 0.5 * v[1] ** 2 / v[0] < 0
 
@@ -176,8 +176,7 @@ def test_positive_euler_step_keeps_t_positive_where_the_plain_step_does_not(ampl
     (min T~ 0.020, 0.010: the guarantee, not a tuned outcome); twice the bound is refused."""
     pde, grid, u = rarefaction(amplitude, t0)
     disc = pde.discretisation(grid)
-    d_h = pde.delta_h(0.0)
-    zeta_h = eq.reference_rate(d_h, pde.kernel_data)
+    d_h, zeta_h = pde.reference.rates(0.0)
     rate, out = np.empty_like(u), np.empty_like(u)
     status, _, bound = disc.positive_euler_step(u, -1.0, d_h, zeta_h, out)   # dt = the bound
     assert status == eq.OK
