@@ -97,13 +97,15 @@ def worker(start, s_end):
     u, (dx, dy) = state.data.copy(), state.grid.discretization
     d_h, kd, out = pde.delta_h(0.0), pde.kernel_data, np.empty_like(state.data)
     z = pde.reference.rates(0.0)[1] if hasattr(pde.reference, "rates") else eq.reference_rate(d_h, kd)
-    work = (weno.work_array(n, n),) if "work" in inspect.signature(weno.rhs.py_func).parameters else ()
-    calls = {"rate (all parts)": (weno.rhs, (u, out, dx, dy, d_h, z, kd, *work, weno.ALL)),
-             "rate (Euler part)": (weno.rhs, (u, out, dx, dy, d_h, z, kd, *work, weno.EULER)),
-             "rate (dissipative part)": (weno.rhs, (u, out, dx, dy, d_h, z, kd, *work, weno.DISSIPATIVE)),
+    params = inspect.signature(weno.rhs.py_func).parameters
+    work = (weno.work_array(n, n),) if "work" in params else ()
+    kd = (kd, pde.transport.density_fields(u[0])[2]) if "dens" in params else (kd,)
+    calls = {"rate (all parts)": (weno.rhs, (u, out, dx, dy, d_h, z, *kd, *work, weno.ALL)),
+             "rate (Euler part)": (weno.rhs, (u, out, dx, dy, d_h, z, *kd, *work, weno.EULER)),
+             "rate (dissipative part)": (weno.rhs, (u, out, dx, dy, d_h, z, *kd, *work, weno.DISSIPATIVE)),
              "limited Euler step (Euler part)": (weno.positive_euler_step,
-                                                 (u, -0.9, dx, dy, d_h, z, kd, out, *work, weno.EULER)),
-             "step bounds": (weno.step_bounds, (u, dx, dy, d_h, z, kd, *work))}
+                                                 (u, -0.9, dx, dy, d_h, z, *kd, out, *work, weno.EULER)),
+             "step bounds": (weno.step_bounds, (u, dx, dy, d_h, z, *kd, *work))}
     kernels = {}
     for name, (f, args) in calls.items():
         f(*args)
@@ -111,7 +113,7 @@ def worker(start, s_end):
         for _ in range(20):
             f(*args)
         kernels[name] = (time.process_time() - c) / 20 * 1e3
-    _, _, advective, diffusive = weno.step_bounds(u, dx, dy, d_h, z, kd, *work)
+    _, _, advective, diffusive = weno.step_bounds(u, dx, dy, d_h, z, *kd, *work)
     spent = collections.defaultdict(float)
     _clock(weno.WENO, "positive_euler_step", "H", spent)
     _clock(rkl, "step", "P", spent)

@@ -29,7 +29,7 @@ from numba import njit
 from ..theory import enskog, lookup
 
 FIELDS = ("n", "m_x", "m_y", "e")          # conservative state, in this order
-N_COEF = 7                                  # visc, cond, dufour, sink, zeta1, pressure, bulk (transport.py)
+N_COEF = 8                                  # visc, cond, dufour, sink, zeta1, pressure, bulk, sound (transport.py)
 
 # status codes of the kernels (first bad cell is reported alongside)
 OK = 0

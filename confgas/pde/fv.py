@@ -72,18 +72,20 @@ def limited_slopes(prim, slopes):
 
 
 @njit(cache=True)
-def _euler(a, n, wx, wy, t):
-    """Euler flux along axis ``a``, conservative state and max signal speed of a primitive state."""
-    fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+def _euler(a, n, wx, wy, t, pres, sound):
+    """Euler flux along axis ``a``, conservative state and max signal speed of a primitive state with pressure
+    factor ``pres`` = p* and squared signal-speed factor ``sound`` (1 and 1 dilute, :mod:`.transport`)."""
+    fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, pres, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     wa = wx if a == 0 else wy
-    return fn, fmx, fmy, fe, n, n * wx, n * wy, 0.5 * n * (t + wx * wx + wy * wy), abs(wa) + math.sqrt(t)
+    return fn, fmx, fmy, fe, n, n * wx, n * wy, 0.5 * n * (t + wx * wx + wy * wy), abs(wa) + math.sqrt(t * sound)
 
 
 @njit(cache=True)
-def rusanov(a, nl, wxl, wyl, tl, nr, wxr, wyr, tr):
-    """Rusanov flux of the Euler part between the left and right primitive states."""
-    f0l, f1l, f2l, f3l, u0l, u1l, u2l, u3l, sl = _euler(a, nl, wxl, wyl, tl)
-    f0r, f1r, f2r, f3r, u0r, u1r, u2r, u3r, sr = _euler(a, nr, wxr, wyr, tr)
+def rusanov(a, nl, wxl, wyl, tl, pl, gl, nr, wxr, wyr, tr, pr, gr):
+    """Rusanov flux of the Euler part between the left and right primitive states (with their ``pres`` and
+    ``sound`` factors, :func:`_euler`)."""
+    f0l, f1l, f2l, f3l, u0l, u1l, u2l, u3l, sl = _euler(a, nl, wxl, wyl, tl, pl, gl)
+    f0r, f1r, f2r, f3r, u0r, u1r, u2r, u3r, sr = _euler(a, nr, wxr, wyr, tr, pr, gr)
     s = max(sl, sr)
     return (0.5 * (f0l + f0r - s * (u0r - u0l)), 0.5 * (f1l + f1r - s * (u1r - u1l)),
             0.5 * (f2l + f2r - s * (u2r - u2l)), 0.5 * (f3l + f3r - s * (u3r - u3l)))
@@ -104,7 +106,8 @@ def _face_flux(prim, slopes, coef, a, i, j, dx, dy):
     def mean(f, arr):
         return 0.5 * (arr[f, i, j] + arr[f, k, l])
 
-    fn, fmx, fmy, fe = rusanov(a, left(0), left(1), left(2), left(3), right(0), right(1), right(2), right(3))
+    fn, fmx, fmy, fe = rusanov(a, left(0), left(1), left(2), left(3), 1.0, 1.0,
+                               right(0), right(1), right(2), right(3), 1.0, 1.0)
     dwxx, dwxy, dwyx, dwyy, dta, dna = fd.face_derivatives(prim, a, i, j, dx, dy)
     # dissipative part: eq.flux at N = T~ = 0 keeps only the stress, heat and Dufour terms
     _, gmx, gmy, ge = eq.flux(a, 0.0, mean(1, prim), mean(2, prim), 0.0, 1.0, mean(0, coef), 0.0, mean(1, coef),

@@ -17,9 +17,15 @@ The prefactors are those of the reduced equations (docs/hydrodynamics.md):
 
     visc = sqrt(T~) eta*(D),   cond = sqrt(T~) kappa*(D)/2,   duf = T~^{3/2} mu*(D)/(2N),
     sink = N^2 T~^{3/2} zeta*(D)/2,   z1c = zeta_1(D) N T~/2,   pres = p*,   bulk = sqrt(T~) gamma*,
+    sound = max((C_n + C_T^2)/2, p*^2/4),
 
-with p* = 1 and gamma* = 0 in the dilute gas.  An Enskog table (docs/enskog.md) makes every coefficient a
-function of D and of the local packing fraction phi = phi_H N as well: there the cubics are of the
+with p* = 1, gamma* = 0 and sound = 1 in the dilute gas.  ``sound T~`` is the squared signal speed of the
+wave-speed estimates of the Riemann solvers (:mod:`.weno`): the sound speed c^2 = T~ (C_n + C_T^2)/2 of the
+Enskog equation of state (docs/enskog.md#nonlinear-equations), and at least the speed p* sqrt(T~)/2 that
+keeps the Rusanov states admissible (Zhang & Shu: |w| + p/sqrt(2 N E_int)).
+
+An Enskog table (docs/enskog.md) makes every coefficient a function of D and of the local packing
+fraction phi = phi_H N as well: there the cubics are of the
 density-independent pieces of :func:`confgas.theory.enskog.pieces` (17 functions of D), and per cell
 :func:`confgas.theory.enskog.combine` assembles them with the cell's contact value chi(phi) and
 beta = phi dln(chi)/dphi (:class:`LocalTransport` evaluates the closure, :func:`local_coefficients_dense`
@@ -51,7 +57,7 @@ OK, OUT_OF_TABLE = eq.OK, eq.OUT_OF_TABLE
 
 
 @njit(cache=True)
-def _dense(kd):
+def is_dense(kd):
     """True for an Enskog table (eleven tabulated fields)."""
     return kd[5].shape[1] > ns.N_FIELDS
 
@@ -61,14 +67,14 @@ def work_arrays(kd, n_refine):
     """(poly, direct) work arrays of :func:`resample`: the whole table range at spacing H_D, or
     ``n_refine`` intervals, whichever is more."""
     n = max(int(math.ceil(kd[0][lookup.D_MAX] / H_D)) + 8, n_refine)
-    return np.empty((n, enskog.N_PIECES if _dense(kd) else N_TRANSPORT, 4)), np.empty(n, dtype=np.bool_)
+    return np.empty((n, enskog.N_PIECES if is_dense(kd) else N_TRANSPORT, 4)), np.empty(n, dtype=np.bool_)
 
 
 @njit(cache=True)
 def _values(kd, d, c, out, row):
     """The resampled fields at Delta* = d into ``out[row]``: (eta, kappa, mu, zeta, zeta1) of a dilute table,
     :func:`confgas.theory.enskog.pieces` of an Enskog one; ``c`` is work space of N_COEFF."""
-    if not _dense(kd):
+    if not is_dense(kd):
         status = lookup.coefficients(kd[0], kd[1], kd[2], kd[3], kd[4], kd[5], d, c)
         for f in range(N_TRANSPORT):
             out[row, f] = c[FIELDS[f]]
@@ -203,7 +209,7 @@ def d_range(prim, d_h):
 
 @njit(cache=True, error_model="numpy")
 def local_coefficients(prim, d_h, kd, coef):
-    """Fill ``coef[:, i, j]`` = (visc, cond, duf, sink, z1c, 1, 0) per cell from a dilute table; ``prim`` = (N,
+    """Fill ``coef[:, i, j]`` = (visc, cond, duf, sink, z1c, 1, 0, 1) per cell from a dilute table; ``prim`` = (N,
     w_x, w_y, T~).  Returns ``(status, flat index of a bad cell)`` (OUT_OF_TABLE at the coldest cell if the
     cells' D range leaves the table)."""
     nx, ny = prim.shape[1], prim.shape[2]
@@ -217,14 +223,14 @@ def local_coefficients(prim, d_h, kd, coef):
         for j in range(ny):
             coef[0, i, j], coef[1, i, j], coef[2, i, j], coef[3, i, j], coef[4, i, j] = prefactors(
                 d_h, prim[0, i, j], prim[3, i, j], d0, inv_h, n, poly)
-            coef[5, i, j], coef[6, i, j] = 1.0, 0.0
+            coef[5, i, j], coef[6, i, j], coef[7, i, j] = 1.0, 0.0, 1.0
     correct_direct(prim, d_h, kd, coef, d0, inv_h, n, direct)
     return OK, -1
 
 
 @njit(cache=True, error_model="numpy")
 def local_coefficients_dense(prim, d_h, kd, phi, chi, beta, coef):
-    """Fill ``coef[:, i, j]`` = (visc, cond, duf, sink, z1c, pres, bulk) per cell from an Enskog table, with the
+    """Fill ``coef[:, i, j]`` = (visc, cond, duf, sink, z1c, pres, bulk, sound) per cell from an Enskog table, with the
     cells' packing fraction ``phi``, contact value ``chi`` and ``beta = phi dln(chi)/dphi`` (module docstring);
     returns as :func:`local_coefficients`."""
     nx, ny = prim.shape[1], prim.shape[2]
@@ -248,11 +254,21 @@ def local_coefficients_dense(prim, d_h, kd, phi, chi, beta, coef):
             else:
                 for f in range(enskog.N_PIECES):
                     q[f] = poly[k, f, 0] + t * (poly[k, f, 1] + t * (poly[k, f, 2] + t * poly[k, f, 3]))
-            zeta, eta, kappa, mu, zeta1, pres, bulk, _, _ = enskog.combine(q, chi[i, j], beta[i, j], phi[i, j])
+            zeta, eta, kappa, mu, zeta1, pres, bulk, c_n, c_t = enskog.combine(q, chi[i, j], beta[i, j], phi[i, j])
             coef[0, i, j], coef[1, i, j], coef[2, i, j], coef[3, i, j], coef[4, i, j] = scaled(
                 n_cell, t_cell, r, eta, kappa, mu, zeta, zeta1)
             coef[5, i, j], coef[6, i, j] = pres, t_cell * r * bulk
+            coef[7, i, j] = max(0.5 * (c_n + c_t * c_t), 0.25 * pres * pres)
     return OK, -1
+
+
+@njit(cache=True)
+def cell_coefficients(prim, d_h, kd, dens, coef):
+    """:func:`local_coefficients` of a dilute table, :func:`local_coefficients_dense` of an Enskog one with
+    ``dens`` = (phi, chi, beta) per cell (:meth:`LocalTransport.density_fields`; ignored if dilute)."""
+    if is_dense(kd):
+        return local_coefficients_dense(prim, d_h, kd, dens[0], dens[1], dens[2], coef)
+    return local_coefficients(prim, d_h, kd, coef)
 
 
 @njit(cache=True)
@@ -271,6 +287,9 @@ def diffusivity_bounds(prim, coef):
     return nu_lo, nu_hi, chi_lo, chi_hi, lam_lo, lam_hi
 
 
+NO_DENSITY = (np.zeros((0, 0)),) * 3   # the (phi, chi, beta) argument of a dilute table
+
+
 class LocalTransport:
     """The per-cell prefactors of one :class:`~confgas.theory.TransportTable` (module docstring): the dilute
     table's, or an Enskog table's at the local packing fraction ``phi_H N`` with the table's closure.
@@ -285,16 +304,25 @@ class LocalTransport:
         self.phi_h = table.factors.phi
         self.closure = enskog.CONTACT_VALUES[table.factors.contact]
 
-    def fill(self, prim, d_h, coef):
-        """``coef`` (eq.N_COEF, nx, ny) of the primitive fields ``prim`` at Delta*_H = ``d_h``; returns ``(status,
-        flat index of a bad cell)``, status TOO_DENSE where phi_H N exceeds :data:`~confgas.theory.enskog.PHI_MAX`."""
+    def density_fields(self, n):
+        """``(status, cell, (phi, chi, beta))`` of the density field ``n`` = N (cells): the packing fraction, the
+        contact value and ``phi dln(chi)/dphi``; status TOO_DENSE at the densest cell where phi_H N exceeds
+        :data:`~confgas.theory.enskog.PHI_MAX`.  Empty arrays for a dilute table."""
         if self.phi_h == 0.0:
-            return local_coefficients(prim, d_h, self.kd, coef)
-        phi = self.phi_h * prim[0]
+            return OK, -1, NO_DENSITY
+        phi = self.phi_h * n
         densest = int(np.argmax(phi))
         if not phi.flat[densest] <= enskog.PHI_MAX:
-            return eq.TOO_DENSE, densest
-        return local_coefficients_dense(prim, d_h, self.kd, phi, self.closure.chi(phi), self.closure.dlog(phi), coef)
+            return eq.TOO_DENSE, densest, NO_DENSITY
+        return OK, -1, (phi, self.closure.chi(phi), self.closure.dlog(phi))
+
+    def fill(self, prim, d_h, coef):
+        """``coef`` (eq.N_COEF, nx, ny) of the primitive fields ``prim`` at Delta*_H = ``d_h``
+        (:func:`cell_coefficients`); returns ``(status, flat index of a bad cell)``."""
+        status, where, dens = self.density_fields(prim[0])
+        if status != OK:
+            return status, where
+        return cell_coefficients(prim, d_h, self.kd, dens, coef)
 
     def diffusivities(self, u, d_h):
         """:func:`diffusivity_bounds` of the conservative state ``u``; NaN if ``u`` is unphysical."""

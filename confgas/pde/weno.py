@@ -69,7 +69,7 @@ import numpy as np
 from numba import njit
 
 from . import equations as eq
-from . import fd, fv
+from . import fv, transport
 from .schemes import Discretisation, register
 
 EPS_WENO = 1e-40     # WENO-Z epsilon (Borges et al.)
@@ -84,18 +84,22 @@ ALL, EULER, DISSIPATIVE = 0, 1, 2   # parts of du/ds: all; Euler fluxes and sour
 
 
 G = 3                # ghost layers of the padded work arrays (the widest reach: 2 cells beyond a face's neighbour)
-# slots of the work array (work_array), each padded to (nx + 2G, ny + 2G): the primitive fields, the
-# prefactors, d omega_f/dx_b (slot DW + 2 b + f), the face states at the lower and upper faces, the face
-# fluxes F and G, the state u, the Rusanov speeds per axis, r_a then dt/W_a per axis, r_S, sources, div omega
-P, C = 0, 4
+# slots of the work array (work_array), each padded to (nx + 2G, ny + 2G): the primitive fields and p* (the
+# pressure factor, reconstructed with them in an Enskog run), the prefactors, d omega_f/dx_b (slot DW + 2 b + f),
+# the face states (primitives and p*) at the lower and upper faces, the face fluxes F and G, the state u, the
+# Rusanov speeds per axis, r_a then dt/W_a per axis, r_S, sources, div omega
+P, PS, C = 0, 4, 5
 DW = C + eq.N_COEF
-QM, QP, F, GF, U, S, CW, RS, SRC, DIV = (DW + o for o in (4, 8, 12, 16, 20, 24, 26, 28, 29, 33))
+QM, QP, F, GF, U, S, CW, RS, SRC, DIV = (DW + o for o in (4, 9, 14, 18, 22, 26, 28, 30, 31, 35))
 N_SLOTS = DIV + 1
 
 
 def work_array(nx, ny):
-    """The work array of the kernels on an nx x ny grid (allocated once per discretisation)."""
-    return np.zeros((N_SLOTS, nx + 2 * G, ny + 2 * G))
+    """The work array of the kernels on an nx x ny grid (allocated once per discretisation); p* = 1 at the
+    faces (a dilute run never changes it)."""
+    work = np.zeros((N_SLOTS, nx + 2 * G, ny + 2 * G))
+    work[QM + 4] = work[QP + 4] = 1.0
+    return work
 
 
 @njit(cache=True, error_model="numpy")
@@ -142,24 +146,26 @@ def weno5z(a, b, c, d, e):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def hllc(a, nl, wxl, wyl, tl, nr, wxr, wyr, tr):
-    """HLLC flux of the Euler part along axis ``a`` between two primitive states (gamma = 2,
-    p = N T~/2, c = sqrt(T~); Davis wave speeds)."""
+def hllc(a, nl, wxl, wyl, tl, psl, gl, nr, wxr, wyr, tr, psr, gr):
+    """HLLC flux of the Euler part along axis ``a`` between two primitive states with pressure
+    p = N T~ p*/2 (``psl``, ``psr`` = p*: 1 dilute) and signal speeds c = sqrt(T~ g) (``gl``, ``gr``: the
+    ``sound`` factor of :mod:`.transport`, 1 dilute); Davis wave speeds.  The star states are Toro's, valid for
+    any equation of state (the internal energy is N T~/2 at every density)."""
     ul, ur = (wxl, wxr) if a == 0 else (wyl, wyr)
-    cl, cr = math.sqrt(tl), math.sqrt(tr)
+    cl, cr = math.sqrt(tl * gl), math.sqrt(tr * gr)
     sl, sr = min(ul - cl, ur - cr), max(ul + cl, ur + cr)
     if sl >= 0.0:
-        return eq.flux(a, nl, wxl, wyl, tl, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return eq.flux(a, nl, wxl, wyl, tl, psl, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     if sr <= 0.0:
-        return eq.flux(a, nr, wxr, wyr, tr, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    pl, pr = 0.5 * nl * tl, 0.5 * nr * tr
+        return eq.flux(a, nr, wxr, wyr, tr, psr, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    pl, pr = 0.5 * nl * tl * psl, 0.5 * nr * tr * psr
     s_star = (pr - pl + nl * ul * (sl - ul) - nr * ur * (sr - ur)) / (nl * (sl - ul) - nr * (sr - ur))
     if s_star >= 0.0:
-        s, n, wx, wy, t, un, p = sl, nl, wxl, wyl, tl, ul, pl
+        s, n, wx, wy, t, un, p, ps = sl, nl, wxl, wyl, tl, ul, pl, psl
     else:
-        s, n, wx, wy, t, un, p = sr, nr, wxr, wyr, tr, ur, pr
-    fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    e = p + 0.5 * n * (wx * wx + wy * wy)
+        s, n, wx, wy, t, un, p, ps = sr, nr, wxr, wyr, tr, ur, pr, psr
+    fn, fmx, fmy, fe = eq.flux(a, n, wx, wy, t, ps, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    e = 0.5 * n * t + 0.5 * n * (wx * wx + wy * wy)
     f = n * (s - un) / (s - s_star)
     smx, smy = (f * s_star, f * wy) if a == 0 else (f * wx, f * s_star)
     se = f * (e / n + (s_star - un) * (s_star + p / (n * (s - un))))
@@ -168,13 +174,14 @@ def hllc(a, nl, wxl, wyl, tl, nr, wxr, wyr, tr):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _weno_faces_along(p, a, qm, qp):
-    """Face states of every interior cell along axis ``a`` from the padded primitive fields ``p``:
+    """Face states of every interior cell along axis ``a`` from the padded primitive fields ``p``
+    (and p* as a fifth field of an Enskog run: ``p``, ``qm``, ``qp`` with five rows):
     ``qp`` at its upper face, ``qm`` at its lower, by WENO-Z; each side scaled toward the cell's
     state where its N or T~ falls below FACE_FLOOR of the cell's (Zhang–Shu linear scaling);
     ghosts filled."""
     _, px, py = p.shape
     di, dj = (1, 0) if a == 0 else (0, 1)
-    for f in range(4):
+    for f in range(p.shape[0]):
         for i in range(G, px - G):
             for j in range(G, py - G):
                 qm[f, i, j], qp[f, i, j] = weno5z_pair(p[f, i - 2 * di, j - 2 * dj], p[f, i - di, j - dj], p[f, i, j],
@@ -187,7 +194,7 @@ def _weno_faces_along(p, a, qm, qp):
                     if q[f, i, j] < FACE_FLOOR * p[f, i, j]:
                         theta = min(theta, (1.0 - FACE_FLOOR) * p[f, i, j] / (p[f, i, j] - q[f, i, j]))
                 if theta < 1.0:
-                    for f in range(4):
+                    for f in range(p.shape[0]):
                         q[f, i, j] = p[f, i, j] + theta * (q[f, i, j] - p[f, i, j])
         fill(q)
 
@@ -203,25 +210,27 @@ def _weno_faces(p, a, qm, qp):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _hllc_fluxes_along(a, qm, qp, f):
-    """``f[:, i, j]``: HLLC between the face states of interior cell (i, j) and its upper neighbour along ``a``."""
+def _hllc_fluxes_along(a, qm, qp, g, f):
+    """``f[:, i, j]``: HLLC between the face states of interior cell (i, j) and its upper neighbour along ``a``
+    (p* of the face states: row 4 of ``qm``, ``qp``; signal-speed factors ``g`` of the two cells)."""
     _, px, py = f.shape
     di, dj = (1, 0) if a == 0 else (0, 1)
     for i in range(G, px - G):
         for j in range(G, py - G):
             k, l = i + di, j + dj
-            f[0, i, j], f[1, i, j], f[2, i, j], f[3, i, j] = hllc(a, qp[0, i, j], qp[1, i, j], qp[2, i, j], qp[3, i, j],
-                                                                  qm[0, k, l], qm[1, k, l], qm[2, k, l], qm[3, k, l])
+            f[0, i, j], f[1, i, j], f[2, i, j], f[3, i, j] = hllc(
+                a, qp[0, i, j], qp[1, i, j], qp[2, i, j], qp[3, i, j], qp[4, i, j], g[i, j],
+                qm[0, k, l], qm[1, k, l], qm[2, k, l], qm[3, k, l], qm[4, k, l], g[k, l])
 
 
 @njit(cache=True, error_model="numpy")
-def _hllc_fluxes(a, qm, qp, f):
+def _hllc_fluxes(a, qm, qp, g, f):
     """:func:`_hllc_fluxes_along` with the axis a literal (inlined):
     constant strides, so the loops vectorise (10-30 % faster per call at 128^2)."""
     if a == 0:
-        _hllc_fluxes_along(0, qm, qp, f)
+        _hllc_fluxes_along(0, qm, qp, g, f)
     else:
-        _hllc_fluxes_along(1, qm, qp, f)
+        _hllc_fluxes_along(1, qm, qp, g, f)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -246,7 +255,7 @@ def _dissipative_flux(p, c, dw, a, i, j, h):
         dwxx, dwyx, dwxy, dwyy = normal(1), normal(2), tx, ty
     else:
         dwxy, dwyy, dwxx, dwyx = normal(1), normal(2), tx, ty
-    return eq.flux(a, 0.0, value(p, 1), value(p, 2), 0.0, 1.0, prefactor(0), 0.0, prefactor(1), prefactor(2),
+    return eq.flux(a, 0.0, value(p, 1), value(p, 2), 0.0, 1.0, prefactor(0), prefactor(6), prefactor(1), prefactor(2),
                    dwxx, dwxy, dwyx, dwyy, normal(3), normal(0))[1:]
 
 
@@ -289,14 +298,16 @@ def _corrected(f, a, g):
 
 
 @njit(cache=True, error_model="numpy")
-def _face_centre_fluxes(work, a, h, parts):
+def _face_centre_fluxes(work, a, h, parts, dense):
     """Slots F: the flux at the face centre of ``parts`` (ALL, EULER or DISSIPATIVE; HLLC between
     the face states plus the dissipative flux) through the upper face along ``a`` of every cell
-    whose flux the interior's differences read (the HLLC part on every cell, by its ghosts)."""
+    whose flux the interior's differences read (the HLLC part on every cell, by its ghosts); ``dense``:
+    reconstruct p* with the primitives (else it stays 1 at the faces)."""
     f = work[F:F + 4]
     if parts != DISSIPATIVE:
-        _weno_faces(work[P:P + 4], a, work[QM:QM + 4], work[QP:QP + 4])
-        _hllc_fluxes(a, work[QM:QM + 4], work[QP:QP + 4], f)
+        rows = 5 if dense else 4
+        _weno_faces(work[P:P + rows], a, work[QM:QM + rows], work[QP:QP + rows])
+        _hllc_fluxes(a, work[QM:QM + 5], work[QP:QP + 5], work[C + 7], f)
         fill(f)
     else:
         f[...] = 0.0
@@ -331,17 +342,21 @@ def _subtract_divergence(g, a, h, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _fields(u, dx, dy, d_h, zeta_h, kd, parts, work):
-    """Primitive fields, prefactors and the fourth-order central d omega/dx_b of ``u`` into the
-    padded slots of ``work`` (ghosts filled), and the sources of ``parts`` (zero for DISSIPATIVE);
-    ``(status, cell)``."""
+def _fields(u, dx, dy, d_h, zeta_h, kd, dens, parts, work):
+    """Primitive fields, p*, prefactors (:func:`confgas.pde.transport.cell_coefficients`, ``dens`` as there)
+    and the fourth-order central d omega/dx_b of ``u`` into the padded slots of ``work`` (ghosts filled), and
+    the sources of ``parts`` (zero for DISSIPATIVE); ``(status, cell)``."""
     _, nx, ny = u.shape
-    status, where = fd.cell_fields(u, d_h, kd, work[P:P + 4, G:G + nx, G:G + ny],
-                                   work[C:C + eq.N_COEF, G:G + nx, G:G + ny])
+    prim = work[P:P + 4, G:G + nx, G:G + ny]
+    status, where = eq.primitives(u, prim)
+    if status != eq.OK:
+        return status, where
+    status, where = transport.cell_coefficients(prim, d_h, kd, dens, work[C:C + eq.N_COEF, G:G + nx, G:G + ny])
     if status != eq.OK:
         return status, where
     fill(work[P:P + 4])
     fill(work[C:C + eq.N_COEF])
+    work[PS] = work[C + 5]
     for f in range(2):
         for i in range(G, G + nx):
             for j in range(G, G + ny):
@@ -360,17 +375,18 @@ def _fields(u, dx, dy, d_h, zeta_h, kd, parts, work):
 
 
 @njit(cache=True, error_model="numpy")
-def rhs(u, out, dx, dy, d_h, zeta_h, kd, work, parts=ALL):
+def rhs(u, out, dx, dy, d_h, zeta_h, kd, dens, work, parts=ALL):
     """Fill ``out`` with the ``parts`` (ALL, EULER: Euler fluxes and sources, DISSIPATIVE) of
-    du/ds (unlimited fluxes; ``work``: :func:`work_array`); return ``(status, flat index of first
+    du/ds (unlimited fluxes; ``work``: :func:`work_array`; ``dens``: the cells' (phi, chi, beta) of an Enskog
+    table, :meth:`~confgas.pde.transport.LocalTransport.density_fields`); return ``(status, flat index of first
     bad cell)``."""
     _, nx, ny = u.shape
-    status, where = _fields(u, dx, dy, d_h, zeta_h, kd, parts, work)
+    status, where = _fields(u, dx, dy, d_h, zeta_h, kd, dens, parts, work)
     if status != eq.OK:
         return status, where
     out[...] = 0.0
     for a, h in ((0, dx), (1, dy)):
-        _face_centre_fluxes(work, a, h, parts)
+        _face_centre_fluxes(work, a, h, parts, transport.is_dense(kd))
         _subtract_flux_difference(work[F:F + 4], a, h, out)
     out += work[SRC:SRC + 4, G:G + nx, G:G + ny]
     return eq.OK, -1
@@ -403,9 +419,9 @@ def limiter_theta(u0, u1, u2, u3, c, l0, l1, l2, l3, h0, h1, h2, h3):
 
 
 @njit(cache=True, error_model="numpy")
-def _limit(u, p, cw, g, a, h, parts):
-    """``g`` along ``a`` (padded, like the state ``u``, the primitive fields ``p`` and ``cw``: dt/W_a
-    per cell): every interior face's G replaced by ``G_L + theta (G - G_L)``, theta the largest
+def _limit(u, p, c, cw, g, a, h, parts):
+    """``g`` along ``a`` (padded, like the state ``u``, the primitive fields ``p``, the prefactors ``c`` and
+    ``cw``: dt/W_a per cell): every interior face's G replaced by ``G_L + theta (G - G_L)``, theta the largest
     keeping both cells' parts admissible (:func:`limiter_theta`; G_L the Rusanov flux, zero for
     DISSIPATIVE).  A face whose unlimited parts have N and internal energy >= EPS on both sides
     keeps theta = 1 (as limiter_theta would) without G_L."""
@@ -423,8 +439,8 @@ def _limit(u, p, cw, g, a, h, parts):
                 continue
             l0, l1, l2, l3 = 0.0, 0.0, 0.0, 0.0
             if parts != DISSIPATIVE:
-                l0, l1, l2, l3 = fv.rusanov(a, p[0, i, j], p[1, i, j], p[2, i, j], p[3, i, j],
-                                            p[0, k, l], p[1, k, l], p[2, k, l], p[3, k, l])
+                l0, l1, l2, l3 = fv.rusanov(a, p[0, i, j], p[1, i, j], p[2, i, j], p[3, i, j], c[5, i, j], c[7, i, j],
+                                            p[0, k, l], p[1, k, l], p[2, k, l], p[3, k, l], c[5, k, l], c[7, k, l])
             theta = min(limiter_theta(ul0, ul1, ul2, ul3, cl, l0, l1, l2, l3, g0, g1, g2, g3),
                         limiter_theta(ur0, ur1, ur2, ur3, cr, l0, l1, l2, l3, g0, g1, g2, g3))
             g[0, i, j], g[1, i, j] = l0 + theta * (g0 - l0), l1 + theta * (g1 - l1)
@@ -446,12 +462,12 @@ def source_step(n, mx, my, e, s_mx, s_my, s_e):
 
 @njit(cache=True, error_model="numpy")
 def diffusive_time(prim, coef, dx, dy):
-    """``min(dx, dy)^2 / max(nu, chi)``: the time scale of the dissipative part (viscosity
-    nu = eta/N, heat diffusivity chi = 2 kappa/N of each cell's prefactors)."""
+    """``min(dx, dy)^2 / max(nu, chi)``: the time scale of the dissipative part (longitudinal viscosity
+    nu = (eta + gamma)/N, heat diffusivity chi = 2 kappa/N of each cell's prefactors)."""
     nu = 0.0
     for i in range(prim.shape[1]):
         for j in range(prim.shape[2]):
-            nu = max(nu, max(coef[0, i, j], 2.0 * coef[1, i, j]) / prim[0, i, j])
+            nu = max(nu, max(coef[0, i, j] + coef[6, i, j], 2.0 * coef[1, i, j]) / prim[0, i, j])
     return min(dx, dy) ** 2 / nu
 
 
@@ -463,7 +479,7 @@ def _face_rates(u, dx, dy, work):
     _, px, py = work.shape
     for i in range(px):
         for j in range(py):
-            c = math.sqrt(work[P + 3, i, j])
+            c = math.sqrt(work[P + 3, i, j] * work[C + 7, i, j])
             work[S, i, j], work[S + 1, i, j] = abs(work[P + 1, i, j]) + c, abs(work[P + 2, i, j]) + c
     worst = 0.0
     for i in range(G, px - G):
@@ -478,11 +494,11 @@ def _face_rates(u, dx, dy, work):
 
 
 @njit(cache=True, error_model="numpy")
-def step_bounds(u, dx, dy, d_h, zeta_h, kd, work):
+def step_bounds(u, dx, dy, d_h, zeta_h, kd, dens, work):
     """``(status, cell, largest dt of the time-step condition of EULER, diffusive_time)`` at
     ``u``, without the fluxes."""
     _, nx, ny = u.shape
-    status, where = _fields(u, dx, dy, d_h, zeta_h, kd, EULER, work)
+    status, where = _fields(u, dx, dy, d_h, zeta_h, kd, dens, EULER, work)
     if status != eq.OK:
         return status, where, math.nan, math.nan
     worst = _face_rates(u, dx, dy, work)
@@ -491,7 +507,7 @@ def step_bounds(u, dx, dy, d_h, zeta_h, kd, work):
 
 
 @njit(cache=True, error_model="numpy")
-def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, work, parts=ALL):
+def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, dens, out, work, parts=ALL):
     """``out = u + dt du/ds`` of ``parts`` (:func:`rhs`) with the positivity-limited fluxes (module
     docstring); ``dt < 0`` means ``|dt|`` times the largest step of the time-step condition at
     ``u`` (and, for ALL, of diffusive stability).  Returns ``(status, cell, dt)``;
@@ -499,7 +515,7 @@ def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, work, parts=ALL):
     0``) limits against the zero flux, so it keeps N, T~ > 0 for any dt (stability is the
     caller's)."""
     _, nx, ny = u.shape
-    status, where = _fields(u, dx, dy, d_h, zeta_h, kd, parts, work)
+    status, where = _fields(u, dx, dy, d_h, zeta_h, kd, dens, parts, work)
     if status != eq.OK:
         return status, where, dt
     if parts == DISSIPATIVE:          # G_L = 0: every part is u at theta = 0, for any weights (1/5 here)
@@ -526,9 +542,9 @@ def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, work, parts=ALL):
     fill(work[U:U + 4])
     out[...] = 0.0
     for a, h in ((0, dx), (1, dy)):
-        _face_centre_fluxes(work, a, h, parts)
+        _face_centre_fluxes(work, a, h, parts, transport.is_dense(kd))
         _corrected(work[F:F + 4], a, work[GF:GF + 4])
-        _limit(work[U:U + 4], work[P:P + 4], work[CW:CW + 2], work[GF:GF + 4], a, h, parts)
+        _limit(work[U:U + 4], work[P:P + 4], work[C:C + eq.N_COEF], work[CW:CW + 2], work[GF:GF + 4], a, h, parts)
         _subtract_divergence(work[GF:GF + 4], a, h, out)
     for f in range(4):
         for i in range(nx):
@@ -541,28 +557,41 @@ def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, out, work, parts=ALL):
 class WENO(Discretisation):
     """The scheme of this module on ``grid`` (arguments: :class:`~confgas.pde.schemes.Discretisation`);
     :meth:`positive_euler_step`, :meth:`dissipative_rate` and :meth:`step_bounds` serve the SSP
-    solvers (:mod:`.ssp`)."""
+    solvers (:mod:`.ssp`).  Each call first checks the cells' packing fraction (an Enskog table)."""
 
     name = "weno"
     linearised = False
+    dense = True
 
     def __init__(self, grid, transport, **kwargs):
         super().__init__(grid, transport, **kwargs)
         self.work = work_array(*self.shape)
 
     def rate(self, u, out, d_h, zeta_h):
+        status, where, dens = self.transport.density_fields(u[0])
+        if status != eq.OK:
+            return status, where
         dx, dy = self.grid.discretization
-        return rhs(u, out, dx, dy, d_h, zeta_h, self.kd, self.work)
+        return rhs(u, out, dx, dy, d_h, zeta_h, self.kd, dens, self.work)
 
     def positive_euler_step(self, u, dt, d_h, zeta_h, out, parts=ALL):
+        status, where, dens = self.transport.density_fields(u[0])
+        if status != eq.OK:
+            return status, where, dt
         dx, dy = self.grid.discretization
-        return positive_euler_step(u, dt, dx, dy, d_h, zeta_h, self.kd, out, self.work, parts)
+        return positive_euler_step(u, dt, dx, dy, d_h, zeta_h, self.kd, dens, out, self.work, parts)
 
     def dissipative_rate(self, u, out, d_h):
         """The DISSIPATIVE part of du/ds (:func:`rhs`) into ``out``; ``(status, cell)``."""
+        status, where, dens = self.transport.density_fields(u[0])
+        if status != eq.OK:
+            return status, where
         dx, dy = self.grid.discretization
-        return rhs(u, out, dx, dy, d_h, 0.0, self.kd, self.work, DISSIPATIVE)
+        return rhs(u, out, dx, dy, d_h, 0.0, self.kd, dens, self.work, DISSIPATIVE)
 
     def step_bounds(self, u, d_h, zeta_h):
+        status, where, dens = self.transport.density_fields(u[0])
+        if status != eq.OK:
+            return status, where, math.nan, math.nan
         dx, dy = self.grid.discretization
-        return step_bounds(u, dx, dy, d_h, zeta_h, self.kd, self.work)
+        return step_bounds(u, dx, dy, d_h, zeta_h, self.kd, dens, self.work)

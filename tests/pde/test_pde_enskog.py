@@ -5,10 +5,10 @@ Enskog linear theory, conservation, and the refusals."""
 import h5py
 import numpy as np
 import pytest
-from pde_helpers import CASES, linear_reference, relative_error, run_mode
+from pde_helpers import CASES, SMOOTH_MODES, linear_reference, relative_error, run_mode, temperature
 
 from confgas.errors import UnphysicalStateError
-from confgas.pde import ConfinedGasPDE, initial, make_grid
+from confgas.pde import ConfinedGasPDE, initial, make_grid, weno
 from confgas.pde import equations as eq
 from confgas.pde.noise import Noise
 from confgas.pde.run import run
@@ -135,3 +135,90 @@ def test_dilute_only_schemes_and_noise_refuse_a_dense_table(dense_tables, scheme
         ConfinedGasPDE(0.8, 0.05, scheme=scheme, table=table)
     with pytest.raises(ValueError, match="fluctuations need density = 0"):
         ConfinedGasPDE(0.8, 0.05, table=table, fluctuations=Noise(density=0.1))
+
+
+def smooth_rhs_error(table, n):
+    """|weno - spectral| of the RHS of the smooth nonlinear state of test_pde_convergence on n^2."""
+    grid = make_grid([40.0, 40.0], (n, n))
+    u = initial.with_modes(grid, SMOOTH_MODES).data
+    rates = [ConfinedGasPDE(0.9, 1e-3, scheme=s, table=table).make_rhs(grid)(u, 0.0) for s in ("weno", "spectral")]
+    return np.abs(rates[0] - rates[1]).max()
+
+
+def test_weno_enskog_rhs_converges_at_fourth_order(dense_tables):
+    """The weno scheme with the Enskog pressure (p* reconstructed by WENO-Z with the primitive fields), bulk
+    stress and signal speeds against the spectral RHS at n = 0.3, as the dilute test: measured errors 1.5e-4,
+    5.5e-6, 2.1e-7 (16, 32, 64; orders 4.8, 4.7).  Accepted: orders > 3.5 (a face p* taken from the cell
+    instead, first order, gives ~1)."""
+    errors = [smooth_rhs_error(dense_tables(0.9, 0.3), n) for n in (16, 32, 64)]
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(orders > 3.5), (errors, orders)
+
+
+def test_weno_enskog_mode_follows_the_enskog_linear_theory(dense_tables):
+    """Fig. 4 mode (0.1 x the seed's amplitudes) at n = 0.3 on 16^2 and 32^2 with SSP-RK3, against the Enskog
+    linear theory: measured max errors 4.6e-4, 2.5e-5 (order 4.2), as the dilute weno test.  Accepted: order > 3
+    and the 32^2 error below 1e-4."""
+    alpha, d0, k, amps = CASES["fig4"]
+    amps = {f: 0.1 * a for f, a in amps.items()}
+    table = dense_tables(alpha, 0.3)
+    s = np.linspace(0, 100, 26)
+    ref = linear_reference(alpha, d0, k, amps, s, table=table)
+    errors = np.array([relative_error(run_mode(alpha, d0, k, amps, s, scheme="weno", n=n, solver="ssp-rk3",
+                                               table=table), ref).max() for n in (16, 32)])
+    assert np.log2(errors[0] / errors[1]) > 3 and errors[1] < 1e-4, errors
+
+
+def test_hllc_with_the_enskog_pressure_keeps_a_stationary_contact():
+    """Equal states: the Euler flux with p = N T~ p*/2 and the energy flux (E + p) w_a (E's internal part N T~/2
+    at any density).  A contact at rest between a dense cold and a dilute hot side with the same pressure
+    (N T~ p* equal, p* different): HLLC resolves it exactly, zero mass and energy flux and momentum flux p."""
+    n, wx, wy, t, ps, g = 1.3, 0.4, -0.2, 0.7, 1.6, 2.1
+    p, e = n * t * ps / 2, n * t / 2 + n * (wx ** 2 + wy ** 2) / 2
+    for a, w in ((0, wx), (1, wy)):
+        got = weno.hllc(a, n, wx, wy, t, ps, g, n, wx, wy, t, ps, g)
+        expected = [n * w, n * w * wx + p * (a == 0), n * w * wy + p * (a == 1), (e + p) * w]
+        assert np.allclose(got, expected, rtol=1e-14, atol=1e-15)
+    # left: N = 2, T~ = 0.5, p* = 2 (p = 1); right: N = 1, T~ = 1.6, p* = 1.25 (p = 1)
+    got = weno.hllc(0, 2.0, 0.0, 0.0, 0.5, 2.0, 3.0, 1.0, 0.0, 0.0, 1.6, 1.25, 1.8)
+    assert np.allclose(got, [0.0, 1.0, 0.0, 0.0], atol=1e-14)
+
+
+def test_rusanov_speed_with_the_enskog_sound_keeps_the_parts_admissible(dense_tables):
+    """The lemma of the positivity limiter at finite density: u -+ F_a(u)/s has N > 0 and internal energy > 0
+    for s = |w_a| + sqrt(T~ sound) with the cells' own p* and sound factor (transport.py), on 2000 random cells
+    at n = 0.3 with local phi up to 0.47 (p* up to 2.3) and fast, cold flow; with s = |w_a| + sqrt(T~) (the
+    dilute speed) some fail, so the check can fail."""
+    table = dense_tables(0.7, 0.3)
+    pde = ConfinedGasPDE(0.7, 0.05, table=table)
+    rng = np.random.default_rng(4)
+    shape = (40, 50)
+    prim = np.array([rng.uniform(0.05, 2.0, shape), rng.normal(0, 5, shape), rng.normal(0, 5, shape),
+                     10 ** rng.uniform(-1, 1, shape)])
+    coef = np.empty((eq.N_COEF, *shape))
+    assert pde.transport.fill(prim, 0.05, coef)[0] == eq.OK
+    assert coef[5].max() > 2.0
+    dilute_failures = 0
+    for (n, wx, wy, t), ps, g in zip(prim.reshape(4, -1).T, coef[5].ravel(), coef[7].ravel()):
+        u = np.array([n, n * wx, n * wy, 0.5 * n * (t + wx * wx + wy * wy)])
+        for a, w in ((0, wx), (1, wy)):
+            f = np.array(eq.flux(a, n, wx, wy, t, ps, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+            for speed, count in ((abs(w) + np.sqrt(t * g), False), (abs(w) + np.sqrt(t), True)):
+                ok = all(v[0] > 0 and v[3] - 0.5 * (v[1] ** 2 + v[2] ** 2) / v[0] > 0
+                         for v in (u - f / speed, u + f / speed))
+                assert ok or count
+                dilute_failures += count and not ok
+    assert dilute_failures > 0
+
+
+def test_weno_ssp_run_at_finite_density_conserves_and_stays_positive(dense_tables):
+    """A nonlinear weno/SSP-RK3 run at n = 0.2 (random fields, rms 0.2, to s = 3): sum N conserved to
+    round-off (1e-12), N and T~ > 0 throughout (the limiter), and the run differs from the dilute one."""
+    table = dense_tables(0.8, 0.2)
+    grid = make_grid([20.0, 20.0], (32, 32))
+    state = initial.random_fields(grid, 0.2, 1.0, seed=2)
+    out = ConfinedGasPDE(0.8, 0.05, scheme="weno", table=table).solve(state, 3.0, tracker=None, solver="ssp-rk3")
+    dilute = ConfinedGasPDE(0.8, 0.05, scheme="weno").solve(state, 3.0, tracker=None, solver="ssp-rk3")
+    assert abs(out.data[0].sum() / state.data[0].sum() - 1) < 1e-12
+    assert out.data[0].min() > 0 and temperature(out.data).min() > 0
+    assert np.abs(out.data - dilute.data).max() > 1e-3

@@ -29,9 +29,9 @@ def test_rusanov_flux_is_consistent_and_upwinds():
     A density jump at rest: the dissipation -(c/2) dN with c = sqrt(T~) = sqrt(gamma p/N), gamma = 2."""
     n, wx, wy, t = 1.3, 0.4, -0.2, 0.7
     p, e = n * t / 2, n * t / 2 + n * (wx ** 2 + wy ** 2) / 2
-    got = fv.rusanov(0, n, wx, wy, t, n, wx, wy, t)
+    got = fv.rusanov(0, n, wx, wy, t, 1.0, 1.0, n, wx, wy, t, 1.0, 1.0)
     assert np.allclose(got, [n * wx, n * wx * wx + p, n * wx * wy, (e + p) * wx], rtol=1e-14)
-    got = fv.rusanov(1, 1.0, 0.0, 0.0, 1.0, 2.0, 0.0, 0.0, 1.0)
+    got = fv.rusanov(1, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 2.0, 0.0, 0.0, 1.0, 1.0, 1.0)
     c = np.sqrt(1.0)
     assert np.allclose(got, [-c / 2 * 1.0, 0.0, (0.5 + 1.0) / 2, -c / 2 * 0.5], rtol=1e-14)
 

@@ -45,12 +45,12 @@ def test_hllc_is_consistent_and_keeps_a_stationary_contact():
     n, wx, wy, t = 1.3, 0.4, -0.2, 0.7
     p, e = n * t / 2, n * t / 2 + n * (wx ** 2 + wy ** 2) / 2
     for a, w in ((0, wx), (1, wy)):
-        got = weno.hllc(a, n, wx, wy, t, n, wx, wy, t)
+        got = weno.hllc(a, n, wx, wy, t, 1.0, 1.0, n, wx, wy, t, 1.0, 1.0)
         expected = [n * w, n * w * wx + p * (a == 0), n * w * wy + p * (a == 1), (e + p) * w]
         assert np.allclose(got, expected, rtol=1e-14, atol=1e-15)
-    got = weno.hllc(0, 1.0, 0.0, 0.0, 2.0, 4.0, 0.0, 0.0, 0.5)
+    got = weno.hllc(0, 1.0, 0.0, 0.0, 2.0, 1.0, 1.0, 4.0, 0.0, 0.0, 0.5, 1.0, 1.0)
     assert np.allclose(got, [0.0, 1.0, 0.0, 0.0], atol=1e-14)
-    assert abs(fv.rusanov(0, 1.0, 0.0, 0.0, 2.0, 4.0, 0.0, 0.0, 0.5)[0]) > 0.1
+    assert abs(fv.rusanov(0, 1.0, 0.0, 0.0, 2.0, 1.0, 1.0, 4.0, 0.0, 0.0, 0.5, 1.0, 1.0)[0]) > 0.1
 
 
 def test_lax_friedrichs_parts_are_admissible():
