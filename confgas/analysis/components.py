@@ -182,6 +182,8 @@ def _check_spontaneous(scene):
                                                    "sample_every, below tau_max)"),
                harmonics=(Annotated[int, Ge(1)], "coarse-graining keeps |k| <= harmonics * k_min"),
                snapshots=(list[float], "tau of side-by-side MD particles / PDE density maps (in (tau_start, tau_max])"),
+               pde_models=(list[Literal[tuple(spontaneous.PDE_MODELS)]],
+                           "transport models of the PDE: dilute (curve pde), enskog at the MD's density (pde_enskog)"),
                pde=(_comparison_pde(spontaneous.DEFAULTS["pde"]), "the PDE's options")))
 def _spontaneous(scene, outdir, h5):
     return spontaneous.run_spontaneous(scene["spontaneous"], scene["model"]["alpha"], scene["initial"]["delta_star0"],
@@ -219,11 +221,11 @@ def _check_pde(scene):
     from ..pde import imex, schemes
     from ..pde.run import scene_config
 
-    if scene.get("model", {}).get("density", 0.0) > 0:
-        raise ValueError(f"model.density = {scene['model']['density']!r}: the nonlinear PDE is dilute (density 0); "
-                         "the Enskog theory is in the theory components (docs/enskog.md#approximations)")
     cfg = scene_config(scene)
     schemes.solver_for(cfg["scheme"], cfg.get("solver"))
+    if cfg.get("density", 0.0) > 0 and not schemes.get(cfg["scheme"]).dense:
+        raise ValueError(f"density = {cfg['density']!r}: scheme {cfg['scheme']!r} is dilute only; the Enskog "
+                         f"equations are in the schemes {sorted(k for k, v in schemes.SCHEMES.items() if v.dense)}")
     if cfg.get("imex_scheme") is not None and cfg["imex_scheme"] not in imex.TABLEAUX:
         raise ValueError(f"pde.imex_scheme = {cfg['imex_scheme']!r}; allowed {sorted(imex.TABLEAUX)}")
     if not cfg["delta_star0"] < D_FAR:

@@ -11,6 +11,11 @@ Scene table ``[spontaneous]`` (with ``[model] alpha`` and ``[initial] delta_star
     snapshots = [40, 80]                     tau of side-by-side MD particles / PDE density maps
     pde = {grid = [64, 64], scheme = "weno", solver = "ssp-rk3-rkl2"}   (positivity-preserving: the
                                              clusters' shocklets stop spectral runs; 64^2 within 0.55 % of 128^2)
+    pde_models = ["dilute", "enskog"]        the PDE's transport model: dilute (curve "pde"), and Enskog at the
+                                             MD's density (curve "pde_enskog", docs/enskog.md#nonlinear-equations)
+
+The Enskog models run on the seed's clock s (the dilute collision time) while the MD's collision count gives
+``s_E = chi s`` (docs/enskog.md#homogeneous-state): their curves are sampled at ``s/chi`` of the MD's s.
 
 Noise level: a mode of N particles fluctuates by ~2 sigma_f/sqrt(N) (sigma_f = 1 for rho and
 theta, 1/sqrt 2 per velocity component); a description "follows" the MD while it stays within
@@ -35,9 +40,10 @@ from .pde_data import pde_options, read_modes, resample
 from .tasks import md_task
 
 DEFAULTS = dict(N=2000, density=0.05, seed=1, tau_max=150.0, sample_every=0.5, tau_start=10.0, harmonics=3,
-                snapshots=[],
+                snapshots=[], pde_models=["dilute", "enskog"],
                 pde=dict(grid=[64, 64], scheme="weno", solver="ssp-rk3-rkl2"))
 SEED_DELTA_STAR = 1e-4 / math.sqrt(2)   # Delta*(0) of the seed's MD (Sec. 4: Delta = 1e-4 v0(0)/sqrt 2)
+PDE_MODELS = {"dilute": "pde", "enskog": "pde_enskog"}   # transport model -> name of its curve (and run folder)
 
 
 def noise_level(n_particles):
@@ -68,6 +74,10 @@ def check(sec):
                          f"{sec['sample_every']} (the MD sample there starts the linear theory)")
     for tau in sec["snapshots"]:
         check_range("spontaneous.snapshots", tau, sec["tau_start"], sec["tau_max"], lo_open=True)
+    models = sec["pde_models"]
+    if not models or set(models) - set(PDE_MODELS) or len(set(models)) < len(models):
+        raise ValueError(f"spontaneous.pde_models = {models!r} must list each of {list(PDE_MODELS)} at most once, "
+                         "and at least one")
 
 
 def run_md(sec, alpha, delta_star0, outdir):
@@ -123,29 +133,36 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     with open(npz.with_suffix(".tmp"), "wb") as f:       # atomic: the PDE never reads a partial file
         np.savez(f, **dict(zip(("rho", "w_x", "w_y", "theta"), fields)))
     os.replace(npz.with_suffix(".tmp"), npz)
-    interval = min(0.25, s[-1] / 200)
-    cfg = dict(alpha=alpha, delta_star0=d_start, t_end=float(s[-1]), box=[box_l, box_l], fields=str(npz),
-               track=[[k, 0.0], [0.0, k]], sample_interval=interval, progress=False,
-               snapshot_every=max(1, int(s[-1] / interval) // 100) if sec["snapshots"] else 0,
-               **pde_options(sec["pde"], "spontaneous"))
-    pde_path = pde_run_scene({"pde": cfg}, outdir / "pde")
-    s_pde, pde_raw = read_modes(pde_path)
+    dense = TransportTable(alpha, density=sec["density"])
+    runs = {}
+    for model in sec["pde_models"]:
+        clock = dense.factors.chi if model == "enskog" else 1.0     # the MD's s per unit of the PDE's s
+        t_end = float(s[-1]) / clock
+        interval = min(0.25, t_end / 200)
+        cfg = dict(alpha=alpha, delta_star0=d_start, t_end=t_end, box=[box_l, box_l], fields=str(npz),
+                   track=[[k, 0.0], [0.0, k]], sample_interval=interval, progress=False,
+                   density=sec["density"] if model == "enskog" else 0.0,
+                   snapshot_every=max(1, int(t_end / interval) // 100) if sec["snapshots"] else 0,
+                   **pde_options(sec["pde"], "spontaneous"))
+        path = pde_run_scene({"pde": cfg}, outdir / PDE_MODELS[model])
+        s_pde, raw = read_modes(path)
+        runs[PDE_MODELS[model]] = (path, clock, s_pde * clock, raw)
     results, rows = {}, []
     noise = noise_level(sec["N"])
     grp = h5.create_group("compare/spontaneous")
-    dense = TransportTable(alpha, density=sec["density"])
     for j, direction in enumerate("xy"):
         md_modes = md.modes(direction)[after]
-        pde = resample(s, s_pde, pde_raw[:, j])
         start = dict(zip(FIELDS, md_modes[0]))
         linear = linear_modes(alpha, d_start, k, s, **start).amplitudes()
         # the Enskog theory at the MD's density, at seed time s/chi (docs/enskog.md#linear-equations)
         enskog = linear_modes(alpha, d_start, k, s / dense.factors.chi, table=dense, **start).amplitudes()
-        results[direction] = {"md": md_modes, "pde": pde, "linear": linear, "linear_enskog": enskog}
+        results[direction] = {"md": md_modes, **{name: resample(s, s_run, raw[:, j])
+                                                 for name, (_, _, s_run, raw) in runs.items()},
+                              "linear": linear, "linear_enskog": enskog}
         sub = grp.create_group(f"k_{direction}")
         for key, value in results[direction].items():
             sub[key] = value
-        for other in ("pde", "linear", "linear_enskog"):
+        for other in (*runs, "linear", "linear_enskog"):
             first = [float(s[i]) if i >= 0 else math.inf
                      for i in first_departures(results[direction][other], md_modes, noise)]
             rms = np.sqrt(np.mean(np.abs(results[direction][other] - md_modes) ** 2, axis=0))
@@ -154,7 +171,8 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
             rows.append((direction, other, first, rms))
     grp["s"], grp["tau"] = s, tau
     grp.attrs.update(alpha=alpha, delta_star_start=d_start, tau_start=sec["tau_start"], k=k, N=sec["N"],
-                     harmonics=sec["harmonics"], noise_threshold=noise, fields=",".join(FIELDS))
+                     harmonics=sec["harmonics"], noise_threshold=noise, fields=",".join(FIELDS),
+                     density=sec["density"], chi=dense.factors.chi, pde_models=",".join(runs))
     fig = outdir / f"{name}_spontaneous.png"
     compare_plots.plot_spontaneous(s, tau, results, noise, fig, title=(
         f"alpha={alpha}, N={sec['N']}, PDE and linear theory from the MD at tau={sec['tau_start']:g} "
@@ -163,10 +181,11 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     if not sec["snapshots"]:
         return [fig]
     maps = outdir / f"{name}_snapshots.png"
+    pde_path, clock, _, _ = next(iter(runs.values()))     # the maps of the first model
     with h5py.File(md_path, "r") as fm, FileStorage(snapshots_path(pde_path), write_mode="readonly") as fp:
         positions = [snapshot(fm, tau)[0] for tau in sec["snapshots"]]
         s_maps = np.interp(sec["snapshots"], tau, s)
-        times = fp.times[()]
+        times = fp.times[()] * clock
         pick = [int(np.argmin(np.abs(times - x))) for x in s_maps]
         density = [1 + fp.data[i, 0] for i in pick]
         compare_plots.plot_snapshots(positions, md.box, density, sec["snapshots"],

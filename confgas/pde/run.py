@@ -22,6 +22,8 @@ from ..locks import locks_folder
 from ..params import check_int, check_positive, complex_amplitude
 from ..theory.linear import MODE_FIELDS
 from . import initial, schemes
+from ..theory import D_FAR, TransportTable
+from ..theory.enskog import PHI_MAX
 from .model import ConfinedGasPDE, make_grid
 from .noise import CLOSE_PACKING, Noise
 from .storage import UNITS, H5Tracker, snapshots_path
@@ -35,6 +37,9 @@ WAVEVECTOR = (float | PAIR, ..., "wavevector [kx, ky], or kx")
 SCENE_KEYS = {
     "alpha": (Annotated[float, Interval(gt=0, le=1)], None, "restitution coefficient (required, here or in [model])"),
     "delta_star0": (POSITIVE, None, "Delta*_H(0) (required, here or in [initial])"),
+    "density": (Annotated[float, Interval(ge=0, le=4 * PHI_MAX / math.pi)], None,
+                "n_H sigma^2 of the Enskog equations (docs/enskog.md#nonlinear-equations; here or in [model]); "
+                "absent or 0: the dilute gas. Schemes spectral and weno"),
     "t_end": (POSITIVE, ..., "final time s"),
     "box": (Annotated[list[POSITIVE], Len(2, 2)], None,
             "[Lx, Ly]; or `k0` (L = 2 pi/k0 on both axes); default: L = 2 pi/|k| of the first mode on both axes"),
@@ -109,7 +114,7 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8,
         write_parameters(h5, parameters or {})
         group = h5.require_group("pde")
         group.attrs.update(units=UNITS, scheme=pde.scheme, solver=solver, alpha=pde.alpha,
-                           delta_star0=pde.delta_star0, box=[b[1] - b[0] for b in grid.axes_bounds],
+                           delta_star0=pde.delta_star0, density=pde.table.density, box=[b[1] - b[0] for b in grid.axes_bounds],
                            shape=list(grid.shape), tolerance=kwargs["tolerance"], adaptive=adaptive,
                            status="running")
         if pde.fluctuations is not None:
@@ -156,9 +161,9 @@ def _scene_box(cfg, modes):
 
 def scene_config(scene: dict) -> dict:
     """The PDE configuration of a scene: its ``[pde]`` table, with ``alpha`` and ``delta_star0``
-    also taken from the top level or from the project scene tables ``[model]``/``[initial]``."""
+    also taken from the top level or from the project scene tables ``[model]`` (with ``density``)/``[initial]``."""
     cfg = dict(scene.get("pde", scene))
-    for key, table in (("alpha", "model"), ("delta_star0", "initial")):
+    for key, table in (("alpha", "model"), ("delta_star0", "initial"), ("density", "model")):
         for source in (scene, scene.get(table, {})):
             if key not in cfg and key in source:
                 cfg[key] = source[key]
@@ -189,7 +194,10 @@ def run_scene(scene: dict, outdir) -> Path:
     fluctuations = Noise(**cfg["noise"]) if "noise" in cfg else None
     if fluctuations is not None and "adaptive" not in scene_config(scene):
         cfg["adaptive"] = False               # the stochastic solver's steps are fixed
-    pde = ConfinedGasPDE(cfg["alpha"], cfg["delta_star0"], scheme=cfg["scheme"], fluctuations=fluctuations)
+    density = cfg.get("density", 0.0)
+    table = TransportTable(cfg["alpha"], delta_range=(0.0, D_FAR), density=density) if density else None
+    pde = ConfinedGasPDE(cfg["alpha"], cfg["delta_star0"], scheme=cfg["scheme"], table=table,
+                         fluctuations=fluctuations)
     for mode in modes:
         pde.check_resolved(grid, mode["k"], "mode")
     if "fields" in cfg:

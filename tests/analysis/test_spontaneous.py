@@ -56,6 +56,11 @@ def test_spontaneous_scene_reduced(tmp_path):
             assert abs(pde[0, 0] - md[0, 0]) < 1e-9
             np.testing.assert_allclose(pde[0], md[0], atol=0.03)
             assert np.all(np.isfinite(g[f"k_{d}/rms_pde"][()]))
+            # the Enskog PDE starts from the same fields (its clock s/chi is 0 there too) and then differs
+            enskog = g[f"k_{d}/pde_enskog"][()]
+            np.testing.assert_allclose(enskog[0], pde[0], atol=1e-12)
+            assert np.abs(enskog - pde).max() > 1e-3 and np.all(np.isfinite(g[f"k_{d}/rms_pde_enskog"][()]))
+        assert g.attrs["chi"] == pytest.approx(1.0649, abs=1e-4)   # Henderson's chi at n = 0.05
     assert s[0] == 0 and np.all(np.diff(s) > 0)
     assert "first s" in (out / "compare_spontaneous_spontaneous.md").read_text()
     assert (out / "compare_spontaneous_snapshots.png").stat().st_size > 10_000
@@ -66,6 +71,8 @@ def test_spontaneous_scene_reduced(tmp_path):
     (dict(tau_start=10, snapshots=[5]), "snapshots"),
     (dict(tau_start=200), "tau_start"),
     (dict(pde={"scheme": "fv", "solver": "imex"}), 'use solver "runge-kutta"'),
+    (dict(pde_models=["enskog", "enskog"]), "at most once"),
+    (dict(pde_models=["boltzmann"]), "pde_models"),
 ])
 def test_bad_spontaneous_scenes(patch, match):
     sc = load_scene("compare_spontaneous")
