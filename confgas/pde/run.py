@@ -20,10 +20,10 @@ from ..errors import UnphysicalStateError
 from ..io import open_run_file, write_parameters
 from ..locks import locks_folder
 from ..params import check_int, check_positive, complex_amplitude
-from ..theory.linear import MODE_FIELDS
-from . import initial, schemes
 from ..theory import D_FAR, TransportTable
 from ..theory.enskog import PHI_MAX
+from ..theory.linear import MODE_FIELDS
+from . import initial, schemes
 from .model import ConfinedGasPDE, make_grid
 from .noise import CLOSE_PACKING, Noise
 from .storage import UNITS, H5Tracker, snapshots_path
