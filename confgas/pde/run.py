@@ -114,7 +114,8 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8,
         write_parameters(h5, parameters or {})
         group = h5.require_group("pde")
         group.attrs.update(units=UNITS, scheme=pde.scheme, solver=solver, alpha=pde.alpha,
-                           delta_star0=pde.delta_star0, density=pde.table.density, box=[b[1] - b[0] for b in grid.axes_bounds],
+                           delta_star0=pde.delta_star0, density=pde.table.density,
+                           box=[b[1] - b[0] for b in grid.axes_bounds],
                            shape=list(grid.shape), tolerance=kwargs["tolerance"], adaptive=adaptive,
                            status="running")
         if pde.fluctuations is not None:
