@@ -61,17 +61,22 @@ def main():
     parser.add_argument("--available", action="store_true", help="only the complete runs already in --out")
     parser.add_argument("--partial", action="store_true", help="with --available: also unfinished runs")
     parser.add_argument("--against", type=Path, help="compare the runs with those of another directory")
+    parser.add_argument("--model", choices=convergence.MODELS, default="dilute",
+                        help="the PDE's transport model (enskog: at the MD's density)")
     args = parser.parse_args()
     results = convergence.run_convergence(args.out, seeds=args.seeds, grids=args.grids, alpha=ALPHA,
-                                          run=not args.available, partial=args.partial)
+                                          run=not args.available, partial=args.partial, model=args.model)
     RESULTS.mkdir(exist_ok=True)
     header = ("# Grid convergence of the spontaneous comparison (benchmarks/bench_convergence.py)\n\n"
-              "alpha = 0.7, n = 0.05, N = 2000, PDE (weno, split solver confgas-ssp-rk3-rkl2) from the MD's "
-              "coarse-grained fields at tau = 10 to tau = 150. Seeds: " + ", ".join(map(str, args.seeds))
-              + "; grids: " + ", ".join(f"{n}^2" for n in sorted(args.grids)) + ".\n\n")
+              "alpha = 0.7, n = 0.05, N = 2000, PDE (weno, split solver confgas-ssp-rk3-rkl2; transport model "
+              f"{args.model}) from the MD's coarse-grained fields at tau = 10 to tau = 150. Seeds: "
+              + ", ".join(map(str, args.seeds)) + "; grids: " + ", ".join(f"{n}^2" for n in sorted(args.grids))
+              + ".\n\n")
     extra = against(args.out, args.against, results) if args.against else ""
-    (RESULTS / "convergence_spontaneous.md").write_text(header + (args.out / "convergence.md").read_text() + extra)
-    shutil.copy(args.out / "convergence.png", RESULTS / "convergence_spontaneous.png")
+    stem, out = ("convergence", "convergence_spontaneous") if args.model == "dilute" else \
+        (f"convergence_{args.model}", f"convergence_spontaneous_{args.model}")
+    (RESULTS / f"{out}.md").write_text(header + (args.out / f"{stem}.md").read_text() + extra)
+    shutil.copy(args.out / f"{stem}.png", RESULTS / f"{out}.png")
 
 
 if __name__ == "__main__":

@@ -17,6 +17,11 @@ cell: its side over the local length unit ``l/(n/n_H)`` (``l = 1/(n_H sigma)``, 
 mean free path); from about one the cluster core is not resolved by the grid.
 :func:`run_convergence` writes ``convergence.h5`` (atomically), ``convergence.md`` and
 ``convergence.png``.
+
+``model``: the PDE's transport model, ``"dilute"`` or ``"enskog"`` (the Enskog equations at the MD's density,
+docs/enskog.md#nonlinear-equations; files ``n<n>/pde_enskog.h5`` and ``convergence_enskog.*``, the MD runs
+shared).  An Enskog run's time is the seed's s; its samples are put on the MD's clock ``s_E = chi s``
+(:func:`read_case`, attribute ``clock``).
 """
 
 import json
@@ -69,31 +74,44 @@ class _Extremes:
         self.count += 1
 
 
-def run_case(sec, alpha, delta_star0, n, outdir, cfl=0.9):
-    """One seed on ``n^2`` (``sec``: a complete ``[spontaneous]`` table); returns the run's record
-    (dict).  A complete run file of the same settings is reused; a failed run keeps its samples
+MODELS = ("dilute", "enskog")
+
+
+def run_file(outdir, seed, n, model="dilute"):
+    """The PDE run file of one seed, grid and model."""
+    return Path(outdir) / f"seed{seed}" / f"n{n}" / ("pde.h5" if model == "dilute" else f"pde_{model}.h5")
+
+
+def run_case(sec, alpha, delta_star0, n, outdir, cfl=0.9, model="dilute"):
+    """One seed on ``n^2`` (``sec``: a complete ``[spontaneous]`` table) with the transport ``model``; returns
+    the run's record (dict).  A complete run file of the same settings is reused; a failed run keeps its samples
     in ``pde.h5.part`` with ``status = "failed"`` and the error."""
     from pde import trackers
 
     from ..errors import UnphysicalStateError
     from ..pde import ConfinedGasPDE, initial, make_grid, ssp
     from ..pde.storage import H5Tracker
+    from ..theory import D_FAR, TransportTable
 
     seed_dir = Path(outdir) / f"seed{sec['seed']}"
     md_path = spontaneous.run_md(sec, alpha, delta_star0, seed_dir)
-    path, stamp = seed_dir / f"n{n}" / "pde.h5", _fingerprint(outdir, sec, alpha, delta_star0, n, cfl)
-    if (done := completed(outdir, sec, alpha, delta_star0, n, cfl)) is not None:
+    path, stamp = run_file(outdir, sec["seed"], n, model), _fingerprint(outdir, sec, alpha, delta_star0, n, cfl, model)
+    if (done := completed(outdir, sec, alpha, delta_star0, n, cfl, model=model)) is not None:
         return done
     fields, d_start, box_l, t_end = start_case(md_path, sec, alpha, n)
     k = 2 * math.pi / box_l
-    pde = ConfinedGasPDE(alpha, d_start, scheme="weno")
+    table = TransportTable(alpha, delta_range=(0.0, D_FAR), density=sec["density"] if model == "enskog" else 0.0)
+    clock = table.factors.chi           # the MD's s per unit of the PDE's s (1 dilute)
+    t_end /= clock
+    pde = ConfinedGasPDE(alpha, d_start, scheme="weno", table=table)
     grid = make_grid([box_l, box_l], (n, n))
     state = initial.from_primitives(grid, *fields)
     interval = min(0.25, t_end / 200)
     with open_run_file(path) as h5:
         group = h5.create_group("pde")
         group.attrs.update(fingerprint=stamp, status="running", seed=sec["seed"], n=n, t_end=t_end, k=k,
-                           delta_star_start=d_start, scheme="weno", solver=ssp.SPLIT_SOLVER_NAME)
+                           delta_star_start=d_start, scheme="weno", solver=ssp.SPLIT_SOLVER_NAME, model=model,
+                           density=table.density, clock=clock)
         writer = H5Tracker(group, pde, grid, [[k, 0.0], [0.0, k]], interrupts=interval)
         extremes = trackers.CallbackTracker(_Extremes(group), interrupts=interval)
         wall, cpu = time.perf_counter(), time.process_time()
@@ -132,19 +150,20 @@ def md_reference(md_path, tau_start, alpha, d_start):
     return s, np.stack([md.modes(d)[after] for d in "xy"], axis=1)
 
 
-def _fingerprint(outdir, sec, alpha, delta_star0, n, cfl):
+def _fingerprint(outdir, sec, alpha, delta_star0, n, cfl, model="dilute"):
     """:func:`confgas.reuse.fingerprint` of a run: its settings, the PDE's code and the MD run it starts from."""
     md = Path(outdir) / f"seed{sec['seed']}" / "md" / "md.h5"
-    return reuse.fingerprint(dict(sec=sec, alpha=alpha, delta_star0=delta_star0, n=n, cfl=cfl),
+    settings = dict(sec=sec, alpha=alpha, delta_star0=delta_star0, n=n, cfl=cfl)
+    return reuse.fingerprint(settings if model == "dilute" else {**settings, "model": model},
                              code=[reuse.PACKAGE / "pde" / "model.py", reuse.PACKAGE / "pde" / "ssp.py"],
                              inputs=[md] if md.exists() else ())
 
 
-def completed(outdir, sec, alpha, delta_star0, n, cfl=0.9, partial=False):
+def completed(outdir, sec, alpha, delta_star0, n, cfl=0.9, partial=False, model="dilute"):
     """The record of the complete run file of these settings, code and MD start in ``outdir``, or None;
     ``partial``: else that of a failed or unfinished run (``pde.h5.part``, compared as far as it got)."""
-    path = Path(outdir) / f"seed{sec['seed']}" / f"n{n}" / "pde.h5"
-    want = _fingerprint(outdir, sec, alpha, delta_star0, n, cfl)
+    path = run_file(outdir, sec["seed"], n, model)
+    want = _fingerprint(outdir, sec, alpha, delta_star0, n, cfl, model)
     for candidate in (path, path.with_name(path.name + ".part")) if partial else (path,):
         if candidate.exists():
             with h5py.File(candidate, "r") as h5:
@@ -156,14 +175,16 @@ def completed(outdir, sec, alpha, delta_star0, n, cfl=0.9, partial=False):
 
 
 def read_case(path):
-    """The record of one run file of :func:`run_case`."""
+    """The record of one run file of :func:`run_case`, its times on the MD's clock (``clock`` times the PDE's)."""
     with h5py.File(path, "r") as h5:
         g = h5["pde"]
         record = {key: (v.decode() if isinstance(v, bytes) else v) for key, v in g.attrs.items()
                   if key != "fingerprint"}
-        record["extremes_time"] = g["extremes/time"][()]
+        clock = float(record.get("clock", 1.0))
+        record["extremes_time"] = g["extremes/time"][()] * clock
         record["extremes"] = g["extremes/value"][()]
-    record["s_pde"], record["modes"] = read_modes(path)
+    s_pde, record["modes"] = read_modes(path)
+    record["s_pde"] = s_pde * clock
     record["path"] = str(path)
     return record
 
@@ -205,9 +226,11 @@ def compare(records, md_modes, s, n_particles):
 
 
 def run_convergence(outdir, seeds=(1, 2, 3, 4), grids=(64, 128, 256), *, alpha=0.7,
-                    delta_star0=spontaneous.SEED_DELTA_STAR, spontaneous_table=None, cfl=0.9, run=True, partial=False):
+                    delta_star0=spontaneous.SEED_DELTA_STAR, spontaneous_table=None, cfl=0.9, run=True, partial=False,
+                    model="dilute"):
     """Run (or reuse) every seed x grid, compare the grids; write ``convergence.h5``,
-    ``convergence.md`` and ``convergence.png`` in ``outdir``; return {seed: (runs, pairs)}.
+    ``convergence.md`` and ``convergence.png`` in ``outdir`` (``convergence_enskog.*`` for ``model =
+    "enskog"``); return {seed: (runs, pairs)}.
 
     ``spontaneous_table``: overrides of the ``[spontaneous]`` defaults (N, density, tau_max, ...).
     ``run=False``: only the complete runs already in ``outdir`` (a seed with none is left out),
@@ -217,7 +240,10 @@ def run_convergence(outdir, seeds=(1, 2, 3, 4), grids=(64, 128, 256), *, alpha=0
     if len(grids) < 2:
         raise ValueError(f"grids = {grids} must hold at least two grids to compare")
     check_range("cfl", cfl, 0.0, 1.0, lo_open=True)
+    if model not in MODELS:
+        raise ValueError(f"model = {model!r} must be one of {MODELS}")
     outdir = Path(outdir)
+    stem = "convergence" if model == "dilute" else f"convergence_{model}"
     sec0 = {**spontaneous.DEFAULTS, **(spontaneous_table or {})}
     sec0.pop("pde")
     spontaneous.check(sec0)
@@ -225,10 +251,10 @@ def run_convergence(outdir, seeds=(1, 2, 3, 4), grids=(64, 128, 256), *, alpha=0
     for seed in seeds:
         sec = {**sec0, "seed": int(seed), "snapshots": []}
         if run:
-            records = {n: run_case(sec, alpha, delta_star0, n, outdir, cfl) for n in grids}
+            records = {n: run_case(sec, alpha, delta_star0, n, outdir, cfl, model) for n in grids}
         else:
             records = {n: r for n in grids
-                       if (r := completed(outdir, sec, alpha, delta_star0, n, cfl, partial)) is not None}
+                       if (r := completed(outdir, sec, alpha, delta_star0, n, cfl, partial, model)) is not None}
             if not records:
                 continue
         d_start = float(next(iter(records.values()))["delta_star_start"])
@@ -236,9 +262,9 @@ def run_convergence(outdir, seeds=(1, 2, 3, 4), grids=(64, 128, 256), *, alpha=0
         results[seed] = (s, md_modes, *compare(records, md_modes, s, sec["N"]))
     if not results:
         raise ValueError(f"no complete runs of seeds {list(seeds)} on grids {grids} in {outdir} (run=False)")
-    with atomic_h5(outdir / "convergence.h5") as h5:
+    with atomic_h5(outdir / f"{stem}.h5") as h5:
         h5.attrs.update(alpha=alpha, delta_star0=delta_star0, grids=grids, goal=GOAL, fields=",".join(FIELDS),
-                        directions="x,y", spontaneous=json.dumps(sec0))
+                        directions="x,y", spontaneous=json.dumps(sec0), model=model)
         for seed, (s, md_modes, runs, pairs) in results.items():
             g = h5.create_group(f"seed{seed}")
             g["s"], g["md"] = s, md_modes
@@ -252,8 +278,8 @@ def run_convergence(outdir, seeds=(1, 2, 3, 4), grids=(64, 128, 256), *, alpha=0
                 p = g.create_group(f"n{pair['coarse']}_n{pair['fine']}")
                 p["diff"], p["departure"] = pair["diff"], pair["departure"]
                 p.attrs.update(s_stop=pair["s_stop"], t_min=pair["t_min"], n_max=pair["n_max"])
-    write_text_atomic(outdir / "convergence.md", markdown(results))
-    plot(results, outdir / "convergence.png")
+    write_text_atomic(outdir / f"{stem}.md", markdown(results))
+    plot(results, outdir / f"{stem}.png")
     return {seed: (runs, pairs) for seed, (_, _, runs, pairs) in results.items()}
 
 

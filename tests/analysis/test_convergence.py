@@ -104,3 +104,26 @@ def test_tiny_convergence_study(tmp_path):
     again = convergence.run_convergence(tmp_path, seeds=(1,), grids=(16, 24), spontaneous_table=table, run=False)
     assert (tmp_path / "seed1" / "n24" / "pde.h5").stat().st_mtime == stamp
     assert np.array_equal(again[1][1][0]["diff"], pairs[0]["diff"])
+
+
+@pytest.mark.slow
+def test_tiny_convergence_study_with_the_enskog_model(tmp_path):
+    """The same study with the Enskog PDE beside the dilute one in one folder: the MD runs are shared, the Enskog
+    runs reach the same MD time (their s_end on the MD's clock, chi times the PDE's), their files are their own,
+    and they differ from the dilute runs while the grids agree within the goal."""
+    table = dict(N=500, harmonics=2, tau_max=20)
+    dilute = convergence.run_convergence(tmp_path, seeds=(1,), grids=(16, 24), spontaneous_table=table)
+    md = tmp_path / "seed1" / "md" / "md.h5"
+    stamp = md.stat().st_mtime
+    enskog = convergence.run_convergence(tmp_path, seeds=(1,), grids=(16, 24), spontaneous_table=table,
+                                         model="enskog")
+    assert md.stat().st_mtime == stamp
+    runs, pairs = enskog[1]
+    assert all(r["status"] == "complete" for r in runs.values()) and pairs[0]["diff"].max() < convergence.GOAL
+    assert runs[24]["s_end"] == pytest.approx(dilute[1][0][24]["s_end"], rel=1e-9)
+    assert np.abs(runs[24]["modes"] - dilute[1][0][24]["modes"]).max() > 1e-3
+    with h5py.File(tmp_path / "seed1" / "n24" / "pde_enskog.h5") as h5:
+        assert h5["pde"].attrs["clock"] == pytest.approx(1.0649, abs=1e-4)
+    assert (tmp_path / "convergence_enskog.md").exists() and (tmp_path / "convergence.md").exists()
+    with pytest.raises(ValueError, match="model"):
+        convergence.run_convergence(tmp_path, grids=(16, 24), model="boltzmann")
