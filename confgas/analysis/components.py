@@ -25,7 +25,7 @@ from ..theory import D_FAR
 from . import imposed, spontaneous, theory_runs
 from .executor import EXECUTORS
 from .modes import FIELDS
-from .pde_data import OPTIONS, pde_options
+from .pde_data import OPTIONS, PDE_MODELS, pde_options
 from .schema import table
 
 POSITIVE = Annotated[float, Gt(0)]
@@ -158,6 +158,8 @@ def _check_imposed(scene):
                executor=(Literal[EXECUTORS], "where the ensemble runs"),
                scheduler=(str, "address of a running Dask scheduler (executor dask)"),
                workers=(Annotated[int, Ge(1)], "worker processes (default: one per core)"),
+               pde_models=(list[Literal[tuple(PDE_MODELS)]],
+                           "transport models of the PDE: dilute (curve pde), enskog at the MD's density (pde_enskog)"),
                pde=(_comparison_pde(imposed.DEFAULTS["pde"]), "the PDE's options")))
 def _imposed(scene, outdir, h5):
     return imposed.run_imposed(scene["imposed"], scene["model"]["alpha"], scene["initial"]["delta_star0"], h5,
@@ -182,7 +184,7 @@ def _check_spontaneous(scene):
                                                    "sample_every, below tau_max)"),
                harmonics=(Annotated[int, Ge(1)], "coarse-graining keeps |k| <= harmonics * k_min"),
                snapshots=(list[float], "tau of side-by-side MD particles / PDE density maps (in (tau_start, tau_max])"),
-               pde_models=(list[Literal[tuple(spontaneous.PDE_MODELS)]],
+               pde_models=(list[Literal[tuple(PDE_MODELS)]],
                            "transport models of the PDE: dilute (curve pde), enskog at the MD's density (pde_enskog)"),
                pde=(_comparison_pde(spontaneous.DEFAULTS["pde"]), "the PDE's options")))
 def _spontaneous(scene, outdir, h5):

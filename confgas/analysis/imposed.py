@@ -17,6 +17,8 @@ Scene table ``[imposed]`` (with ``[model] alpha`` and ``[initial] delta_star0``)
     tau_max = 60        MD run length, collisions per particle;  sample_every = 0.5
     executor = "local"  or "serial", "dask" (+ scheduler = "tcp://..." for a running cluster)
     pde = {grid = [32, 32], scheme = "spectral", solver = "runge-kutta", tolerance = 1e-9}
+    pde_models = ["dilute", "enskog"]   the PDE's transport model: dilute (curve "pde"), Enskog at the MD's
+                        density (curve "pde_enskog", on the clock s/chi, docs/enskog.md#nonlinear-equations)
 
 The MD time axis is mapped to s by the collision count or by the temperature (``time_axis``,
 :mod:`confgas.analysis.md_data`).
@@ -34,12 +36,13 @@ from . import compare_plots
 from .executor import Task, run_tasks
 from .md_data import read_md, s_of_tau, s_of_temperature
 from .modes import FIELDS, mode_noise
-from .pde_data import pde_options, read_modes, resample
+from .pde_data import PDE_MODELS, check_models, model_run, pde_options, read_modes, resample
 from .tasks import md_task
 
 DEFAULTS = dict(N=4000, density=0.05, field="w_perp", amplitude=0.1, direction="x", seeds=8, antithetic=True,
                 time_axis="collisions",
                 tau_max=60.0, sample_every=0.5, executor="local", scheduler=None, workers=None,
+                pde_models=["dilute", "enskog"],
                 pde=dict(grid=[32, 32], scheme="spectral", solver="runge-kutta", tolerance=1e-9))
 
 
@@ -58,6 +61,7 @@ def check(sec):
     for key in ("density", "tau_max", "sample_every"):
         check_positive(f"imposed.{key}", sec[key])
     check_hydrodynamic_box("imposed", sec["N"], sec["density"])
+    check_models(sec["pde_models"], "imposed")
     # the ensemble mean of the imposed mode must stand out of its noise (three standard errors)
     se = mode_noise(sec["N"])[FIELDS.index(sec["field"])] / math.sqrt(sec["seeds"])
     if abs(sec["amplitude"]) < 3 * se:
@@ -113,16 +117,19 @@ def run_md_ensemble(sec, alpha, delta_star0, outdir):
     return (np.stack([m[:n] for m in members]), tau[:n], np.mean([t[:n] for t in temps], axis=0), outcomes)
 
 
-def run_pde(sec, alpha, delta_star0, s_max, outdir):
-    """The PDE from the same mode; returns (s, canonical amplitudes (n, 4))."""
+def run_pde(sec, alpha, delta_star0, s_max, outdir, model="dilute"):
+    """The PDE with the transport ``model`` from the same mode to the MD's ``s_max``; returns (s on the MD's
+    clock, canonical amplitudes (n, 4))."""
     from ..pde.run import run_scene as pde_run_scene  # imported only when a scene compares with the PDE
 
     _, _, box_l, _, kvec = geometry(sec)
-    cfg = dict(alpha=alpha, delta_star0=delta_star0, t_end=s_max, box=[box_l, box_l], track=[kvec],
-               modes=[{"k": kvec, sec["field"]: sec["amplitude"]}], sample_interval=min(0.25, s_max / 200),
-               progress=False, **pde_options(sec["pde"], "imposed"))
-    s_pde, modes = read_modes(pde_run_scene({"pde": cfg}, outdir / "pde"))
-    return s_pde, modes[:, 0, :]
+    density, clock = model_run(model, sec["density"])
+    t_end = s_max / clock
+    cfg = dict(alpha=alpha, delta_star0=delta_star0, t_end=t_end, box=[box_l, box_l], track=[kvec],
+               modes=[{"k": kvec, sec["field"]: sec["amplitude"]}], sample_interval=min(0.25, t_end / 200),
+               progress=False, density=density, **pde_options(sec["pde"], "imposed"))
+    s_pde, modes = read_modes(pde_run_scene({"pde": cfg}, outdir / PDE_MODELS[model]))
+    return s_pde * clock, modes[:, 0, :]
 
 
 def ensemble_stats(members):
@@ -172,9 +179,8 @@ def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
     chi = density_factors(sec["density"]).chi
     enskog = linear_modes(alpha, delta_star0, k, s / chi, table=TransportTable(alpha, density=sec["density"]),
                           **{sec["field"]: sec["amplitude"]}).amplitudes()
-    s_pde, pde_modes = run_pde(sec, alpha, delta_star0, s[-1], outdir)
-    pde = resample(s, s_pde, pde_modes)
-    curves = {"md": md_mean, "pde": pde, "linear": linear, "linear_enskog": enskog}
+    pde = {PDE_MODELS[m]: resample(s, *run_pde(sec, alpha, delta_star0, s[-1], outdir, m)) for m in sec["pde_models"]}
+    curves = {"md": md_mean, **pde, "linear": linear, "linear_enskog": enskog}
     table = discrepancy_table(curves, md_se, sec["amplitude"])
     grp = h5.create_group("compare/imposed")
     grp.attrs.update(alpha=alpha, delta_star0=delta_star0, k=k, box_sigma=box, length_unit_sigma=length,
@@ -186,7 +192,7 @@ def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
                          "s from MD collisions per particle via the dilute theory's tau(s); the seed's (2.15) "
                          "time is s/enskog_chi" if sec["time_axis"] == "collisions" else
                          "s where the theory's T_H(s)/T_H(0) equals the MD ensemble's T(tau)/T(0)"))
-    for key, value in dict(tau=tau, s=s, md_T_ratio=t_ratio, md_mean=md_mean, md_se=md_se, pde=pde,
+    for key, value in dict(tau=tau, s=s, md_T_ratio=t_ratio, md_mean=md_mean, md_se=md_se, **pde,
                            linear=linear, linear_enskog=enskog).items():
         grp[key] = value
     for a, b, rms, z2 in table:

@@ -23,6 +23,25 @@ def pde_options(options: dict, where: str) -> dict:
     return dict(options)
 
 
+PDE_MODELS = {"dilute": "pde", "enskog": "pde_enskog"}   # the PDE's transport model -> its curve (and run folder)
+
+
+def check_models(models, where):
+    """Refuse a ``pde_models`` list that is empty, repeats a model or names an unknown one."""
+    if not models or set(models) - set(PDE_MODELS) or len(set(models)) < len(models):
+        raise ValueError(f"{where}.pde_models = {models!r} must list each of {list(PDE_MODELS)} at most once, "
+                         "and at least one")
+
+
+def model_run(model, density):
+    """``(density of the PDE's table, clock)`` of a transport ``model`` for an MD at ``density``: the Enskog
+    model at the MD's density runs on the seed's s, the MD's collision count gives chi s
+    (docs/enskog.md#homogeneous-state), so ``clock = chi`` converts the PDE's time to the MD's."""
+    from ..theory.enskog import density_factors
+
+    return (density, density_factors(density).chi) if model == "enskog" else (0.0, 1.0)
+
+
 def read_modes(path):
     """(s, canonical amplitudes (n, K, 4)) of a PDE run file (:func:`modes.from_pde`)."""
     with h5py.File(path, "r") as h5:

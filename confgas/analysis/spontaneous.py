@@ -36,14 +36,13 @@ from .coarse import coarse_grain
 from .executor import Task, run_tasks
 from .md_data import read_md, s_of_tau
 from .modes import FIELDS, mode_noise
-from .pde_data import pde_options, read_modes, resample
+from .pde_data import PDE_MODELS, check_models, model_run, pde_options, read_modes, resample
 from .tasks import md_task
 
 DEFAULTS = dict(N=2000, density=0.05, seed=1, tau_max=150.0, sample_every=0.5, tau_start=10.0, harmonics=3,
                 snapshots=[], pde_models=["dilute", "enskog"],
                 pde=dict(grid=[64, 64], scheme="weno", solver="ssp-rk3-rkl2"))
 SEED_DELTA_STAR = 1e-4 / math.sqrt(2)   # Delta*(0) of the seed's MD (Sec. 4: Delta = 1e-4 v0(0)/sqrt 2)
-PDE_MODELS = {"dilute": "pde", "enskog": "pde_enskog"}   # transport model -> name of its curve (and run folder)
 
 
 def noise_level(n_particles):
@@ -74,10 +73,7 @@ def check(sec):
                          f"{sec['sample_every']} (the MD sample there starts the linear theory)")
     for tau in sec["snapshots"]:
         check_range("spontaneous.snapshots", tau, sec["tau_start"], sec["tau_max"], lo_open=True)
-    models = sec["pde_models"]
-    if not models or set(models) - set(PDE_MODELS) or len(set(models)) < len(models):
-        raise ValueError(f"spontaneous.pde_models = {models!r} must list each of {list(PDE_MODELS)} at most once, "
-                         "and at least one")
+    check_models(sec["pde_models"], "spontaneous")
 
 
 def run_md(sec, alpha, delta_star0, outdir):
@@ -136,12 +132,12 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     dense = TransportTable(alpha, density=sec["density"])
     runs = {}
     for model in sec["pde_models"]:
-        clock = dense.factors.chi if model == "enskog" else 1.0     # the MD's s per unit of the PDE's s
+        density, clock = model_run(model, sec["density"])
         t_end = float(s[-1]) / clock
         interval = min(0.25, t_end / 200)
         cfg = dict(alpha=alpha, delta_star0=d_start, t_end=t_end, box=[box_l, box_l], fields=str(npz),
                    track=[[k, 0.0], [0.0, k]], sample_interval=interval, progress=False,
-                   density=sec["density"] if model == "enskog" else 0.0,
+                   density=density,
                    snapshot_every=max(1, int(t_end / interval) // 100) if sec["snapshots"] else 0,
                    **pde_options(sec["pde"], "spontaneous"))
         path = pde_run_scene({"pde": cfg}, outdir / PDE_MODELS[model])

@@ -93,7 +93,7 @@ def run_sweep(scene, outdir, validate):
                 if "compare/spontaneous" in h5:
                     g = h5["compare/spontaneous"]
                     point.update({f"{name}_{d}": g[f"k_{d}/{name}"][()].tolist() for d in "xy"
-                                  for name in ("first_departure_pde", "first_departure_linear")})
+                                  for name in g[f"k_{d}"] if name.startswith("first_departure_")})
         points.append(point)
     write_text_atomic(outdir / "sweep.json", json.dumps({"parameter": sec["parameter"], "points": points}, indent=1))
     figure = outdir / f"{scene['name']}_sweep.png"

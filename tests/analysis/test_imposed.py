@@ -18,14 +18,16 @@ def check(out, z2_max, snr):
     with h5py.File(out / "run.h5") as h5:
         g = h5["compare/imposed"]
         z2, rms_pde = g["z2_md_vs_linear"][()], g["rms_pde_vs_linear"][()]
+        rms_enskog = g["rms_pde_enskog_vs_linear_enskog"][()]
         md, se, lin = g["md_mean"][()], g["md_se"][()], g["linear"][()]
     # MD minus linear theory is noise: its mean squared z-score is ~1 per field (time-correlated
     # samples make it fluctuate; a 10 % error in the shear-mode rate gives z^2 >~ 5 at s ~ 16)
     assert np.all(z2 < z2_max), z2
     # the imposed field is resolved: the signal is far above the noise
     assert np.abs(lin[:, 2]).min() > snr * np.abs(se[:, 2]).max()
-    # at amplitude <= 0.1 the PDE differs from linear theory by O(amplitude^2) relative
-    assert np.all(rms_pde < 0.02)
+    # at amplitude <= 0.1 the PDE differs from linear theory by O(amplitude^2) relative, the Enskog PDE
+    # (on its clock s/chi) from the Enskog linear theory likewise
+    assert np.all(rms_pde < 0.02) and np.all(rms_enskog < 0.02)
     return md, lin
 
 
