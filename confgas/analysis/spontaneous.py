@@ -22,6 +22,7 @@ theta, 1/sqrt 2 per velocity component); a description "follows" the MD while it
 twice that of the MD curve.
 """
 
+import logging
 import math
 import os
 from pathlib import Path
@@ -29,6 +30,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from ..errors import UnphysicalStateError
 from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
 from ..theory import TransportTable, linear_modes
 from . import compare_plots
@@ -107,6 +109,13 @@ def start_fields(md_path, sec, box_l):
     return fields, delta / math.sqrt(2 * temperature)
 
 
+def reached(s, s_run, values):
+    """``values`` sampled at ``s_run`` resampled to ``s``, NaN beyond the run's last sample (a stopped run)."""
+    out = resample(s, s_run, values)
+    out[s > s_run[-1] * (1 + 1e-9)] = np.nan
+    return out
+
+
 def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     """Run MD, PDE and linear theory; write ``compare/spontaneous/``, a figure and a table."""
     from pde import FileStorage
@@ -140,9 +149,13 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
                    density=density,
                    snapshot_every=max(1, int(t_end / interval) // 100) if sec["snapshots"] else 0,
                    **pde_options(sec["pde"], "spontaneous"))
-        path = pde_run_scene({"pde": cfg}, outdir / PDE_MODELS[model])
+        try:
+            path, stop = pde_run_scene({"pde": cfg}, outdir / PDE_MODELS[model]), ""
+        except UnphysicalStateError as err:     # compared as far as it got (its samples are in pde.h5.part)
+            path, stop = outdir / PDE_MODELS[model] / "pde.h5.part", str(err)
+            logging.getLogger(__name__).warning("spontaneous: the %s PDE stopped: %s", model, err)
         s_pde, raw = read_modes(path)
-        runs[PDE_MODELS[model]] = (path, clock, s_pde * clock, raw)
+        runs[PDE_MODELS[model]] = (path, clock, s_pde * clock, raw, stop)
     results, rows = {}, []
     noise = noise_level(sec["N"])
     grp = h5.create_group("compare/spontaneous")
@@ -152,8 +165,8 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         linear = linear_modes(alpha, d_start, k, s, **start).amplitudes()
         # the Enskog theory at the MD's density, at seed time s/chi (docs/enskog.md#linear-equations)
         enskog = linear_modes(alpha, d_start, k, s / dense.factors.chi, table=dense, **start).amplitudes()
-        results[direction] = {"md": md_modes, **{name: resample(s, s_run, raw[:, j])
-                                                 for name, (_, _, s_run, raw) in runs.items()},
+        results[direction] = {"md": md_modes, **{curve: reached(s, s_run, raw[:, j])
+                                                 for curve, (_, _, s_run, raw, _) in runs.items()},
                               "linear": linear, "linear_enskog": enskog}
         sub = grp.create_group(f"k_{direction}")
         for key, value in results[direction].items():
@@ -161,7 +174,7 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         for other in (*runs, "linear", "linear_enskog"):
             first = [float(s[i]) if i >= 0 else math.inf
                      for i in first_departures(results[direction][other], md_modes, noise)]
-            rms = np.sqrt(np.mean(np.abs(results[direction][other] - md_modes) ** 2, axis=0))
+            rms = np.sqrt(np.nanmean(np.abs(results[direction][other] - md_modes) ** 2, axis=0))
             sub[f"first_departure_{other}"] = first
             sub[f"rms_{other}"] = rms
             rows.append((direction, other, first, rms))
@@ -169,15 +182,20 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     grp.attrs.update(alpha=alpha, delta_star_start=d_start, tau_start=sec["tau_start"], k=k, N=sec["N"],
                      harmonics=sec["harmonics"], noise_threshold=noise, fields=",".join(FIELDS),
                      density=sec["density"], chi=dense.factors.chi, pde_models=",".join(runs))
+    for curve, (_, _, s_run, _, stop) in runs.items():
+        grp.attrs[f"{curve}_s_end"] = float(s_run[-1])          # on the MD's clock; < s[-1] if it stopped
+        grp.attrs[f"{curve}_stopped"] = stop
     fig = outdir / f"{name}_spontaneous.png"
     compare_plots.plot_spontaneous(s, tau, results, noise, fig, title=(
         f"alpha={alpha}, N={sec['N']}, PDE and linear theory from the MD at tau={sec['tau_start']:g} "
         f"(Delta*={d_start:.3g}), k_min={k:.4g}"))
-    (outdir / f"{name}_spontaneous.md").write_text(compare_plots.departure_markdown(rows, noise))
+    stops = "".join(f"\nThe {curve} run stopped at s = {s_run[-1]:.3g} (MD clock): {stop}\n"
+                    for curve, (_, _, s_run, _, stop) in runs.items() if stop)
+    (outdir / f"{name}_spontaneous.md").write_text(compare_plots.departure_markdown(rows, noise) + stops)
     if not sec["snapshots"]:
         return [fig]
     maps = outdir / f"{name}_snapshots.png"
-    pde_path, clock, _, _ = next(iter(runs.values()))     # the maps of the first model
+    pde_path, clock, _, _, _ = next(iter(runs.values()))     # the maps of the first model
     with h5py.File(md_path, "r") as fm, FileStorage(snapshots_path(pde_path), write_mode="readonly") as fp:
         positions = [snapshot(fm, tau)[0] for tau in sec["snapshots"]]
         s_maps = np.interp(sec["snapshots"], tau, s)

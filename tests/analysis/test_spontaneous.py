@@ -79,3 +79,25 @@ def test_bad_spontaneous_scenes(patch, match):
     sc["spontaneous"].update(patch)
     with pytest.raises(ValueError, match=match):
         load_scene(sc)
+
+
+def test_a_stopped_pde_is_compared_as_far_as_it_got(tmp_path, monkeypatch):
+    """An Enskog run that leaves the Enskog gas (here PHI_MAX lowered to 0.05: phi_H = 0.039 at n = 0.05, so the
+    first cluster of n/n_H > 1.27 stops it) does not sink the comparison: its curve is NaN after its last sample,
+    its departures and rms cover what it reached, the table and the attributes say where and why it stopped; the
+    dilute run completes."""
+    from confgas.theory import enskog
+
+    monkeypatch.setattr(enskog, "PHI_MAX", 0.05)
+    sc = load_scene("compare_spontaneous")
+    sc["spontaneous"].update(N=1000, tau_max=20, tau_start=5, harmonics=2, pde={"grid": [32, 32]}, snapshots=[])
+    out = run_scene(sc, tmp_path)
+    with h5py.File(out / "run.h5") as h5:
+        g = h5["compare/spontaneous"]
+        s, stop = g["s"][()], g.attrs["pde_enskog_s_end"]
+        assert "packing fraction" in g.attrs["pde_enskog_stopped"] and g.attrs["pde_stopped"] == ""
+        assert 0 < stop < s[-1] and g.attrs["pde_s_end"] == pytest.approx(s[-1], rel=1e-6)
+        enskog = g["k_x/pde_enskog"][()]
+        assert np.all(np.isnan(enskog[s > stop * (1 + 1e-9)])) and np.all(np.isfinite(enskog[s <= stop]))
+        assert np.all(np.isfinite(g["k_x/rms_pde_enskog"][()]))
+    assert "pde_enskog run stopped at s" in (out / "compare_spontaneous_spontaneous.md").read_text()
