@@ -30,42 +30,31 @@ def test_fig4_scene_writes_data_and_figure(tmp_path):
     np.testing.assert_allclose(w[::100], ref.w_perp, rtol=1e-8)
 
 
-def test_model_density_runs_the_theory_components_with_enskog(tmp_path):
-    base = load_scene("fig4")
-    base["model"]["density"] = 0.2
-    base["linear"].update(s_max=20.0, samples=11)
-    out = run_scene(base, tmp_path)
+def test_model_density_runs_the_theory_and_the_pde_with_enskog(tmp_path):
+    """``[model] density`` reaches the theory components and the PDE: the stored linear curve is the library's
+    Enskog solution (1e-8), the PDE run carries the density and its k = 0.2 mode follows the same Enskog linear
+    theory (amplitudes 0.1 x the seed's: nonlinear part ~1e-6, spectral 16^2 exact for one mode; tolerance 1e-4
+    of the peak), not the dilute one; a dilute-only scheme (fd) is refused up front."""
+    amps = dict(rho=1e-4, w_par=1e-4, w_perp=1e-5, theta=-1e-4)
+    scene = load_scene("fig4")
+    scene["model"]["density"] = 0.2
+    scene["initial"].update(amps)
+    scene["linear"].update(s_max=20.0, samples=11)
+    scene["pde"] = {"t_end": 20.0, "grid": [16, 16], "modes": [{"k": [0.2, 0.0], **amps}], "tolerance": 1e-12,
+                    "sample_interval": 2.0, "progress": False}
+    out = run_scene(scene, tmp_path)
     with h5py.File(out / "run.h5") as h5:
         assert h5["theory/linear"].attrs["density"] == 0.2
         s, w = h5["theory/linear/s"][()], h5["theory/linear/w_perp"][()]
-    ref = linear_modes(0.9, 1e-3, 0.2, s, rho=1e-3, w_par=1e-3, w_perp=1e-4, theta=-1e-3,
-                       table=TransportTable(0.9, density=0.2))
-    np.testing.assert_allclose(w, ref.w_perp, rtol=1e-8)
-    dilute = linear_modes(0.9, 1e-3, 0.2, s, w_perp=1e-4)
-    assert abs(w[-1] - dilute.w_perp[-1]) > 1e-3 * abs(w[-1])   # the density does enter
-
-
-def test_model_density_runs_the_pde_with_enskog_and_dilute_schemes_refuse_it(tmp_path):
-    """``[model] density`` reaches the PDE component: its run carries the density and its k = 0.2 mode follows
-    the Enskog linear theory of the same scene (amplitudes 0.1 x the seed's: nonlinear part ~1e-6, spectral
-    16^2 exact for one mode; tolerance 1e-4 of the peak), not the dilute one; scheme fd is refused up front."""
-    scene = load_scene("fig4")
-    scene["model"]["density"] = 0.2
-    scene["initial"].update(rho=1e-4, w_par=1e-4, w_perp=1e-5, theta=-1e-4)
-    scene["linear"].update(s_max=20.0, samples=11)
-    scene["pde"] = {"t_end": 20.0, "grid": [16, 16], "modes": [{"k": [0.2, 0.0], "rho": 1e-4, "w_par": 1e-4,
-                                                                  "w_perp": 1e-5, "theta": -1e-4}],
-                    "tolerance": 1e-12, "sample_interval": 2.0, "progress": False}
-    out = run_scene(scene, tmp_path)
     with h5py.File(out / "pde.h5") as h5:
         assert h5["pde"].attrs["density"] == 0.2
         t, modes = h5["pde/modes/time"][()], h5["pde/modes/value"][()]
-    ref = linear_modes(0.9, 1e-3, 0.2, t, w_perp=1e-5, rho=1e-4, w_par=1e-4, theta=-1e-4,
-                       table=TransportTable(0.9, density=0.2))
+    table = TransportTable(0.9, density=0.2)
+    np.testing.assert_allclose(w, linear_modes(0.9, 1e-3, 0.2, s, **amps, table=table).w_perp, rtol=1e-8)
+    ref, dilute = (linear_modes(0.9, 1e-3, 0.2, t, **amps, table=tab).w_perp for tab in (table, None))
     got = modes[:, 0, 2]   # w_perp of the tracked mode
-    assert np.abs(got - ref.w_perp).max() < 1e-4 * np.abs(ref.w_perp).max()
-    dilute = linear_modes(0.9, 1e-3, 0.2, t, w_perp=1e-5, rho=1e-4, w_par=1e-4, theta=-1e-4)
-    assert np.abs(got - dilute.w_perp).max() > 1e-2 * np.abs(ref.w_perp).max()
+    assert np.abs(got - ref).max() < 1e-4 * np.abs(ref).max()
+    assert np.abs(got - dilute).max() > 1e-2 * np.abs(ref).max()   # the density does enter
     scene["pde"]["scheme"] = "fd"
     with pytest.raises(ValueError, match="scheme 'fd' is dilute only"):
         load_scene(scene)
