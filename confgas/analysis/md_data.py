@@ -55,6 +55,14 @@ def s_of_temperature(alpha, delta_star0, t_ratio, s_max=None):
     return np.interp(t_ratio, h.T_ratio[order], grid[order])
 
 
+def densest_cell(positions, box, cells):
+    """The largest n/n_H of the particles ``positions`` (N, 2) in a periodic square box of side ``box``, counted in
+    ``cells`` x ``cells`` square cells (the MD's clusters at the scale box/cells)."""
+    counts, _, _ = np.histogram2d(np.mod(positions[:, 0], box), np.mod(positions[:, 1], box), bins=int(cells),
+                                  range=[[0.0, box], [0.0, box]])
+    return float(counts.max() * cells**2 / len(positions))
+
+
 @dataclass(frozen=True)
 class MDRun:
     """Observables of one MD run file."""

@@ -33,10 +33,11 @@ import numpy as np
 from ..errors import UnphysicalStateError
 from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
 from ..theory import TransportTable, linear_modes
+from ..theory.enskog import PHI_MAX, packing_fraction
 from . import compare_plots
 from .coarse import coarse_grain
 from .executor import Task, run_tasks
-from .md_data import read_md, s_of_tau
+from .md_data import densest_cell, read_md, s_of_tau
 from .modes import FIELDS, mode_noise
 from .pde_data import PDE_MODELS, check_models, model_run, pde_options, read_modes, resample
 from .tasks import md_task
@@ -191,7 +192,18 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         f"(Delta*={d_start:.3g}), k_min={k:.4g}"))
     stops = "".join(f"\nThe {curve} run stopped at s = {s_run[-1]:.3g} (MD clock): {stop}\n"
                     for curve, (_, _, s_run, _, stop) in runs.items() if stop)
-    (outdir / f"{name}_spontaneous.md").write_text(compare_plots.departure_markdown(rows, noise) + stops)
+    clusters = ""
+    if sec["snapshots"]:            # the MD's clusters at ~1 l, against the Enskog gas's limit PHI_MAX
+        cells = max(1, round(box_l))
+        with h5py.File(md_path, "r") as fm:
+            densest = [densest_cell(snapshot(fm, t)[0], md.box, cells) for t in sec["snapshots"]]
+        grp["md_snapshot_tau"], grp["md_densest_cell"] = np.asarray(sec["snapshots"], dtype=float), densest
+        grp.attrs["md_densest_cell_side"] = box_l / cells
+        packing = packing_fraction(sec["density"])
+        clusters = (f"\nThe MD's densest cell of side {box_l / cells:.3g} l: " + "; ".join(
+            f"tau = {t:g}: n/n_H = {d:.2f}, phi = {packing * d:.3f}" for t, d in zip(sec["snapshots"], densest))
+            + f" (the Enskog gas ends at phi = {PHI_MAX})\n")
+    (outdir / f"{name}_spontaneous.md").write_text(compare_plots.departure_markdown(rows, noise) + stops + clusters)
     if not sec["snapshots"]:
         return [fig]
     maps = outdir / f"{name}_snapshots.png"

@@ -63,6 +63,14 @@ def test_spontaneous_scene_reduced(tmp_path):
         assert g.attrs["chi"] == pytest.approx(1.0649, abs=1e-4)   # Henderson's chi at n = 0.05
     assert s[0] == 0 and np.all(np.diff(s) > 0)
     assert "first s" in (out / "compare_spontaneous_spontaneous.md").read_text()
+    with h5py.File(out / "run.h5") as h5, h5py.File(out / "md" / "md.h5") as md:
+        # the MD's densest ~1 l cell at the snapshot, counted independently here (box 1000/0.05 = 141 sigma)
+        pos = md["particles/all/position/value"][-1]
+        box = float(md["particles/all/box/edges"][0])
+        cells = round(box * 0.05)
+        ix, iy = (np.floor(np.mod(pos, box) / (box / cells)).astype(int).T)
+        counts = np.bincount(ix * cells + iy, minlength=cells * cells)
+        assert h5["compare/spontaneous/md_densest_cell"][0] == pytest.approx(counts.max() / (1000 / cells**2))
     assert (out / "compare_spontaneous_snapshots.png").stat().st_size > 10_000
 
 
