@@ -220,11 +220,11 @@ def _pde_keys():
 
 
 def _check_pde(scene):
-    from ..pde import imex, schemes
+    from ..pde import imex, schemes, solvers
     from ..pde.run import scene_config
 
     cfg = scene_config(scene)
-    schemes.solver_for(cfg["scheme"], cfg.get("solver"))
+    solvers.solver_for(cfg["scheme"], cfg.get("solver"))
     if cfg.get("density", 0.0) > 0 and not schemes.get(cfg["scheme"]).dense:
         raise ValueError(f"density = {cfg['density']!r}: scheme {cfg['scheme']!r} is dilute only; the Enskog "
                          f"equations are in the schemes {sorted(k for k, v in schemes.SCHEMES.items() if v.dense)}")

@@ -11,13 +11,13 @@ OPTIONS = {"grid", "scheme", "solver", "imex_scheme", "tolerance", "noise", "dt"
 def pde_options(options: dict, where: str) -> dict:
     """The ``pde = {...}`` options of a comparison table, checked before anything runs: unknown
     keys, an unknown scheme or solver, and a solver the scheme cannot run are refused."""
-    from ..pde import schemes  # comparisons run the PDE anyway
+    from ..pde import solvers  # comparisons run the PDE anyway
 
     unknown = set(options) - OPTIONS
     if unknown:
         raise ValueError(f"{where}.pde: unknown keys {sorted(unknown)}; allowed {sorted(OPTIONS)}")
     try:
-        schemes.solver_for(options.get("scheme", "spectral"), options.get("solver"), "noise" in options)
+        solvers.solver_for(options.get("scheme", "spectral"), options.get("solver"), "noise" in options)
     except ValueError as err:
         raise ValueError(f"{where}.pde: {err}") from None
     return dict(options)

@@ -32,7 +32,7 @@ from ..numba_cache import refresh
 from ..params import check_alpha, check_positive
 from ..theory import D_FAR, TransportTable, enskog, heating_tail, lookup
 from . import equations as eq
-from . import fd, fluctuating, fv, imex, noise, reference, schemes, spectral, ssp, transport, weno  # noqa: F401
+from . import fd, fluctuating, fv, imex, noise, reference, schemes, solvers, spectral, ssp, transport, weno  # noqa: F401
 from .modes import check_wavevector
 from .reference import Reference, delta_h
 
@@ -302,19 +302,14 @@ class ConfinedGasPDE(PDEBase):
               ret_info=False, **kwargs):
         """py-pde's :meth:`~pde.pdes.base.PDEBase.solve` on the numpy backend (the compiled
         kernels are called from it), after extending the reference trajectory to the end time.
-        ``solver="imex"`` is :mod:`confgas.pde.imex` (for schemes with a linearisation; options
-        ``tableau``, ``adaptive``, ``tolerance``)."""
-        if self.fluctuations is not None and solver not in ("fluctuating", fluctuating.SOLVER_NAME):
+        ``solver``: a registered name (:data:`confgas.pde.solvers.SOLVERS`, checked against the scheme and the
+        noise; e.g. ``"imex"``, :mod:`confgas.pde.imex`, options ``tableau``, ``adaptive``, ``tolerance``), or any
+        of py-pde's solvers (name or class)."""
+        noisy = self.fluctuations is not None
+        if isinstance(solver, str) and solver in solvers.ALL_NAMES:
+            solver = solvers.get(solvers.solver_for(self.scheme, solver, noisy)).factory()
+        elif noisy and solver is not fluctuating.solver_class():
             raise ValueError(f'solver = {solver!r} ignores the fluctuations of this model: use solver "fluctuating"')
-        if solver in ("fluctuating", fluctuating.SOLVER_NAME):
-            solver = fluctuating.solver_class()
-        elif solver in ("imex", imex.SOLVER_NAME):
-            schemes.solver_for(self.scheme, "imex")
-            solver = imex.solver_class()
-        elif solver in ("ssp-rk3", ssp.SOLVER_NAME):
-            solver = ssp.solver_class()
-        elif solver in ("ssp-rk3-rkl2", ssp.SPLIT_SOLVER_NAME):
-            solver = ssp.solver_class(split=True)
         t_end = t_range if np.isscalar(t_range) else t_range[1]
         self.reference.extend(float(t_end) + 1.0)
         self.last_rhs_failure = None

@@ -23,7 +23,7 @@ from ..params import check_int, check_positive, complex_amplitude
 from ..theory import D_FAR, TransportTable
 from ..theory.enskog import PHI_MAX
 from ..theory.linear import MODE_FIELDS
-from . import initial, schemes
+from . import initial, solvers
 from .model import ConfinedGasPDE, make_grid
 from .noise import CLOSE_PACKING, Noise
 from .storage import UNITS, H5Tracker, snapshots_path
@@ -49,13 +49,8 @@ SCENE_KEYS = {
                "spectral; fd (2nd-order finite volume, Rhie-Chow); fv (shock-capturing finite volume, "
                "MUSCL/Rusanov; explicit solvers only); weno (4th-order shock-capturing, WENO5-Z/HLLC, "
                "positivity-limited)"),
-    "solver": (Literal[schemes.SOLVERS], None,
-               "imex (default for schemes with a linearisation: spectral, fd); ssp-rk3 (default and only "
-               "positivity-preserving one for weno; step from its time-step condition, tolerance unused); "
-               "ssp-rk3-rkl2 (weno: Strang split, RKL2 super-time-stepped dissipation, no diffusive step "
-               "limit; 2nd order in time, ~16x faster in the clustering regime); "
-               "runge-kutta (py-pde RK45; the only one for fv); fluctuating (the default and only one with "
-               "`noise`: Crank-Nicolson/Heun, fixed dt)"),
+    "solver": (Literal[solvers.NAMES], None,
+               "; ".join(f"{s.name}: {s.doc}" for s in solvers.SOLVERS.values())),
     "imex_scheme": (str, None, "tableau of confgas.pde.imex.TABLEAUX (default: DEFAULT_TABLEAU)"),
     "tolerance": (POSITIVE, 1e-8, "absolute error per step of adaptive stepping (the fields are O(1): use ~1e-6 "
                                   "x the perturbation amplitude for 1e-6 relative error)"),
@@ -100,7 +95,7 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8,
     taken until then (its ``pde`` attributes ``status``/``error`` say why).
     """
     t_end = float(check_positive("t_end", t_end))
-    solver = schemes.solver_for(pde.scheme, solver, pde.fluctuations is not None)
+    solver = solvers.solver_for(pde.scheme, solver, pde.fluctuations is not None)
     sample_interval = float(check_positive("sample_interval", sample_interval))
     snapshot_every = check_int("snapshot_every", snapshot_every, 0)
     grid = state.grid

@@ -33,8 +33,6 @@ def _fft_threads():
 WORKERS = _fft_threads()        # threads of scipy.fft
 PER_FIELD_MIN = 128 * 128       # inverse transforms field by field from this many cells (Discretisation.ifft)
 SCHEMES = {}                    # name -> Discretisation subclass
-SOLVERS = ("imex", "runge-kutta", "ssp-rk3", "ssp-rk3-rkl2", "fluctuating")   # py-pde RK45; ssp split; stochastic
-POSITIVE_SOLVERS = ("ssp-rk3", "ssp-rk3-rkl2")                 # need a positivity-limited Euler step
 
 
 def register(cls):
@@ -48,29 +46,6 @@ def get(name):
     if name not in SCHEMES:
         raise ValueError(f"scheme = {name!r} must be one of {sorted(SCHEMES)}")
     return SCHEMES[name]
-
-
-def solver_for(scheme, solver=None, fluctuations=False):
-    """``solver`` checked against ``scheme`` (ValueError naming the allowed ones), or the default:
-    ``"fluctuating"`` with ``fluctuations`` (the only solver of the stochastic equations),
-    ``"imex"`` for a scheme with a linearisation (steps set by accuracy, not by the grid),
-    ``"ssp-rk3"`` for a scheme with a positivity-limited Euler step (:mod:`.weno`), ``"runge-kutta"``
-    otherwise (the implicit part of the IMEX solver is the linearisation)."""
-    linearised = get(scheme).linearised
-    positive = hasattr(get(scheme), "positive_euler_step")
-    if solver is None:
-        return "fluctuating" if fluctuations else "imex" if linearised else "ssp-rk3" if positive else "runge-kutta"
-    if fluctuations and solver != "fluctuating":
-        raise ValueError(f'solver = {solver!r} ignores the noise: with fluctuations the solver is "fluctuating"')
-    if solver not in SOLVERS:
-        raise ValueError(f"solver = {solver!r} must be one of {SOLVERS}")
-    if solver in ("imex", "fluctuating") and not linearised:
-        raise ValueError(f'solver "{solver}" needs the linearised scheme as its implicit part; scheme "{scheme}" has '
-                         'none (its linearisation is state dependent): use solver "runge-kutta"')
-    if solver in POSITIVE_SOLVERS and not positive:
-        raise ValueError(f'solver "{solver}" needs a positivity-limited Euler step; scheme "{scheme}" has none: '
-                         'use scheme "weno"')
-    return solver
 
 
 class Discretisation:

@@ -15,7 +15,7 @@ CASES = {
 
 
 def run_mode(alpha, delta_star0, k, amps, s, *, scheme="spectral", n=32, solver="runge-kutta", tolerance=1e-10,
-             table=None, **kwargs):
+             table=None, adaptive=True, **kwargs):
     """Evolve the homogeneous state plus one mode along x; amplitudes (len(s), 4) at times s."""
     pde = ConfinedGasPDE(alpha, delta_star0, scheme=scheme, table=table)
     grid = make_grid([2 * np.pi / k] * 2, (n, n))
@@ -23,7 +23,7 @@ def run_mode(alpha, delta_star0, k, amps, s, *, scheme="spectral", n=32, solver=
     got = []
     tracker = trackers.CallbackTracker(lambda f, t: got.append(mode_amplitudes(f.data, grid, [k])[0]),
                                        interrupts=s[1] - s[0])
-    pde.solve(state, s[-1], tracker=[tracker], solver=solver, adaptive=True, tolerance=tolerance, **kwargs)
+    pde.solve(state, s[-1], tracker=[tracker], solver=solver, adaptive=adaptive, tolerance=tolerance, **kwargs)
     return np.array(got[: len(s)])
 
 

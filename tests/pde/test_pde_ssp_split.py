@@ -92,7 +92,7 @@ def test_split_solver_by_name_through_solve_and_the_scheme_rule():
     """``solver="ssp-rk3-rkl2"`` in ``ConfinedGasPDE.solve`` is the split solver (the same final
     state as its class, bit for bit), and a scheme without a positivity-limited Euler step refuses it
     with a message naming weno."""
-    from confgas.pde import schemes
+    from confgas.pde import solvers
 
     pde = ConfinedGasPDE(0.8, 0.02, scheme="weno")
     grid = make_grid([2 * np.pi / K0] * 2, (8, 8))
@@ -100,9 +100,9 @@ def test_split_solver_by_name_through_solve_and_the_scheme_rule():
     by_name = pde.solve(state, 1.0, tracker=None, solver="ssp-rk3-rkl2")
     by_class = pde.solve(state, 1.0, tracker=None, solver=ssp.solver_class(split=True))
     np.testing.assert_array_equal(by_name.data, by_class.data)
-    assert schemes.solver_for("weno", "ssp-rk3-rkl2") == "ssp-rk3-rkl2"
+    assert solvers.solver_for("weno", "ssp-rk3-rkl2") == "ssp-rk3-rkl2"
     with pytest.raises(ValueError, match="weno"):
-        schemes.solver_for("spectral", "ssp-rk3-rkl2")
+        solvers.solver_for("spectral", "ssp-rk3-rkl2")
 
 
 def amplification(tableau, z):
