@@ -34,7 +34,8 @@ def test_py_pde_registry_names_are_aliases_and_the_model_checks_them():
     """A solver's py-pde registry name reaches the same entry; the model applies the same checks to it."""
     assert solvers.get("confgas-ssp-rk3-rkl2").name == "ssp-rk3-rkl2"
     pde = ConfinedGasPDE(0.8, 0.05, scheme="spectral")
-    state = pde.project(initial.with_modes(make_grid([10.0, 10.0], (8, 8)), [dict(k=(2 * math.pi / 10, 0), w_perp=1e-3)]))
+    grid = make_grid([10.0, 10.0], (8, 8))
+    state = pde.project(initial.with_modes(grid, [dict(k=(2 * math.pi / 10, 0), w_perp=1e-3)]))
     with pytest.raises(ValueError, match='use scheme "weno"'):
         pde.solve(state, 0.1, tracker=None, solver="confgas-ssp-rk3")
     noisy = ConfinedGasPDE(0.8, 0.05, fluctuations=Noise(0.05, seed=1))
