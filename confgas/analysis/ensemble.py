@@ -4,10 +4,12 @@ A sweep over ``spontaneous.seed`` (scene ``ensemble_spontaneous``) gives, per se
 amplitudes and those of the PDE started from that seed's coarse-grained fields
 (:mod:`.spontaneous`), on the MD's tau axis.  :func:`summarise` reduces them, per orientation
 (k along x, y), field and tau, to the ensemble mean and spread (standard deviation over seeds) of
-``|A|`` for MD and PDE, the paired z-score of their difference (``mean(|A_pde| - |A_md|)`` over its
-standard error: each seed's PDE is compared with its own MD), and per seed the peak of
-``|w_perp|`` and its time.  Output: ``ensemble.h5`` (layout in :func:`summarise`),
-``<name>_ensemble.png`` (bands: mean +- spread) and ``<name>_ensemble.md``.
+``|A|`` for MD and each PDE model (``pde``, ``pde_enskog``: the ``pde_models`` of the points), the paired
+z-score of each PDE's difference from the MD (``mean(|A_pde| - |A_md|)`` over its standard error: each seed's
+PDE is compared with its own MD), and per seed the peak of ``|w_perp|`` and its time.  A seed whose PDE
+stopped early (a cell beyond the table or the Enskog gas) is left out of the ensemble and counted.
+Output: ``ensemble.h5`` (layout in :func:`summarise`), ``<name>_ensemble.png`` (bands: mean +- spread) and
+``<name>_ensemble.md``.
 """
 
 import math
@@ -19,33 +21,47 @@ from matplotlib.figure import Figure
 
 from ..io import atomic_h5, write_text_atomic
 from .modes import FIELDS
-
-MODELS = ("md", "pde")
+from .pde_data import PDE_MODELS
 
 
 def collect(run_files):
-    """(tau, {direction: {model: |A| (seeds, n, 4)}}) of the points' ``compare/spontaneous``, cut
-    to the shortest run (a seed whose PDE stopped early is not part of the ensemble then)."""
-    runs = []
+    """(tau, {direction: {model: |A| (seeds, n, 4)}}, {PDE model: seeds left out}) of the points'
+    ``compare/spontaneous``: the MD and the PDE models every point ran, cut to the shortest run; a seed whose
+    PDE of any model stopped early (NaN after its stop) is left out."""
+    runs, stopped = [], {}
     for path in run_files:
         with h5py.File(path, "r") as h5:
             g = h5["compare/spontaneous"]
-            runs.append((g["tau"][()], {d: {m: np.abs(g[f"k_{d}/{m}"][()]) for m in MODELS} for d in "xy"}))
-    n = min(len(tau) for tau, _ in runs)
-    tau = runs[0][0][:n]
-    data = {d: {m: np.stack([r[d][m][:n] for _, r in runs]) for m in MODELS} for d in "xy"}
-    return tau, data
+            present = [m for m in g["k_x"] if m == "md" or m in PDE_MODELS.values()]
+            runs.append((g["tau"][()], {d: {m: np.abs(g[f"k_{d}/{m}"][()]) for m in present} for d in "xy"}))
+    models = ["md", *(m for m in PDE_MODELS.values() if all(m in r["x"] for _, r in runs))]
+    kept = []
+    for tau, r in runs:
+        bad = [m for m in models if np.isnan(r["x"][m]).any() or np.isnan(r["y"][m]).any()]
+        for m in bad:
+            stopped[m] = stopped.get(m, 0) + 1
+        if not bad:
+            kept.append((tau, r))
+    if not kept:
+        raise ValueError(f"no point of the ensemble has complete PDE runs (stopped: {stopped})")
+    n = min(len(tau) for tau, _ in kept)
+    data = {d: {m: np.stack([r[d][m][:n] for _, r in kept]) for m in models} for d in "xy"}
+    return kept[0][0][:n], data, stopped
 
 
 def statistics(amplitudes):
-    """Mean and spread over seeds (axis 0) and the paired z-score of PDE - MD of ``{model: (seeds,
-    n, 4)}``."""
+    """Mean and spread over seeds (axis 0) of ``{model: (seeds, n, 4)}``, and for each PDE model the paired
+    z-score of PDE - MD (``z_paired`` for ``pde``, ``z_paired_<model>`` for the others)."""
     seeds = amplitudes["md"].shape[0]
-    out = {f"{m}_{stat}": fn(amplitudes[m]) for m in MODELS
+    out = {f"{m}_{stat}": fn(a) for m, a in amplitudes.items()
            for stat, fn in (("mean", lambda a: a.mean(axis=0)), ("spread", lambda a: a.std(axis=0, ddof=1)))}
-    diff = amplitudes["pde"] - amplitudes["md"]
-    se = diff.std(axis=0, ddof=1) / math.sqrt(seeds)
-    out["z_paired"] = np.divide(diff.mean(axis=0), se, out=np.zeros_like(se), where=se > 0)
+    for m in amplitudes:
+        if m == "md":
+            continue
+        diff = amplitudes[m] - amplitudes["md"]
+        se = diff.std(axis=0, ddof=1) / math.sqrt(seeds)
+        out["z_paired" if m == "pde" else f"z_paired_{m}"] = np.divide(diff.mean(axis=0), se,
+                                                                        out=np.zeros_like(se), where=se > 0)
     return out
 
 
@@ -58,61 +74,73 @@ def peaks(amplitudes, tau):
 
 def summarise(run_files, outdir, name) -> list[Path]:
     """Reduce the points' run files; write ``ensemble.h5``: ``tau`` (n,), attrs ``seeds``, ``fields``;
-    per orientation ``k_<d>/`` datasets ``md_mean``, ``md_spread``, ``pde_mean``, ``pde_spread``,
-    ``z_paired`` (n, 4) and ``peak_md``, ``peak_pde`` (seeds, 2: peak |w_perp|, its tau).
-    Returns the figure and table paths."""
-    tau, data = collect(run_files)
+    per orientation ``k_<d>/`` datasets ``<model>_mean``, ``<model>_spread`` (model md, pde, pde_enskog as
+    present), ``z_paired`` (of pde), ``z_paired_<model>`` (n, 4) and ``peak_<model>`` (seeds, 2: peak |w_perp|,
+    its tau); attrs ``models``, ``stopped_<model>`` (seeds left out).  Returns the figure and table paths."""
+    tau, data, stopped = collect(run_files)
     outdir = Path(outdir)
+    models = list(data["x"])
     stats = {d: statistics(data[d]) for d in "xy"}
     peak = {d: peaks(data[d], tau) for d in "xy"}
     seeds = data["x"]["md"].shape[0]
     with atomic_h5(outdir / "ensemble.h5") as h5:
         h5["tau"] = tau
-        h5.attrs.update(seeds=seeds, fields=",".join(FIELDS))
+        h5.attrs.update(seeds=seeds, fields=",".join(FIELDS), models=",".join(models),
+                        **{f"stopped_{m}": k for m, k in stopped.items()})
         for d in "xy":
             g = h5.create_group(f"k_{d}")
             for key, value in stats[d].items():
                 g[key] = value
-            for m in MODELS:
+            for m in models:
                 g[f"peak_{m}"] = peak[d][m]
     figure = outdir / f"{name}_ensemble.png"
-    _plot(tau, stats, seeds, figure)
+    _plot(tau, stats, models, seeds, figure)
     table = outdir / f"{name}_ensemble.md"
-    write_text_atomic(table, _table(tau, stats, peak, seeds))
+    write_text_atomic(table, _table(tau, stats, peak, models, seeds, stopped))
     return [figure, table]
 
 
-def _table(tau, stats, peak, seeds):
-    lines = [f"# Ensemble of {seeds} seeds: |A(k_min)| of MD and PDE", "",
-             "| k | field | max |z_paired| (tau) | mean |A| MD / PDE at that tau | spread MD / PDE there |",
-             "|---|---|---|---|---|"]
+def _table(tau, stats, peak, models, seeds, stopped):
+    pdes = models[1:]
+    lines = [f"# Ensemble of {seeds} seeds: |A(k_min)| of MD and the PDE ({', '.join(pdes)})", ""]
+    if stopped:
+        lines += ["Left out (a PDE stopped early): " + ", ".join(f"{m}: {k} seeds" for m, k in stopped.items()), ""]
+    lines += ["| k | PDE | field | max |z_paired| (tau) | mean |A| MD / PDE at that tau | spread MD / PDE there |",
+              "|---|---|---|---|---|---|"]
     for d in "xy":
         s = stats[d]
-        for j, f in enumerate(FIELDS):
-            i = int(np.argmax(np.abs(s["z_paired"][:, j])))
-            lines.append(f"| {d} | {f} | {s['z_paired'][i, j]:+.1f} ({tau[i]:.1f}) | {s['md_mean'][i, j]:.4f} / "
-                         f"{s['pde_mean'][i, j]:.4f} | {s['md_spread'][i, j]:.4f} / {s['pde_spread'][i, j]:.4f} |")
-    lines += ["", "| k | peak |w_perp| MD | PDE | its tau MD | PDE |", "|---|---|---|---|---|"]
+        for m in pdes:
+            z = s["z_paired" if m == "pde" else f"z_paired_{m}"]
+            for j, f in enumerate(FIELDS):
+                i = int(np.argmax(np.abs(z[:, j])))
+                lines.append(f"| {d} | {m} | {f} | {z[i, j]:+.1f} ({tau[i]:.1f}) | {s['md_mean'][i, j]:.4f} / "
+                             f"{s[f'{m}_mean'][i, j]:.4f} | {s['md_spread'][i, j]:.4f} / "
+                             f"{s[f'{m}_spread'][i, j]:.4f} |")
+    lines += ["", "| k | " + " | ".join(f"peak |w_perp| {m}" for m in models) + " | "
+              + " | ".join(f"its tau {m}" for m in models) + " |", "|---|" + "---|" * (2 * len(models))]
     for d in "xy":
-        (pm, tm), (pp, tp) = (np.mean(peak[d][m], axis=0) for m in MODELS)
-        (epm, etm), (epp, etp) = (np.std(peak[d][m], axis=0, ddof=1) / math.sqrt(seeds) for m in MODELS)
-        lines.append(f"| {d} | {pm:.4f}±{epm:.4f} | {pp:.4f}±{epp:.4f} | {tm:.1f}±{etm:.1f} | {tp:.1f}±{etp:.1f} |")
+        mean = [np.mean(peak[d][m], axis=0) for m in models]
+        err = [np.std(peak[d][m], axis=0, ddof=1) / math.sqrt(seeds) for m in models]
+        lines.append(f"| {d} | " + " | ".join(f"{a[0]:.4f}±{e[0]:.4f}" for a, e in zip(mean, err)) + " | "
+                     + " | ".join(f"{a[1]:.1f}±{e[1]:.1f}" for a, e in zip(mean, err)) + " |")
     return "\n".join(lines) + "\n"
 
 
-def _plot(tau, stats, seeds, path):
+def _plot(tau, stats, models, seeds, path):
     fig = Figure(figsize=(14, 9))
     axes = fig.subplots(3, 4, sharex=True)
     for row, d in enumerate("xy"):
         s = stats[d]
         for j, f in enumerate(FIELDS):
             ax = axes[row, j]
-            for m, color in (("md", "k"), ("pde", "C0")):
+            for m, color in zip(models, ("k", "C0", "C1")):
                 mean, spread = s[f"{m}_mean"][:, j], s[f"{m}_spread"][:, j]
                 ax.fill_between(tau, mean - spread, mean + spread, color=color, alpha=0.2, lw=0)
                 ax.plot(tau, mean, color=color, lw=1.2, label=f"{m.upper()} mean ± spread")
             ax.set_title(f"|{f}(k_min)|, k along {d}", fontsize=9)
-            axes[2, j].plot(tau, s["z_paired"][:, j], lw=1, label=f"k along {d}")
+            for m, ls in zip(models[1:], ("-", ":")):
+                z = s["z_paired" if m == "pde" else f"z_paired_{m}"]
+                axes[2, j].plot(tau, z[:, j], lw=1, ls=ls, label=f"{m}, k along {d}")
     for j in range(4):
         axes[2, j].axhline(2, color="0.6", lw=0.8)
         axes[2, j].axhline(-2, color="0.6", lw=0.8)

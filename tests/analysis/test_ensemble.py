@@ -31,7 +31,31 @@ def test_seed_sweep_writes_the_ensemble(tmp_path):
         n = len(h5["tau"])
         for d in "xy":
             g = h5[f"k_{d}"]
-            assert g["md_mean"].shape == g["z_paired"].shape == (n, 4) and g["peak_md"].shape == (3, 2)
-            # the PDE starts from each seed's own k_min density amplitude (coarse-graining is exact there)
-            assert abs(g["pde_mean"][0, 0] - g["md_mean"][0, 0]) < 1e-9
-    assert "peak |w_perp|" in (out / "ensemble_spontaneous_ensemble.md").read_text()
+            assert g["md_mean"].shape == g["z_paired"].shape == g["z_paired_pde_enskog"].shape == (n, 4)
+            assert g["peak_md"].shape == g["peak_pde_enskog"].shape == (3, 2)
+            # both PDEs start from each seed's own k_min density amplitude (coarse-graining is exact there)
+            for m in ("pde", "pde_enskog"):
+                assert abs(g[f"{m}_mean"][0, 0] - g["md_mean"][0, 0]) < 1e-9
+        assert h5.attrs["models"] == "md,pde,pde_enskog"
+    assert "peak |w_perp| pde_enskog" in (out / "ensemble_spontaneous_ensemble.md").read_text()
+
+
+def test_a_seed_whose_pde_stopped_is_left_out_and_counted(tmp_path):
+    """Run files with a NaN tail (a PDE that stopped) are not averaged: that seed is left out, and counted."""
+    tau = np.linspace(0, 10, 6)
+    paths = []
+    for i in range(3):
+        path = tmp_path / f"{i}.h5"
+        with h5py.File(path, "w") as h5:
+            g = h5.create_group("compare/spontaneous")
+            g["tau"] = tau
+            for d in "xy":
+                for m in ("md", "pde", "pde_enskog"):
+                    a = np.full((6, 4), 1.0 + i, dtype=complex)
+                    if m == "pde_enskog" and i == 1:
+                        a[4:] = np.nan
+                    g[f"k_{d}/{m}"] = a
+        paths.append(path)
+    _, data, stopped = ensemble.collect(paths)
+    assert data["x"]["md"].shape == (2, 6, 4) and stopped == {"pde_enskog": 1}
+    np.testing.assert_array_equal(data["y"]["pde"][:, 0, 0], [1.0, 3.0])
