@@ -186,6 +186,10 @@ def _check_spontaneous(scene):
                snapshots=(list[float], "tau of side-by-side MD particles / PDE density maps (in (tau_start, tau_max])"),
                pde_models=(list[Literal[tuple(PDE_MODELS)]],
                            "transport models of the PDE: dilute (curve pde), enskog at the MD's density (pde_enskog)"),
+               sonine=(Annotated[int, Interval(ge=1, le=3)], "Sonine terms of the PDE's transport coefficients (the "
+                                                            "linear theories stay first Sonine)"),
+               time_axis=(Literal["collisions", "temperature"],
+                          "map MD samples to s by collision count or by the measured T(tau)/T(tau_start)"),
                pde=(_comparison_pde(spontaneous.DEFAULTS["pde"]), "the PDE's options")))
 def _spontaneous(scene, outdir, h5):
     return spontaneous.run_spontaneous(scene["spontaneous"], scene["model"]["alpha"], scene["initial"]["delta_star0"],

@@ -13,6 +13,10 @@ Scene table ``[spontaneous]`` (with ``[model] alpha`` and ``[initial] delta_star
                                              clusters' shocklets stop spectral runs; 64^2 within 0.55 % of 128^2)
     pde_models = ["dilute", "enskog"]        the PDE's transport model: dilute (curve "pde"), and Enskog at the
                                              MD's density (curve "pde_enskog", docs/enskog.md#nonlinear-equations)
+    sonine = 1                               Sonine terms of the PDE's transport coefficients
+                                             (confgas.theory.sonine_transport; the linear theories stay first Sonine)
+    time_axis = "collisions"                 or "temperature": the MD's s from its collisions or from its
+                                             measured T(tau)/T(tau_start) (:mod:`.md_data`)
 
 The Enskog models run on the seed's clock s (the dilute collision time) while the MD's collision count gives
 ``s_E = chi s`` (docs/enskog.md#homogeneous-state): their curves are sampled at ``s/chi`` of the MD's s.
@@ -34,16 +38,17 @@ from ..errors import UnphysicalStateError
 from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
 from ..theory import TransportTable, linear_modes
 from ..theory.enskog import PHI_MAX, packing_fraction
+from ..theory.table import SONINE_MAX
 from . import compare_plots
 from .coarse import coarse_grain
 from .executor import Task, run_tasks
-from .md_data import densest_cell, read_md, s_of_tau
+from .md_data import densest_cell, read_md, s_of_tau, s_of_temperature
 from .modes import FIELDS, mode_noise
 from .pde_data import PDE_MODELS, check_models, model_run, pde_options, read_modes, resample
 from .tasks import md_task
 
 DEFAULTS = dict(N=2000, density=0.05, seed=1, tau_max=150.0, sample_every=0.5, tau_start=10.0, harmonics=3,
-                snapshots=[], pde_models=["dilute", "enskog"],
+                snapshots=[], pde_models=["dilute", "enskog"], sonine=1, time_axis="collisions",
                 pde=dict(grid=[64, 64], scheme="weno", solver="ssp-rk3-rkl2"))
 SEED_DELTA_STAR = 1e-4 / math.sqrt(2)   # Delta*(0) of the seed's MD (Sec. 4: Delta = 1e-4 v0(0)/sqrt 2)
 
@@ -77,6 +82,9 @@ def check(sec):
     for tau in sec["snapshots"]:
         check_range("spontaneous.snapshots", tau, sec["tau_start"], sec["tau_max"], lo_open=True)
     check_models(sec["pde_models"], "spontaneous")
+    check_int("spontaneous.sonine", sec["sonine"], 1, SONINE_MAX)
+    if sec["time_axis"] not in ("collisions", "temperature"):
+        raise ValueError(f"spontaneous.time_axis = {sec['time_axis']!r}; allowed 'collisions' or 'temperature'")
 
 
 def run_md(sec, alpha, delta_star0, outdir):
@@ -133,7 +141,10 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     fields, d_start = start_fields(md_path, sec, box_l)
     after = md.tau >= sec["tau_start"] - 1e-9
     tau = md.tau[after]
-    s = s_of_tau(alpha, d_start, tau - tau[0])
+    if sec["time_axis"] == "temperature":
+        s = s_of_temperature(alpha, d_start, md.temperature[after] / md.temperature[after][0])
+    else:
+        s = s_of_tau(alpha, d_start, tau - tau[0])
     (outdir / "pde").mkdir(parents=True, exist_ok=True)
     npz = outdir / "pde" / "start_fields.npz"
     with open(npz.with_suffix(".tmp"), "wb") as f:       # atomic: the PDE never reads a partial file
@@ -147,7 +158,7 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         interval = min(0.25, t_end / 200)
         cfg = dict(alpha=alpha, delta_star0=d_start, t_end=t_end, box=[box_l, box_l], fields=str(npz),
                    track=[[k, 0.0], [0.0, k]], sample_interval=interval, progress=False,
-                   density=density,
+                   density=density, sonine=sec["sonine"],
                    snapshot_every=max(1, int(t_end / interval) // 100) if sec["snapshots"] else 0,
                    **pde_options(sec["pde"], "spontaneous"))
         try:
@@ -182,7 +193,8 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     grp["s"], grp["tau"] = s, tau
     grp.attrs.update(alpha=alpha, delta_star_start=d_start, tau_start=sec["tau_start"], k=k, N=sec["N"],
                      harmonics=sec["harmonics"], noise_threshold=noise, fields=",".join(FIELDS),
-                     density=sec["density"], chi=dense.factors.chi, pde_models=",".join(runs))
+                     density=sec["density"], chi=dense.factors.chi, pde_models=",".join(runs), sonine=sec["sonine"],
+                     time_axis=sec["time_axis"])
     for curve, (_, _, s_run, _, stop) in runs.items():
         grp.attrs[f"{curve}_s_end"] = float(s_run[-1])          # on the MD's clock; < s[-1] if it stopped
         grp.attrs[f"{curve}_stopped"] = stop

@@ -23,6 +23,7 @@ from ..params import check_int, check_positive, complex_amplitude
 from ..theory import D_FAR, TransportTable
 from ..theory.enskog import PHI_MAX
 from ..theory.linear import MODE_FIELDS
+from ..theory.table import SONINE_MAX
 from . import initial, solvers
 from .model import ConfinedGasPDE, make_grid
 from .noise import CLOSE_PACKING, Noise
@@ -40,6 +41,9 @@ SCENE_KEYS = {
     "density": (Annotated[float, Interval(ge=0, le=4 * PHI_MAX / math.pi)], None,
                 "n_H sigma^2 of the Enskog equations (docs/enskog.md#nonlinear-equations; here or in [model]); "
                 "absent or 0: the dilute gas. Schemes spectral and weno"),
+    "sonine": (Annotated[int, Interval(ge=1, le=SONINE_MAX)], None,
+               "Sonine terms of the transport coefficients (confgas.theory.sonine_transport; absent or 1: the seed's "
+               "first Sonine)"),
     "t_end": (POSITIVE, ..., "final time s"),
     "box": (Annotated[list[POSITIVE], Len(2, 2)], None,
             "[Lx, Ly]; or `k0` (L = 2 pi/k0 on both axes); default: L = 2 pi/|k| of the first mode on both axes"),
@@ -109,7 +113,7 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8,
         write_parameters(h5, parameters or {})
         group = h5.require_group("pde")
         group.attrs.update(units=UNITS, scheme=pde.scheme, solver=solver, alpha=pde.alpha,
-                           delta_star0=pde.delta_star0, density=pde.table.density,
+                           delta_star0=pde.delta_star0, density=pde.table.density, sonine=pde.table.sonine,
                            box=[b[1] - b[0] for b in grid.axes_bounds],
                            shape=list(grid.shape), tolerance=kwargs["tolerance"], adaptive=adaptive,
                            status="running")
@@ -190,8 +194,9 @@ def run_scene(scene: dict, outdir) -> Path:
     fluctuations = Noise(**cfg["noise"]) if "noise" in cfg else None
     if fluctuations is not None and "adaptive" not in scene_config(scene):
         cfg["adaptive"] = False               # the stochastic solver's steps are fixed
-    density = cfg.get("density", 0.0)
-    table = TransportTable(cfg["alpha"], delta_range=(0.0, D_FAR), density=density) if density else None
+    density, sonine = cfg.get("density", 0.0), cfg.get("sonine", 1)
+    table = (TransportTable(cfg["alpha"], delta_range=(0.0, D_FAR), density=density, sonine=sonine)
+             if density or sonine > 1 else None)
     pde = ConfinedGasPDE(cfg["alpha"], cfg["delta_star0"], scheme=cfg["scheme"], table=table,
                          fluctuations=fluctuations)
     for mode in modes:

@@ -81,6 +81,8 @@ def test_spontaneous_scene_reduced(tmp_path):
     (dict(pde={"scheme": "fv", "solver": "imex"}), 'use solver "runge-kutta"'),
     (dict(pde_models=["enskog", "enskog"]), "at most once"),
     (dict(pde_models=["boltzmann"]), "pde_models"),
+    (dict(sonine=4), "sonine"),
+    (dict(time_axis="clock"), "time_axis"),
 ])
 def test_bad_spontaneous_scenes(patch, match):
     sc = load_scene("compare_spontaneous")
@@ -109,3 +111,23 @@ def test_a_stopped_pde_is_compared_as_far_as_it_got(tmp_path, monkeypatch):
         assert np.all(np.isnan(enskog[s > stop * (1 + 1e-9)])) and np.all(np.isfinite(enskog[s <= stop]))
         assert np.all(np.isfinite(g["k_x/rms_pde_enskog"][()]))
     assert "pde_enskog run stopped at s" in (out / "compare_spontaneous_spontaneous.md").read_text()
+
+
+def test_sonine_and_temperature_axis_reach_the_pde_and_the_theory(tmp_path):
+    """``sonine = 3`` builds the PDE's table with three Sonine terms (its run file says so); ``time_axis =
+    "temperature"`` maps the MD
+    samples by T(tau)/T(tau_start) through the homogeneous theory: s is that map of the MD's own temperatures."""
+    from confgas.analysis.md_data import read_md, s_of_temperature
+
+    sc = load_scene("compare_spontaneous")
+    sc["spontaneous"].update(N=1000, tau_max=12, tau_start=5, harmonics=2, pde={"grid": [32, 32]}, snapshots=[],
+                             pde_models=["dilute"], sonine=3, time_axis="temperature")
+    out = run_scene(sc, tmp_path)
+    with h5py.File(out / "run.h5") as h5, h5py.File(out / "pde" / "pde.h5") as pde:
+        g = h5["compare/spontaneous"]
+        assert pde["pde"].attrs["sonine"] == 3 and g.attrs["time_axis"] == "temperature"
+        md = read_md(out / "md" / "md.h5")
+        after = md.tau >= 5 - 1e-9
+        t = md.temperature[after]
+        np.testing.assert_allclose(g["s"][()], s_of_temperature(0.7, g.attrs["delta_star_start"], t / t[0]),
+                                   rtol=1e-12)
