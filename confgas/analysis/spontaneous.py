@@ -118,10 +118,12 @@ def start_fields(md_path, sec, box_l):
     return fields, delta / math.sqrt(2 * temperature)
 
 
-def reached(s, s_run, values):
-    """``values`` sampled at ``s_run`` resampled to ``s``, NaN beyond the run's last sample (a stopped run)."""
+def reached(s, s_run, values, stopped):
+    """``values`` sampled at ``s_run`` resampled to ``s``; if the run ``stopped``, NaN beyond its last sample (a
+    complete run's last sample may sit up to one interval before the end: it is held there)."""
     out = resample(s, s_run, values)
-    out[s > s_run[-1] * (1 + 1e-9)] = np.nan
+    if stopped:
+        out[s > s_run[-1] * (1 + 1e-9)] = np.nan
     return out
 
 
@@ -177,8 +179,8 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         linear = linear_modes(alpha, d_start, k, s, **start).amplitudes()
         # the Enskog theory at the MD's density, at seed time s/chi (docs/enskog.md#linear-equations)
         enskog = linear_modes(alpha, d_start, k, s / dense.factors.chi, table=dense, **start).amplitudes()
-        results[direction] = {"md": md_modes, **{curve: reached(s, s_run, raw[:, j])
-                                                 for curve, (_, _, s_run, raw, _) in runs.items()},
+        results[direction] = {"md": md_modes, **{curve: reached(s, s_run, raw[:, j], stop)
+                                                 for curve, (_, _, s_run, raw, stop) in runs.items()},
                               "linear": linear, "linear_enskog": enskog}
         sub = grp.create_group(f"k_{direction}")
         for key, value in results[direction].items():

@@ -60,6 +60,7 @@ def test_spontaneous_scene_reduced(tmp_path):
             enskog = g[f"k_{d}/pde_enskog"][()]
             np.testing.assert_allclose(enskog[0], pde[0], atol=1e-12)
             assert np.abs(enskog - pde).max() > 1e-3 and np.all(np.isfinite(g[f"k_{d}/rms_pde_enskog"][()]))
+            assert np.all(np.isfinite(pde)) and np.all(np.isfinite(enskog))   # complete runs: to the MD's end
         assert g.attrs["chi"] == pytest.approx(1.0649, abs=1e-4)   # Henderson's chi at n = 0.05
     assert s[0] == 0 and np.all(np.diff(s) > 0)
     assert "first s" in (out / "compare_spontaneous_spontaneous.md").read_text()
