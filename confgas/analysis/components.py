@@ -188,8 +188,9 @@ def _check_spontaneous(scene):
                            "transport models of the PDE: dilute (curve pde), enskog at the MD's density (pde_enskog)"),
                sonine=(Annotated[int, Interval(ge=1, le=3)], "Sonine terms of the PDE's transport coefficients (the "
                                                             "linear theories stay first Sonine)"),
-               time_axis=(Literal["collisions", "temperature"],
-                          "map MD samples to s by collision count or by the measured T(tau)/T(tau_start)"),
+               time_axis=(Literal[spontaneous.TIME_AXES],
+                          "MD samples on a model's clock by collision count, by the measured T(tau)/T(tau_start), or "
+                          "(energy) each model on its own clock: equal fall of the total kinetic energy per particle"),
                pde=(_comparison_pde(spontaneous.DEFAULTS["pde"]), "the PDE's options")))
 def _spontaneous(scene, outdir, h5):
     return spontaneous.run_spontaneous(scene["spontaneous"], scene["model"]["alpha"], scene["initial"]["delta_star0"],

@@ -15,8 +15,11 @@ Scene table ``[spontaneous]`` (with ``[model] alpha`` and ``[initial] delta_star
                                              MD's density (curve "pde_enskog", docs/enskog.md#nonlinear-equations)
     sonine = 1                               Sonine terms of the PDE's transport coefficients
                                              (confgas.theory.sonine_transport; the linear theories stay first Sonine)
-    time_axis = "collisions"                 or "temperature": the MD's s from its collisions or from its
-                                             measured T(tau)/T(tau_start) (:mod:`.md_data`)
+    time_axis = "collisions"                 how the MD's samples are put on a model's clock s: "collisions"
+                                             (its collision count), "temperature" (its T(tau)/T(tau_start) through
+                                             the homogeneous T_H(s), :mod:`.md_data`), or "energy": each model on
+                                             its own clock, the s where its total kinetic energy per particle has
+                                             fallen as the MD's (:func:`own_clock`; the linear theories' is T_H)
 
 The Enskog models run on the seed's clock s (the dilute collision time) while the MD's collision count gives
 ``s_E = chi s`` (docs/enskog.md#homogeneous-state): their curves are sampled at ``s/chi`` of the MD's s.
@@ -50,6 +53,8 @@ from .tasks import md_task
 DEFAULTS = dict(N=2000, density=0.05, seed=1, tau_max=150.0, sample_every=0.5, tau_start=10.0, harmonics=3,
                 snapshots=[], pde_models=["dilute", "enskog"], sonine=1, time_axis="collisions",
                 pde=dict(grid=[64, 64], scheme="weno", solver="ssp-rk3-rkl2"))
+TIME_AXES = ("collisions", "temperature", "energy")
+OWN_CLOCK_MARGIN = 1.5   # with time_axis = "energy" the PDE runs to 1.5 x the homogeneous state's s at the MD's end
 SEED_DELTA_STAR = 1e-4 / math.sqrt(2)   # Delta*(0) of the seed's MD (Sec. 4: Delta = 1e-4 v0(0)/sqrt 2)
 
 
@@ -83,8 +88,8 @@ def check(sec):
         check_range("spontaneous.snapshots", tau, sec["tau_start"], sec["tau_max"], lo_open=True)
     check_models(sec["pde_models"], "spontaneous")
     check_int("spontaneous.sonine", sec["sonine"], 1, SONINE_MAX)
-    if sec["time_axis"] not in ("collisions", "temperature"):
-        raise ValueError(f"spontaneous.time_axis = {sec['time_axis']!r}; allowed 'collisions' or 'temperature'")
+    if sec["time_axis"] not in TIME_AXES:
+        raise ValueError(f"spontaneous.time_axis = {sec['time_axis']!r}; allowed {TIME_AXES}")
 
 
 def run_md(sec, alpha, delta_star0, outdir):
@@ -118,6 +123,18 @@ def start_fields(md_path, sec, box_l):
     return fields, delta / math.sqrt(2 * temperature)
 
 
+def own_clock(path, ratio):
+    """The times of the PDE run file ``path`` (its own s) at which its total kinetic energy per particle, ``K(s)/K(0)
+    = (T_H(s)/T_H(0)) sum E(s)/sum E(0)`` (flow and thermal, as the MD's ``sum |v|^2/(2N)``), has fallen to
+    ``ratio`` (the MD's K(tau)/K(tau_start)); NaN where the run never gets that cold (it stopped, or ran short).
+    K is made monotone by its running minimum."""
+    with h5py.File(path, "r") as h5:
+        t, t_ratio = h5["pde/reference/time"][()], h5["pde/reference/value"][:, 1]
+        energy = h5["pde/totals/value"][:, 3]
+    k = np.minimum.accumulate(t_ratio * energy / energy[0])
+    return np.interp(ratio, k[::-1], t[::-1], left=np.nan)
+
+
 def reached(s, s_run, values, stopped):
     """``values`` sampled at ``s_run`` resampled to ``s``; if the run ``stopped``, NaN beyond its last sample (a
     complete run's last sample may sit up to one interval before the end: it is held there)."""
@@ -143,10 +160,11 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     fields, d_start = start_fields(md_path, sec, box_l)
     after = md.tau >= sec["tau_start"] - 1e-9
     tau = md.tau[after]
-    if sec["time_axis"] == "temperature":
-        s = s_of_temperature(alpha, d_start, md.temperature[after] / md.temperature[after][0])
-    else:
+    cooled = md.temperature[after] / md.temperature[after][0]
+    if sec["time_axis"] == "collisions":
         s = s_of_tau(alpha, d_start, tau - tau[0])
+    else:                        # the homogeneous state's own clock; with "energy" the linear theories' only
+        s = s_of_temperature(alpha, d_start, cooled)
     (outdir / "pde").mkdir(parents=True, exist_ok=True)
     npz = outdir / "pde" / "start_fields.npz"
     with open(npz.with_suffix(".tmp"), "wb") as f:       # atomic: the PDE never reads a partial file
@@ -156,7 +174,7 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     runs = {}
     for model in sec["pde_models"]:
         density, clock = model_run(model, sec["density"])
-        t_end = float(s[-1]) / clock
+        t_end = float(s[-1]) / clock * (OWN_CLOCK_MARGIN if sec["time_axis"] == "energy" else 1.0)
         interval = min(0.25, t_end / 200)
         cfg = dict(alpha=alpha, delta_star0=d_start, t_end=t_end, box=[box_l, box_l], fields=str(npz),
                    track=[[k, 0.0], [0.0, k]], sample_interval=interval, progress=False,
@@ -169,7 +187,11 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
             path, stop = outdir / PDE_MODELS[model] / "pde.h5.part", str(err)
             logging.getLogger(__name__).warning("spontaneous: the %s PDE stopped: %s", model, err)
         s_pde, raw = read_modes(path)
-        runs[PDE_MODELS[model]] = (path, clock, s_pde * clock, raw, stop)
+        if sec["time_axis"] == "energy":       # the run at its own s of each MD sample
+            on_axis = resample(own_clock(path, cooled), s_pde, raw)
+        else:
+            on_axis = reached(s, s_pde * clock, raw, stop)
+        runs[PDE_MODELS[model]] = (path, clock, float(s_pde[-1] * clock), on_axis, stop)
     results, rows = {}, []
     noise = noise_level(sec["N"])
     grp = h5.create_group("compare/spontaneous")
@@ -179,8 +201,7 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         linear = linear_modes(alpha, d_start, k, s, **start).amplitudes()
         # the Enskog theory at the MD's density, at seed time s/chi (docs/enskog.md#linear-equations)
         enskog = linear_modes(alpha, d_start, k, s / dense.factors.chi, table=dense, **start).amplitudes()
-        results[direction] = {"md": md_modes, **{curve: reached(s, s_run, raw[:, j], stop)
-                                                 for curve, (_, _, s_run, raw, stop) in runs.items()},
+        results[direction] = {"md": md_modes, **{curve: on_axis[:, j] for curve, (*_, on_axis, _) in runs.items()},
                               "linear": linear, "linear_enskog": enskog}
         sub = grp.create_group(f"k_{direction}")
         for key, value in results[direction].items():
@@ -197,15 +218,15 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
                      harmonics=sec["harmonics"], noise_threshold=noise, fields=",".join(FIELDS),
                      density=sec["density"], chi=dense.factors.chi, pde_models=",".join(runs), sonine=sec["sonine"],
                      time_axis=sec["time_axis"])
-    for curve, (_, _, s_run, _, stop) in runs.items():
-        grp.attrs[f"{curve}_s_end"] = float(s_run[-1])          # on the MD's clock; < s[-1] if it stopped
+    for curve, (_, _, s_end, _, stop) in runs.items():
+        grp.attrs[f"{curve}_s_end"] = s_end          # the run's last time on the MD's clock; < s[-1] if it stopped
         grp.attrs[f"{curve}_stopped"] = stop
     fig = outdir / f"{name}_spontaneous.png"
     compare_plots.plot_spontaneous(s, tau, results, noise, fig, title=(
         f"alpha={alpha}, N={sec['N']}, PDE and linear theory from the MD at tau={sec['tau_start']:g} "
         f"(Delta*={d_start:.3g}), k_min={k:.4g}"))
-    stops = "".join(f"\nThe {curve} run stopped at s = {s_run[-1]:.3g} (MD clock): {stop}\n"
-                    for curve, (_, _, s_run, _, stop) in runs.items() if stop)
+    stops = "".join(f"\nThe {curve} run stopped at s = {s_end:.3g} (MD clock): {stop}\n"
+                    for curve, (_, _, s_end, _, stop) in runs.items() if stop)
     clusters = ""
     if sec["snapshots"]:            # the MD's clusters at ~1 l, against the Enskog gas's limit PHI_MAX
         cells = max(1, round(box_l))

@@ -132,3 +132,38 @@ def test_sonine_and_temperature_axis_reach_the_pde_and_the_theory(tmp_path):
         t = md.temperature[after]
         np.testing.assert_allclose(g["s"][()], s_of_temperature(0.7, g.attrs["delta_star_start"], t / t[0]),
                                    rtol=1e-12)
+
+
+def test_own_clock_inverts_the_runs_kinetic_energy(tmp_path):
+    """:func:`spontaneous.own_clock` against a run file whose K(s)/K(0) is known in closed form,
+    K = exp(-0.3 s)(1 - 0.02 s): it returns the s of each ratio to the interpolation error of 201 samples
+    (O(h^2 K''/K') ~ 1e-4 relative), s = 0 above the start, NaN below the run's last value."""
+    from confgas.analysis import spontaneous
+
+    t = np.linspace(0.0, 10.0, 201)
+    path = tmp_path / "pde.h5"
+    with h5py.File(path, "w") as h5:
+        h5["pde/reference/time"] = t
+        h5["pde/reference/value"] = np.stack([np.zeros_like(t), np.exp(-0.3 * t)], axis=1)
+        totals = np.zeros((len(t), 4))
+        totals[:, 3] = 50.0 * (1 - 0.02 * t)
+        h5["pde/totals/value"] = totals
+    want = np.array([0.5, 2.0, 7.3])
+    ratio = np.exp(-0.3 * want) * (1 - 0.02 * want)
+    got = spontaneous.own_clock(path, np.concatenate([ratio, [1.2, 0.01]]))
+    np.testing.assert_allclose(got[:3], want, rtol=1e-3)
+    assert got[3] == 0.0 and np.isnan(got[4])
+
+
+def test_energy_axis_puts_each_pde_on_its_own_clock(tmp_path):
+    """``time_axis = "energy"``: both PDE curves start at the MD's amplitudes (their own s = 0 at tau_start), are
+    finite where the run got as cold as the MD."""
+    sc = load_scene("compare_spontaneous")
+    sc["spontaneous"].update(N=1000, tau_max=12, tau_start=5, harmonics=2, pde={"grid": [32, 32]}, snapshots=[],
+                             time_axis="energy")
+    out = run_scene(sc, tmp_path)
+    with h5py.File(out / "run.h5") as h5:
+        g = h5["compare/spontaneous"]
+        for curve in ("pde", "pde_enskog"):
+            a = g[f"k_x/{curve}"][()]
+            assert abs(a[0, 0] - g["k_x/md"][0, 0]) < 1e-9 and np.isfinite(a[: len(a) // 2]).all()
