@@ -103,6 +103,31 @@ def open_run_file(path, resume: bool = False):
     os.replace(part, path)
 
 
+def scales(group: h5py.Group, **axes) -> dict:
+    """Write each ``name=values`` of ``axes`` into ``group`` as an HDF5 dimension scale (strings as UTF-8): the
+    coordinates that :func:`labelled` datasets point to (netCDF/xarray style).  Returns the scale datasets."""
+    out = {}
+    for name, values in axes.items():
+        values = np.asarray(values)
+        if values.dtype.kind in "US":
+            values = np.array([str(v) for v in values], dtype=h5py.string_dtype())
+        out[name] = group.create_dataset(name, data=values)
+        out[name].make_scale(name)
+    return out
+
+
+def labelled(group: h5py.Group, name: str, data, dims, units: str | None = None) -> h5py.Dataset:
+    """``group[name] = data`` with its axes labelled by the dimension scales ``dims`` (datasets made by
+    :func:`scales`, one per axis) and ``units``."""
+    ds = group.create_dataset(name, data=data)
+    for i, scale in enumerate(dims):
+        ds.dims[i].attach_scale(scale)
+        ds.dims[i].label = scale.name.rsplit("/", 1)[-1]
+    if units is not None:
+        ds.attrs["units"] = units
+    return ds
+
+
 class Series:
     """A growing H5MD-style time series: ``<group>/<name>/{step,time,value}``.
 

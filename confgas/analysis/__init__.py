@@ -2,6 +2,6 @@
 
 from ..lazy import attributes
 
-_PUBLIC = {"load_scene": "scene", "packaged_scenes": "scene", "run_scene": "scene"}
+_PUBLIC = {"load_scene": "scene", "packaged_scenes": "scene", "run_scene": "scene", "open_comparison": "compare_data"}
 __all__ = sorted(_PUBLIC)
 __getattr__ = attributes(__name__, _PUBLIC)   # imported on first use: --help loads no solver

@@ -29,13 +29,14 @@ import warnings
 
 import numpy as np
 
+from ..io import labelled, scales
 from ..params import HydrodynamicsWarning, check_hydrodynamic_box, check_int, check_positive, check_range
 from ..theory import TransportTable, linear_modes
 from ..theory.enskog import density_factors
 from . import compare_plots
 from .executor import Task, run_tasks
 from .md_data import read_md, s_of_tau, s_of_temperature
-from .modes import FIELDS, mode_noise
+from .modes import AMPLITUDE_UNITS, FIELDS, mode_noise
 from .pde_data import PDE_MODELS, check_models, model_run, pde_options, read_modes, resample
 from .tasks import md_task
 
@@ -192,13 +193,15 @@ def run_imposed(sec, alpha, delta_star0, h5, outdir, name):
                          "s from MD collisions per particle via the dilute theory's tau(s); the seed's (2.15) "
                          "time is s/enskog_chi" if sec["time_axis"] == "collisions" else
                          "s where the theory's T_H(s)/T_H(0) equals the MD ensemble's T(tau)/T(0)"))
-    for key, value in dict(tau=tau, s=s, md_T_ratio=t_ratio, md_mean=md_mean, md_se=md_se, **pde,
-                           linear=linear, linear_enskog=enskog).items():
-        grp[key] = value
+    ax = scales(grp, tau=tau, field=list(FIELDS))
+    labelled(grp, "s", s, [ax["tau"]], units=f"s of the models' clock ({sec['time_axis']} axis)")
+    labelled(grp, "md_T_ratio", t_ratio, [ax["tau"]], units="T(tau)/T(0)")
+    for key, value in dict(md_mean=md_mean, md_se=md_se, **pde, linear=linear, linear_enskog=enskog).items():
+        labelled(grp, key, value, [ax["tau"], ax["field"]], units=AMPLITUDE_UNITS)
     for a, b, rms, z2 in table:
-        grp[f"rms_{a}_vs_{b}"] = rms
+        labelled(grp, f"rms_{a}_vs_{b}", rms, [ax["field"]], units="fraction of the imposed amplitude")
         if z2 is not None:
-            grp[f"z2_{a}_vs_{b}"] = z2
+            labelled(grp, f"z2_{a}_vs_{b}", z2, [ax["field"]])
     fig = outdir / f"{name}_imposed.png"
     compare_plots.plot_comparison(s, curves, md_se, fig, title=(
         f"alpha={alpha}, Delta*(0)={delta_star0:g}, k={k:.4g}, {sec['field']}(0)={sec['amplitude']:g}, "

@@ -22,7 +22,7 @@ import h5py
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..io import atomic_h5, write_parameters, write_text_atomic
+from ..io import atomic_h5, labelled, scales, write_parameters, write_text_atomic
 from ..params import check_alpha, check_hydrodynamic_box, check_int, check_positive, check_range, with_defaults
 from .executor import Task, run_tasks
 from .modes import FIELDS, particle_modes
@@ -108,18 +108,11 @@ def write_ensemble(outdir, sec, paths, seconds) -> Path:
     with atomic_h5(path) as h5:
         write_parameters(h5, {"scene": json.dumps(sec)})
         h5.attrs.update(run_time=seconds, **{k: sec[k] for k in ("alpha", "N", "density", "delta_star0")})
-        text = h5py.string_dtype()
-        scales = dict(seed=np.arange(len(paths)), tau=tau, k=np.arange(len(ks)),
-                      field=np.array(FIELDS, dtype=text), part=np.array(PARTS, dtype=text))
-        for name, values in scales.items():
-            h5[name] = values
-            h5[name].make_scale(name)
-        data = h5.create_dataset("amplitudes", data=np.stack([amps.real, amps.imag], axis=-1))
-        temp = h5.create_dataset("temperature", data=temps)
-        for ds, dims in ((data, ("seed", "tau", "k", "field", "part")), (temp, ("seed", "tau"))):
-            for i, d in enumerate(dims):
-                ds.dims[i].attach_scale(h5[d])
-                ds.dims[i].label = d
+        ax = scales(h5, seed=np.arange(len(paths)), tau=tau, k=np.arange(len(ks)), field=list(FIELDS),
+                    part=list(PARTS))
+        labelled(h5, "amplitudes", np.stack([amps.real, amps.imag], axis=-1),
+                 [ax[d] for d in ("seed", "tau", "k", "field", "part")])
+        labelled(h5, "temperature", temps, [ax["seed"], ax["tau"]])
         h5["k_vector"], h5["m"] = ks, m
         h5["k_vector"].attrs["units"] = "1/l"
     _summary(outdir, sec, tau, amps, ks, seconds)

@@ -32,6 +32,8 @@ import numpy as np
 from ..theory.linear import MODE_FIELDS, directions
 
 FIELDS = MODE_FIELDS   # the linear theory's (2.18)-(2.20) order
+AMPLITUDE_UNITS = ("complex mode amplitude A = 2 <f exp(-i k.l)> of rho = n/n - 1, w = u/v0, theta = T/T - 1 "
+                   "(docs/modes.md)")
 
 
 def particle_modes(positions, velocities, box, wavevectors, length_unit):

@@ -38,6 +38,7 @@ import h5py
 import numpy as np
 
 from ..errors import UnphysicalStateError
+from ..io import labelled, scales
 from ..params import check_hydrodynamic_box, check_int, check_positive, check_range
 from ..theory import TransportTable, linear_modes
 from ..theory.enskog import PHI_MAX, packing_fraction
@@ -46,7 +47,7 @@ from . import compare_plots
 from .coarse import coarse_grain
 from .executor import Task, run_tasks
 from .md_data import densest_cell, read_md, s_of_tau, s_of_temperature
-from .modes import FIELDS, mode_noise
+from .modes import AMPLITUDE_UNITS, FIELDS, mode_noise
 from .pde_data import PDE_MODELS, check_models, model_run, pde_options, read_modes, resample
 from .tasks import md_task
 
@@ -195,6 +196,8 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     results, rows = {}, []
     noise = noise_level(sec["N"])
     grp = h5.create_group("compare/spontaneous")
+    ax = scales(grp, tau=tau, field=list(FIELDS))
+    labelled(grp, "s", s, [ax["tau"]], units=f"s of the models' clock ({sec['time_axis']} axis)")
     for j, direction in enumerate("xy"):
         md_modes = md.modes(direction)[after]
         start = dict(zip(FIELDS, md_modes[0]))
@@ -205,15 +208,14 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
                               "linear": linear, "linear_enskog": enskog}
         sub = grp.create_group(f"k_{direction}")
         for key, value in results[direction].items():
-            sub[key] = value
+            labelled(sub, key, value, [ax["tau"], ax["field"]], units=AMPLITUDE_UNITS)
         for other in (*runs, "linear", "linear_enskog"):
             first = [float(s[i]) if i >= 0 else math.inf
                      for i in first_departures(results[direction][other], md_modes, noise)]
             rms = np.sqrt(np.nanmean(np.abs(results[direction][other] - md_modes) ** 2, axis=0))
-            sub[f"first_departure_{other}"] = first
-            sub[f"rms_{other}"] = rms
+            labelled(sub, f"first_departure_{other}", first, [ax["field"]], units="s")
+            labelled(sub, f"rms_{other}", rms, [ax["field"]], units=AMPLITUDE_UNITS)
             rows.append((direction, other, first, rms))
-    grp["s"], grp["tau"] = s, tau
     grp.attrs.update(alpha=alpha, delta_star_start=d_start, tau_start=sec["tau_start"], k=k, N=sec["N"],
                      harmonics=sec["harmonics"], noise_threshold=noise, fields=",".join(FIELDS),
                      density=sec["density"], chi=dense.factors.chi, pde_models=",".join(runs), sonine=sec["sonine"],

@@ -36,8 +36,13 @@ def test_imposed_mode_fast(tmp_path):
     # k = 0.89 > k_perp(0) = 0.757, so the shear mode decays
     out = run_scene(scene(N=1000, seeds=3, tau_max=10, sample_every=1.0, executor="serial", amplitude=0.1,
                           pde={"grid": [16, 16]}), tmp_path)
-    check(out, z2_max=6.0, snr=3)
+    md, _ = check(out, z2_max=6.0, snr=3)
     assert (out / "compare_imposed_imposed.png").exists()
+    pytest.importorskip("xarray")
+    from confgas.analysis import open_comparison
+    ds = open_comparison(out / "run.h5", "imposed")     # the labelled layout reads back as the raw datasets
+    assert ds["md_mean"].dims == ("tau", "field") and ds["rms_pde_vs_linear"].dims == ("field",)
+    np.testing.assert_array_equal(ds["md_mean"].values, md)
     assert "mean z^2" in (out / "compare_imposed_imposed.md").read_text()
 
 

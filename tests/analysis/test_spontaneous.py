@@ -167,3 +167,25 @@ def test_energy_axis_puts_each_pde_on_its_own_clock(tmp_path):
         for curve in ("pde", "pde_enskog"):
             a = g[f"k_x/{curve}"][()]
             assert abs(a[0, 0] - g["k_x/md"][0, 0]) < 1e-9 and np.isfinite(a[: len(a) // 2]).all()
+
+
+def test_the_comparison_reads_back_as_a_labelled_dataset(tmp_path):
+    """``compare/spontaneous`` is written with dimension scales and units; :func:`open_comparison` gives every
+    curve over (direction, tau, field) with s on tau, equal to the raw datasets."""
+    pytest.importorskip("xarray")
+    from confgas.analysis import open_comparison
+
+    sc = load_scene("compare_spontaneous")
+    sc["spontaneous"].update(N=1000, tau_max=8, tau_start=5, harmonics=2, pde={"grid": [16, 16]}, snapshots=[],
+                             pde_models=["dilute"])
+    out = run_scene(sc, tmp_path)
+    ds = open_comparison(out / "run.h5")
+    assert set(ds.data_vars) >= {"md", "pde", "linear", "linear_enskog", "rms_pde", "first_departure_pde"}
+    assert ds["md"].dims == ("direction", "tau", "field") and list(ds.field.values) == ["rho", "w_par", "w_perp",
+                                                                                       "theta"]
+    assert "docs/modes.md" in ds["pde"].attrs["units"]
+    with h5py.File(out / "run.h5") as h5:
+        np.testing.assert_array_equal(ds["pde"].sel(direction="y").values, h5["compare/spontaneous/k_y/pde"][()])
+        np.testing.assert_array_equal(ds["s"].values, h5["compare/spontaneous/s"][()])
+    with pytest.raises(ValueError, match="compare/imposed"):
+        open_comparison(out / "run.h5", "imposed")

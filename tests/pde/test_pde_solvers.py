@@ -19,7 +19,7 @@ def test_default_solver_of_each_scheme(scheme, noise, default):
 
 @pytest.mark.parametrize("scheme, solver, match", [
     ("fv", "imex", 'use solver "runge-kutta"'), ("spectral", "ssp-rk3", 'use scheme "weno"'),
-    ("spectral", "runge-kutta", None), ("spectral", "rk4", "must be one of")])
+    ("spectral", "runge-kutta", None), ("spectral", "rk4", "must be one of"), ("spectrall", "runge-kutta", "scheme")])
 def test_refusals_name_the_reason_and_the_alternative(scheme, solver, match):
     if match is None:
         assert solvers.solver_for(scheme, solver) == solver
