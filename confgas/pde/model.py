@@ -172,7 +172,7 @@ class ConfinedGasPDE(PDEBase):
         if status == eq.OK:
             return True
         if status != eq.NOT_FINITE or self.last_rhs_failure is None:   # keep the first cause
-            self.last_rhs_failure = (status, where, t, grid, self._coldest(u, where, d_h))
+            self.last_rhs_failure = (status, where, t, grid, self.coldest_cell(u, where, d_h))
         out[...] = math.nan
         return False
 
@@ -241,7 +241,7 @@ class ConfinedGasPDE(PDEBase):
         raise UnphysicalStateError(cause, time=t, where=self.describe_cell(grid, where))
 
     @staticmethod
-    def _coldest(u, where, d_h):
+    def coldest_cell(u, where, d_h):
         """(local Delta* = Delta*_H/sqrt(T~), N there, largest N) of cell ``where`` of the state
         ``u`` (NaN if unknown)."""
         if where < 0 or not math.isfinite(d_h):
@@ -283,8 +283,14 @@ class ConfinedGasPDE(PDEBase):
     def stage_failure(self, context):
         """UnphysicalStateError for the first unphysical right-hand-side stage since the last
         accepted step (``context`` says how the run ended)."""
-        status, where, t, grid, (d_local, n_local, n_max) = self.last_rhs_failure
-        stage = f"in a time-step stage ({context})"
+        status, where, t, grid, coldest = self.last_rhs_failure
+        return self.stage_error(status, where, t, grid, coldest, f"in a time-step stage ({context})")
+
+    def stage_error(self, status, where, t, grid, coldest, stage="in a time-step stage"):
+        """UnphysicalStateError of a stage that failed with ``status`` at cell ``where`` (``coldest``: its
+        :meth:`coldest_cell`): the cause, with the table-limit diagnosis (:meth:`table_limit_message`) where the
+        local Delta* left the table."""
+        d_local, n_local, n_max = coldest
         cause = f"{eq.CAUSES.get(status, 'Delta*_H beyond the reference trajectory')} {stage}"
         if status == eq.OUT_OF_TABLE and math.isfinite(d_local):
             cause = self.table_limit_message(d_local, self.delta_h(t), n_local, n_max, stage)

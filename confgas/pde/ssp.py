@@ -127,8 +127,7 @@ class _SSPSolver:
             """The error of a stage whose input ``u`` is unphysical: :meth:`ConfinedGasPDE.check
             <confgas.pde.model.ConfinedGasPDE.check>` names the cause and cell."""
             pde.check(u, t, grid)
-            return UnphysicalStateError(f"{eq.CAUSES.get(status, 'unphysical state')} in a time-step stage",
-                                        time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
+            return pde.stage_error(status, where, t, grid, pde.coldest_cell(u, where, pde.delta_h(t)))
 
         def ssp_step(u, t, dt, dt_max, out, tableau, parts=parts):
             """One SSP step of ``parts`` into ``out`` (``dt < 0``: |dt| x the bound at ``u`` over the

@@ -43,3 +43,16 @@ def test_stage_failure_names_the_stage_and_the_last_accepted_state():
     assert "in a time-step stage (a test): local Delta* = 2.121" in text and "limit 2" in text
     assert "numerical undershoot" in text and "'weno'" in text
     assert "The last accepted step (s = 0) had T/T_H >= 0.5" in text
+
+
+def test_a_failed_ssp_stage_gets_the_same_diagnosis():
+    """The SSP solvers' stage failures go through :meth:`ConfinedGasPDE.stage_error` as the other solvers' do:
+    a stage leaving the table names the local Delta* and the verdict, not only the cause."""
+    from confgas.pde import equations as eq
+
+    pde = ConfinedGasPDE(0.9, 0.15, scheme="weno")
+    u = one_cold_cell(0.005)
+    where = 4 * 8 + 4
+    err = pde.stage_error(eq.OUT_OF_TABLE, where, 0.0, GRID, pde.coldest_cell(u, where, 0.15))
+    text = str(err)
+    assert "local Delta* = 2.121" in text and "numerical undershoot" in text and "in a time-step stage" in text
