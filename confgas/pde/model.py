@@ -16,8 +16,9 @@ IMEX Runge–Kutta with embedded error control, for schemes with a linearisation
 
 Guards: after every accepted step the post-step hook checks the state and raises
 :class:`confgas.errors.UnphysicalStateError` (cause, time, cell and position) for N <= 0,
-T <= 0, NaN/inf or a local Delta* outside the table.  A right-hand side evaluated on an
-unphysical intermediate stage returns NaN, so adaptive steppers reject the step.
+T <= 0, NaN/inf, a local Delta* outside the table or (Enskog) a local packing fraction beyond
+the gas.  A right-hand side evaluated on an unphysical intermediate stage returns NaN, so adaptive
+steppers reject the step.
 """
 
 import math
@@ -68,7 +69,9 @@ class ConfinedGasPDE(PDEBase):
             (pseudo-spectral, 2/3 dealiased), ``"fd"`` (conservative second-order finite-volume
             scheme with compact stencils and Rhie–Chow pressure coupling) or ``"fv"``
             (shock-capturing finite-volume scheme, MUSCL/Rusanov; explicit solvers only).
-        table: a :class:`~confgas.theory.TransportTable` for ``alpha`` (built if omitted).
+        table: a :class:`~confgas.theory.TransportTable` for ``alpha`` (built if omitted); one with
+            ``density > 0`` gives the Enskog equations at that mean density (docs/enskog.md#nonlinear-equations;
+            schemes with ``dense``: spectral, weno).
         fluctuations: a :class:`~confgas.pde.noise.Noise`: the stochastic fluxes of fluctuating
             hydrodynamics (docs/fluctuations.md), solved by ``solver="fluctuating"`` only; None
             (default): the deterministic equations.
