@@ -10,16 +10,13 @@ Writes ``benchmarks/results/bench_enskog_pde.md``; only the ratios carry over be
 
 import argparse
 import sys
-from pathlib import Path
 
 import numpy as np
-from timing import best_of
+from timing import best_of, write_table
 
 from confgas.pde import ConfinedGasPDE, initial, make_grid
 from confgas.pde import equations as eq
 from confgas.theory import D_FAR, TransportTable
-
-RESULTS = Path(__file__).parent / "results"
 
 
 def timings(table, n):
@@ -54,8 +51,7 @@ def main():
             d, e = got["dilute"][part], got["enskog"][part]
             lines.append(f"| {n}^2 | {part} | {d:.2f} | {e:.2f} | {e / d:.2f} |")
             print(lines[-1], flush=True)
-    RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "bench_enskog_pde.md").write_text("\n".join(lines) + "\n")
+    write_table("bench_enskog_pde.md", lines)
 
 
 if __name__ == "__main__":

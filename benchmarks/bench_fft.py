@@ -9,17 +9,13 @@ field at a time skipping the k_y columns beyond the 2/3 band (``Discretisation.i
 Writes ``results/bench_fft.md``.
 """
 
-from pathlib import Path
 
 import numpy as np
 import scipy.fft as sfft
-from timing import best_of
+from timing import best_of, write_table
 
 from confgas.pde import make_grid
 from confgas.pde.schemes import get
-
-RESULTS = Path(__file__).parent / "results"
-
 
 
 def main():
@@ -38,8 +34,7 @@ def main():
         band = 1e3 * best_of(lambda: disc.ifft(spectra, disc.band), 30, warm=True)
         lines.append(f"| {n} | {peer:.2f} | {batched:.2f} | {per_field:.2f} | {band:.2f} | {batched / band:.1f}x |")
         print(lines[-1], flush=True)
-    RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "bench_fft.md").write_text("\n".join(lines) + "\n")
+    write_table("bench_fft.md", lines)
 
 
 if __name__ == "__main__":

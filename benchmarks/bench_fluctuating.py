@@ -13,14 +13,13 @@ first). Writes ``benchmarks/results/bench_fluctuating.md``.
 import argparse
 import math
 import time
-from pathlib import Path
 
 import numpy as np
+from timing import write_table
 
 from confgas.pde import ConfinedGasPDE, initial, make_grid
 from confgas.pde.noise import Noise
 
-OUT = Path(__file__).parent / "results"
 K = 2 * math.pi / 10.0
 
 
@@ -60,9 +59,7 @@ def main():
         (fh, fh_steps), (nn, _), (im, im_steps) = t["fh"], t["nonoise"], t["imex"]
         lines.append(f"| {n}^2 | {fh:.2f} ({fh_steps}) | {nn:.2f} | {im:.2f} ({im_steps}) | {fh / nn:.2f} | "
                      f"{fh / im:.2f} |")
-    OUT.mkdir(exist_ok=True)
-    (OUT / "bench_fluctuating.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    write_table("bench_fluctuating.md", lines)
     return np.array([[t["fh"][0] / t["nonoise"][0] for _, t in rows]])
 
 

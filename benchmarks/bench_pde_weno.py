@@ -19,15 +19,14 @@ positivity/stability bound.
 import argparse
 import math
 import sys
-from pathlib import Path
 
 import numpy as np
 from pde import trackers
+from timing import write_table
 
 from confgas.pde import ConfinedGasPDE, initial, make_grid, mode_amplitudes
 from confgas.theory import linear_modes
 
-RESULTS = Path(__file__).parent / "results"
 RUNS = [("weno", "ssp-rk3"), ("weno", "runge-kutta"), ("fd", "runge-kutta"), ("fv", "runge-kutta"),
         ("spectral", "runge-kutta")]
 L_NL = 40.0
@@ -110,9 +109,7 @@ def main():
              "spectral 48^2."), ""]
     lines += table("Linear: Fig. 4 mode to s = 100", linear)
     lines += table("Nonlinear: amplitudes up to 0.1 to s = 20", nonlinear)
-    RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "bench_pde_weno.md").write_text("\n".join(lines))
-    print("\n".join(lines))
+    write_table("bench_pde_weno.md", lines)
 
 
 if __name__ == "__main__":

@@ -12,15 +12,12 @@ per particle between two samples (alpha = 1). Best of three wall times each. Wri
 
 import argparse
 import math
-from pathlib import Path
 
 import numpy as np
-from timing import best_of
+from timing import best_of, write_table
 
 from confgas.md import EDMD
 from confgas.md.spectra import Spectra, lattice
-
-OUT = Path(__file__).parent / "results"
 
 
 def direct(pos, vel, box, m):
@@ -60,9 +57,7 @@ def main():
         t = best_of(lambda: spectra(sim.positions, sim.velocities))   # noqa: B023 - timed right here
         lines.append(f"| NUFFT, eps = {eps:g} (plan reused) | {t:.4f} | {t / t_direct:.3f} | {t / t_md:.2f} | "
                      f"{err:.1e} |")
-    OUT.mkdir(exist_ok=True)
-    (OUT / "bench_spectra.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    write_table("bench_spectra.md", lines)
 
 
 if __name__ == "__main__":

@@ -29,8 +29,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+from timing import write_table
 
-RESULTS = Path(__file__).parent / "results"
 ROOT = Path(__file__).resolve().parent.parent
 BASELINE = "32a4286"       # the last revision with the cell-by-cell kernels and SSP(4,3)
 
@@ -228,9 +228,7 @@ def main():
         for label, r in full:
             lines.append(f"| {r['n']}^2 | {label} | {r['steps']} | {r['rejected']} | {r['stages']:.1f} | "
                          f"{r['fallbacks']} | {r['cpu']:.1f} | {r['wall']:.1f} |")
-    RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "bench_weno_speed.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    write_table("bench_weno_speed.md", lines)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ their modules, imported only when a scene names them (``keys`` is a function for
 so components a scene does not name are neither imported nor compiled.
 """
 
+import importlib
 import json
 import time
 from collections.abc import Callable
@@ -63,6 +64,21 @@ def component(name, *, doc, keys, needs=(), check=None, writes=None, heavy=False
         REGISTRY[name] = Component(name, doc, keys, run, tuple(needs), check, writes, heavy)
         return run
     return register
+
+
+def _module_component(name, *, doc, keys, writes, heavy=False):
+    """Register the component ``name`` whose check and runner are ``check(table)`` and
+    ``run_scene(scene, outdir)`` of the module ``confgas.analysis.<name>``, imported on first use."""
+    def load():
+        return importlib.import_module(f".{name}", __package__)
+
+    def check(scene):
+        load().check(scene[name])
+
+    def run(scene, outdir):
+        return load().run_scene(scene, outdir)
+
+    component(name, doc=doc, keys=keys, check=check, writes=writes, heavy=heavy)(run)
 
 
 @cache
@@ -269,18 +285,10 @@ def _transport_keys():
         steady_seeds=(Annotated[int, Ge(2)], "seeds per steady-only density"))
 
 
-def _check_transport(scene):
-    from . import transport_md
-
-    transport_md.check(scene["transport_md"])
-
-
-@component("transport_md", doc="Shear viscosity from the MD, transverse-mode decay (confgas.analysis.transport_md).",
-           keys=_transport_keys, check=_check_transport, writes="transport_md.h5", heavy=True)
-def _transport_md(scene, outdir):
-    from . import transport_md
-
-    return transport_md.run_scene(scene, outdir)
+_module_component(
+    "transport_md",
+    doc="Shear viscosity from the MD, transverse-mode decay (confgas.analysis.transport_md).",
+    keys=_transport_keys, writes="transport_md.h5", heavy=True)
 
 
 def _fluctuations_keys():
@@ -312,19 +320,11 @@ def _fluctuations_keys():
             "the fluctuating-hydrodynamics runs (docs/fluctuations.md)"))
 
 
-def _check_fluctuations(scene):
-    from . import fluctuations
-
-    fluctuations.check(scene["fluctuations"])
-
-
-@component("fluctuations", doc="Structure factors and time correlations of the homogeneous state: MD ensembles "
-                               "against fluctuating hydrodynamics (confgas.analysis.fluctuations).",
-           keys=_fluctuations_keys, check=_check_fluctuations, writes="fluctuations.h5", heavy=True)
-def _fluctuations(scene, outdir):
-    from . import fluctuations
-
-    return fluctuations.run_scene(scene, outdir)
+_module_component(
+    "fluctuations",
+    doc="Structure factors and time correlations of the homogeneous state: MD ensembles "
+        "against fluctuating hydrodynamics (confgas.analysis.fluctuations).",
+    keys=_fluctuations_keys, writes="fluctuations.h5", heavy=True)
 
 
 def _enskog_keys():
@@ -349,19 +349,11 @@ def _enskog_keys():
         workers=(Annotated[int, Ge(1)] | None, "parallel runs (default: one per core)"))
 
 
-def _check_enskog(scene):
-    from . import enskog_md
-
-    enskog_md.check(scene["enskog_md"])
-
-
-@component("enskog_md", doc="Finite density in the MD: steady T, a2, pressure (collisional virial), contact value "
-                            "and eta* against the dilute and the Enskog theory (confgas.analysis.enskog_md).",
-           keys=_enskog_keys, check=_check_enskog, writes="enskog_md.h5", heavy=True)
-def _enskog_md(scene, outdir):
-    from . import enskog_md
-
-    return enskog_md.run_scene(scene, outdir)
+_module_component(
+    "enskog_md",
+    doc="Finite density in the MD: steady T, a2, pressure (collisional virial), contact value "
+        "and eta* against the dilute and the Enskog theory (confgas.analysis.enskog_md).",
+    keys=_enskog_keys, writes="enskog_md.h5", heavy=True)
 
 
 def _stability_keys():
@@ -377,19 +369,11 @@ def _stability_keys():
         samples=(COUNT, "samples in [0, s_max]"))
 
 
-def _check_stability(scene):
-    from . import stability
-
-    stability.check(scene["stability"])
-
-
-@component("stability", doc="Linear stability of the homogeneous states against density and k: transient growth "
-                            "along cooling and heating trajectories, steady-state rates (confgas.analysis.stability).",
-           keys=_stability_keys, check=_check_stability, writes="stability.h5")
-def _stability(scene, outdir):
-    from . import stability
-
-    return stability.run_scene(scene, outdir)
+_module_component(
+    "stability",
+    doc="Linear stability of the homogeneous states against density and k: transient growth "
+        "along cooling and heating trajectories, steady-state rates (confgas.analysis.stability).",
+    keys=_stability_keys, writes="stability.h5")
 
 
 def _md_ensemble_keys():
@@ -409,19 +393,11 @@ def _md_ensemble_keys():
         workers=(Annotated[int, Ge(1)] | None, "parallel members (default: one per core)"))
 
 
-def _check_md_ensemble(scene):
-    from . import md_ensemble
-
-    md_ensemble.check(scene["md_ensemble"])
-
-
-@component("md_ensemble", doc="An MD ensemble as one labelled dataset (seed x tau x k x field) of every mode with "
-                              "|k| <= k_max (confgas.analysis.md_ensemble).",
-           keys=_md_ensemble_keys, check=_check_md_ensemble, writes="md_ensemble.h5", heavy=True)
-def _md_ensemble(scene, outdir):
-    from . import md_ensemble
-
-    return md_ensemble.run_scene(scene, outdir)
+_module_component(
+    "md_ensemble",
+    doc="An MD ensemble as one labelled dataset (seed x tau x k x field) of every mode with "
+        "|k| <= k_max (confgas.analysis.md_ensemble).",
+    keys=_md_ensemble_keys, writes="md_ensemble.h5", heavy=True)
 
 
 # --- running -------------------------------------------------------------------------------------
