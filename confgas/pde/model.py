@@ -11,8 +11,9 @@ stencils, Rhie–Chow), ``"fv"`` (:mod:`.fv`, shock-capturing finite volume, MUS
 nothing per ``solve()`` and a new process loads the kernels from the Numba cache.  Solvers: any
 of py-pde's explicit ones (``"runge-kutta"``, RK45), ``"imex"`` (:mod:`.imex`, Fourier-space
 IMEX Runge–Kutta with embedded error control, for schemes with a linearisation), ``"ssp-rk3"`` and
-``"ssp-rk3-rkl2"`` (:mod:`.ssp`, positivity-preserving, for ``"weno"``) and ``"fluctuating"``
-(:mod:`.fluctuating`, the stochastic equations of a model with ``fluctuations``).
+``"ssp-rk3-rkl2"`` (:mod:`.ssp`, positivity-preserving, for ``"weno"``; the latter also with
+``fluctuations``, the face noise of :mod:`.weno_noise`) and ``"fluctuating"`` (:mod:`.fluctuating`, the
+stochastic equations in the ``"spectral"`` scheme).
 
 Guards: after every accepted step the post-step hook checks the state and raises
 :class:`confgas.errors.UnphysicalStateError` (cause, time, cell and position) for N <= 0,
@@ -33,7 +34,7 @@ from ..numba_cache import refresh
 from ..params import check_alpha, check_positive
 from ..theory import D_FAR, TransportTable, enskog, heating_tail, lookup
 from . import equations as eq
-from . import fd, fluctuating, fv, imex, noise, reference, schemes, solvers, spectral, ssp, transport, weno  # noqa: F401
+from . import fd, fluctuating, fv, imex, noise, reference, schemes, solvers, spectral, ssp, transport, weno, weno_noise  # noqa: F401
 from .modes import check_wavevector
 from .reference import Reference, delta_h
 
@@ -41,7 +42,7 @@ from .reference import Reference, delta_h
 # kernel module is imported by now, and every solve goes through this module
 refresh([eq.primitives, transport.local_coefficients, transport.local_coefficients_dense, fd.rhs, fv.rhs,
          spectral._nodal_fluxes, imex.implicit_operator, reference._integrate, weno.rhs, weno.positive_euler_step,
-         noise.stochastic_fluxes],
+         noise.stochastic_fluxes, weno_noise.limited_increment],
         [Path(__file__).parent.parent / "theory" / f"{m}.py"
          for m in ("lookup", "closed_forms", "normal_solutions", "enskog")])
 
@@ -73,8 +74,8 @@ class ConfinedGasPDE(PDEBase):
             ``density > 0`` gives the Enskog equations at that mean density (docs/enskog.md#nonlinear-equations;
             schemes with ``dense``: spectral, weno).
         fluctuations: a :class:`~confgas.pde.noise.Noise`: the stochastic fluxes of fluctuating
-            hydrodynamics (docs/fluctuations.md), solved by ``solver="fluctuating"`` only; None
-            (default): the deterministic equations.
+            hydrodynamics (docs/fluctuations.md), in the schemes with ``fluctuating`` (spectral: solver
+            ``"fluctuating"``; weno: ``"ssp-rk3-rkl2"``); None (default): the deterministic equations.
     """
 
     explicit_time_dependence = True
@@ -84,8 +85,9 @@ class ConfinedGasPDE(PDEBase):
         if fluctuations is not None and not isinstance(fluctuations, noise.Noise):
             raise ValueError(f"fluctuations = {fluctuations!r} must be a confgas.pde.noise.Noise or None")
         if fluctuations is not None and not schemes.get(scheme).fluctuating:
+            noisy = sorted(k for k, v in schemes.SCHEMES.items() if v.fluctuating)
             raise ValueError(f'fluctuations need a scheme with stochastic fluxes; scheme "{scheme}" has none: '
-                             'use scheme "spectral"')
+                             f"use one of {noisy}")
         self.fluctuations = fluctuations
         self.alpha = check_alpha(alpha)
         self.delta_star0 = float(check_positive("delta_star0", delta_star0))
@@ -317,8 +319,9 @@ class ConfinedGasPDE(PDEBase):
         noisy = self.fluctuations is not None
         if isinstance(solver, str) and solver in solvers.ALL_NAMES:
             solver = solvers.get(solvers.solver_for(self.scheme, solver, noisy)).factory()
-        elif noisy and solver is not fluctuating.solver_class():
-            raise ValueError(f'solver = {solver!r} ignores the fluctuations of this model: use solver "fluctuating"')
+        elif noisy and solver not in {s.factory() for s in solvers.SOLVERS.values() if s.stochastic}:
+            raise ValueError(f'solver = {solver!r} ignores the fluctuations of this model: use a stochastic solver '
+                             f'({", ".join(s.name for s in solvers.SOLVERS.values() if s.stochastic)})')
         t_end = t_range if np.isscalar(t_range) else t_range[1]
         self.reference.extend(float(t_end) + 1.0)
         self.last_rhs_failure = None

@@ -116,6 +116,15 @@ class Noise:
         return per_cell
 
 
+@njit(cache=True, inline="always")
+def amplitudes(t, visc, cond, sink, var, amp):
+    """Standard deviations ``(stress, heat flux, xi)`` of one step's fluxes at temperature ``t`` and the
+    prefactors ``visc``, ``cond``, ``sink`` (module docstring; ``var`` = n* h/dV, ``amp`` = (A_S, A_q, A_z)):
+    the one home of the covariances for every scheme."""
+    return (math.sqrt(amp[0] * var * t * visc), math.sqrt(amp[1] * var * t * t * cond),
+            math.sqrt(amp[2] * var * t * abs(sink)))
+
+
 @njit(cache=True)
 def stochastic_fluxes(prim, coef, z, var, amp, out):
     """Fill ``out`` (6, nx, ny) with the step-integrated stochastic fluxes (S_xx, S_xy, S_yy,
@@ -126,11 +135,10 @@ def stochastic_fluxes(prim, coef, z, var, amp, out):
     ``amp`` the covariance factors (A_S, A_q, A_z)."""
     for i in range(prim.shape[1]):
         for j in range(prim.shape[2]):
-            wx, wy, t = prim[1, i, j], prim[2, i, j], prim[3, i, j]
-            s_amp = math.sqrt(amp[0] * var * t * coef[0, i, j])
-            q_amp = math.sqrt(amp[1] * var * t * t * coef[1, i, j])
+            wx, wy = prim[1, i, j], prim[2, i, j]
+            s_amp, q_amp, x_amp = amplitudes(prim[3, i, j], coef[0, i, j], coef[1, i, j], coef[3, i, j], var, amp)
             sxx, sxy = s_amp * z[0, i, j], s_amp * z[1, i, j]
             out[0, i, j], out[1, i, j], out[2, i, j] = sxx, sxy, -sxx
             out[3, i, j] = q_amp * z[2, i, j] + sxx * wx + sxy * wy
             out[4, i, j] = q_amp * z[3, i, j] + sxy * wx - sxx * wy
-            out[5, i, j] = math.sqrt(amp[2] * var * t * abs(coef[3, i, j])) * z[4, i, j]
+            out[5, i, j] = x_amp * z[4, i, j]

@@ -75,8 +75,9 @@ SCENE_KEYS = {
                "seed": (Annotated[int, Ge(0)], 0, "seed of the noise (same seed: same run bit for bit)"),
                "k_max": (POSITIVE, None, "noise only in the modes |k| <= k_max (1/l; default: every resolved mode)")},
               None,
-              "fluctuating hydrodynamics (docs/fluctuations.md): spectral scheme, solver fluctuating, fixed dt "
-              "(default CFL 0.5 of the sound at the grid scale); at least 1 particle per cell"),
+              "fluctuating hydrodynamics (docs/fluctuations.md): spectral scheme with solver fluctuating (fixed dt, "
+              "default CFL 0.5 of the sound at the grid scale), or weno with ssp-rk3-rkl2 (positive, adaptive); "
+              "at least 1 particle per cell"),
     "fields": (str, None, ".npz file with arrays rho, w_x, w_y, theta (not with modes or random); "
                           "relative to the scene file"),
     "track": (list[PAIR], None, "wavevectors to record (default: those of `modes`, else [2 pi/Lx, 0])"),
@@ -192,8 +193,9 @@ def run_scene(scene: dict, outdir) -> Path:
              for m in cfg["modes"]]
     grid = make_grid(_scene_box(cfg, modes), cfg["grid"])
     fluctuations = Noise(**cfg["noise"]) if "noise" in cfg else None
-    if fluctuations is not None and "adaptive" not in scene_config(scene):
-        cfg["adaptive"] = False               # the stochastic solver's steps are fixed
+    if (fluctuations is not None and "adaptive" not in scene_config(scene)
+            and solvers.get(solvers.solver_for(cfg["scheme"], cfg.get("solver"), True)).fixed_steps):
+        cfg["adaptive"] = False               # the spectral stochastic solver's steps are fixed
     density, sonine = cfg.get("density", 0.0), cfg.get("sonine", 1)
     table = (TransportTable(cfg["alpha"], delta_range=(0.0, D_FAR), density=density, sonine=sonine)
              if density or sonine > 1 else None)

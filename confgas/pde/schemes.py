@@ -61,7 +61,8 @@ class Discretisation:
     name = ""
     linearised = True      # has Fourier symbols (IMEX-capable)
     band_limited = False   # evolves only the modes of ``mask``
-    fluctuating = False    # has stochastic fluxes (:meth:`stochastic_increment_hat`)
+    fluctuating = False    # has stochastic fluxes (:meth:`stochastic_increment_hat` in Fourier space, or
+                           # a ``stochastic_step`` of the state: weno)
     dense = False          # takes an Enskog table (finite density); else dilute only
 
     def __init__(self, grid, transport, workers=WORKERS):

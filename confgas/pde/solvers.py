@@ -5,8 +5,9 @@ comparisons.
 A solver needs of the discretisation (:mod:`.schemes`) what its capabilities say: ``linearised`` (its Fourier
 symbols: the implicit part of the IMEX and stochastic solvers), ``positive`` (a positivity-limited Euler step:
 the SSP solvers of the ``weno`` scheme); ``stochastic`` solvers are the only ones of a model with
-``fluctuations``.  The default of a scheme is the first registered non-stochastic solver it can run
-(``imex``, then ``ssp-rk3``, then ``runge-kutta``), or ``fluctuating`` with noise.  Register a new one with
+``fluctuations``.  The default of a scheme is the first registered solver marked ``default`` it can run
+(``imex``, then ``ssp-rk3``, then ``runge-kutta``), or with noise the first stochastic one (``ssp-rk3-rkl2``
+for weno, ``fluctuating`` for spectral).  Register a new one with
 :func:`register`; its factory returns a py-pde solver class (or the name of one of py-pde's own), created on
 first use so that importing confgas leaves py-pde's own registry unchanged.
 """
@@ -27,7 +28,8 @@ class Solver:
         aliases: other names it answers to (its py-pde registry name).
         linearised: needs a scheme with Fourier symbols.
         positive: needs a scheme with a positivity-limited Euler step.
-        stochastic: solves the stochastic equations (the only kind for a model with ``fluctuations``).
+        stochastic: solves the stochastic equations too (the only kind for a model with ``fluctuations``).
+        fixed_steps: takes fixed steps only with noise (a scene with noise then defaults to ``adaptive = false``).
         default: may be chosen as a scheme's default.
         doc: one line for the scene reference.
     """
@@ -38,6 +40,7 @@ class Solver:
     linearised: bool = False
     positive: bool = False
     stochastic: bool = False
+    fixed_steps: bool = False
     default: bool = True
     doc: str = ""
 
@@ -57,10 +60,12 @@ register(Solver("ssp-rk3", lambda: ssp.solver_class(), (ssp.SOLVER_NAME,), posit
                 doc="positivity-preserving SSP-RK3 (default for weno; step from its time-step condition)"))
 register(Solver("runge-kutta", lambda: "runge-kutta", doc="py-pde's adaptive RK45 (the only one for fv)"))
 register(Solver("ssp-rk3-rkl2", lambda: ssp.solver_class(split=True), (ssp.SPLIT_SOLVER_NAME,), positive=True,
-                default=False, doc="weno: Strang split, RKL2 super-time-stepped dissipation, no diffusive step "
-                                   "limit; 2nd order in time, ~16x faster in the clustering regime"))
+                stochastic=True, default=False,
+                doc="weno: Strang split, RKL2 super-time-stepped dissipation, no diffusive step limit; 2nd order in "
+                    "time, ~16x faster in the clustering regime; with noise: limited face noise (positive)"))
 register(Solver("fluctuating", fluctuating.solver_class, (fluctuating.SOLVER_NAME,), linearised=True,
-                stochastic=True, default=False, doc="the stochastic equations (noise): Crank-Nicolson/Heun, fixed dt"))
+                stochastic=True, fixed_steps=True, default=False,
+                doc="spectral: the stochastic equations (noise), Crank-Nicolson/Heun, fixed dt"))
 NAMES = tuple(SOLVERS)
 ALL_NAMES = NAMES + tuple(a for s in SOLVERS.values() for a in s.aliases)   # names and py-pde registry names
 
@@ -92,7 +97,10 @@ def solver_for(scheme, solver=None, fluctuations=False) -> str:
         return chosen
     entry = get(solver)
     if fluctuations and not entry.stochastic:
-        raise ValueError(f'solver = {solver!r} ignores the noise of this model: use solver "fluctuating"')
+        fit = [s.name for s in SOLVERS.values() if s.stochastic and can_run(s, scheme)]
+        raise ValueError(f'solver = {solver!r} ignores the noise of this model: use solver "{fit[0]}"' if fit else
+                         f'solver = {solver!r} ignores the noise of this model, and no solver runs scheme "{scheme}" '
+                         f'with noise: use scheme "spectral" or "weno"')
     if entry.linearised and not schemes.get(scheme).linearised:
         raise ValueError(f'solver "{entry.name}" needs the linearised scheme as its implicit part; scheme '
                          f'"{scheme}" has none (its linearisation is state dependent): use solver "runge-kutta"')

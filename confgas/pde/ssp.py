@@ -38,6 +38,19 @@ replaced by the advective one ~h, at the cost of ~2 sqrt(dt/dt_FE) evaluations o
 (each ~0.6 of one of H).  Positivity: H keeps N > 0 and T~ > 0 as above; P moves no mass, and if
 an RKL2 stage is unphysical (RKL2 is not a convex combination of Euler steps) that P step is redone
 by SSP-RK3 steps of the dissipative Euler step limited against the zero flux, which keeps T~ > 0 for any step.
+
+With noise (a model with ``fluctuations``; split solver only) the step is
+
+    u_new = P(dt/2) o H(dt) o W(dt) o P(dt/2) u,
+
+``W`` the limited face noise of one step (:mod:`.weno_noise`), drawn from a generator seeded with
+``noise.seed`` at the state after the first P half (Ito; weak order 1 with the state-dependent
+amplitudes).  Between two noise increments lies one whole P(dt), with the noise at its middle, so a
+linear diffusive mode ``dx = -lambda x ds + sigma dW`` has the stationary variance
+``sigma^2 h/(2 sinh(lambda h))``, the exact ``sigma^2/(2 lambda)`` to O((lambda h)^2).  The step is
+chosen before the noise is drawn (from the state at its start: adaptive steps stay non-anticipating);
+if the noise then makes a stage of H violate the time-step condition, H alone is split into 2, 4, ...
+substeps, so the noise of a step is never redrawn (no selection of the realisations).
 """
 
 import functools
@@ -47,6 +60,7 @@ import numpy as np
 from ..errors import UnphysicalStateError
 from . import equations as eq
 from . import rkl, weno
+from .weno_noise import N_FACE_NORMALS
 
 SOLVER_NAME = "confgas-ssp-rk3"             # py-pde registry names (unique to this package)
 SPLIT_SOLVER_NAME = "confgas-ssp-rk3-rkl2"
@@ -75,6 +89,9 @@ FE_DIFFUSION_NUMBER = 0.16   # forward-Euler limit of P: dt <= 0.16 h^2/max(nu, 
                              # branches, alpha >= 0.3), so the stress (~12.7 nu/h^2) never sets it: 2/10.89 = 0.184,
                              # over 1.125 (the face interpolation of the prefactors overshoots the cells' maximum
                              # by at most 1/8) = 0.163
+NOISE_DIFFUSION_NUMBER = 0.08  # with noise dt <= 0.08 h^2/max(nu, chi): the largest dissipative rate (above) x dt
+                               # <= 1/1.125 x 1.125 = 1, where RKL2 damps like exp (grid-scale variance ~8 % low;
+                               # docs/fluctuations.md#finite-volume-noise), not like its stiff |R| ~ 1/2
 
 
 class _SSPSolver:
@@ -92,6 +109,7 @@ class _SSPSolver:
 
     split = False
     dt_min = 1e-10
+    h_splits = 10     # with noise: H of a step in at most 2^10 substeps before the step is given up
 
     def __init__(self, pde, *, backend="numpy", adaptive=True, cfl=0.9, tolerance=None):
         disc_class = getattr(pde, "scheme_class", None)
@@ -100,6 +118,13 @@ class _SSPSolver:
                              'scheme = "weno" (its positivity-limited Euler step)')
         if not 0.0 < cfl <= 1.0:
             raise ValueError(f"cfl = {cfl!r} must lie in (0, 1]")
+        noise = getattr(pde, "fluctuations", None)
+        if noise is not None and not self.split:
+            raise ValueError(f'solver "{self.name}" has no noise: use solver "ssp-rk3-rkl2" for the weno scheme '
+                             "with fluctuations")
+        if noise is not None and noise.k_max is not None:
+            raise ValueError(f"noise.k_max = {noise.k_max!r}: band-limited noise needs the spectral scheme (the weno "
+                             "scheme's noise is drawn on every face); leave it out")
         super().__init__(pde, backend="numpy")
         self.adaptive, self.cfl = bool(adaptive), float(cfl)
 
@@ -120,7 +145,15 @@ class _SSPSolver:
             self.info["p_fallbacks"] = 0
         stage, new = np.empty_like(state.data), np.empty_like(state.data)
         half, saved = np.empty_like(state.data), np.empty_like(state.data)
+        noisy, sub = np.empty_like(state.data), np.empty_like(state.data)
         parts = weno.EULER if self.split else weno.ALL
+        noise = pde.fluctuations
+        if noise is not None:
+            noise.check_grid(grid)
+            rng = np.random.default_rng(noise.seed)
+            normals = (N_FACE_NORMALS, *grid.shape)
+            self.info.setdefault("noise_limited", 0)
+            self.info.setdefault("noise_faces", 0)
 
 
         def fail(status, where, t, u):
@@ -187,21 +220,59 @@ class _SSPSolver:
                 done += h
             return eq.OK, -1
 
+        def euler_substeps(u, t, dt, out):
+            """H(dt) from the noisy ``u`` into ``out``, in 2, 4, ... substeps while a stage violates the
+            time-step condition; returns as :func:`ssp_step`."""
+            for split in range(self.h_splits + 1):
+                pieces = 2 ** split
+                h, current = dt / pieces, u
+                for p in range(pieces):
+                    status, where, t_fail, u_fail, _ = ssp_step(current, t + p * h, h, h, out, SSP93)
+                    if status != eq.OK:
+                        break
+                    if p < pieces - 1:
+                        sub[...] = out
+                        current = sub
+                if status != weno.STEP_TOO_LARGE:
+                    break
+                self.info["rejected"] += 1
+            return status, where, t_fail, u_fail, dt
+
+        def add_noise(u, t, dt, out):
+            """W(dt) of the module docstring from ``u`` into ``out``; ``(status, where)``."""
+            status, where, limited = disc.stochastic_step(u, pde.delta_h(t), rng.standard_normal(normals),
+                                                          noise.density, dt, noise.amplitudes, out)
+            self.info["noise_limited"] += limited
+            self.info["noise_faces"] += 2 * u[0].size
+            return status, where
+
         def strang(u, t, dt, dt_max, out, pending):
-            """``H(dt) P(pending + dt/2)`` into ``out``: the Strang step with the second half of the
-            previous step's P (``pending``) merged into this one's first (``dt < 0``: |dt| x the
-            bound of H at ``u``); returns as :func:`ssp_step`."""
-            if dt < 0.0:
-                status, where, bound, _ = disc.step_bounds(u, *pde.reference.rates(t))
+            """``H(dt) P(pending + dt/2)`` into ``out`` (with noise ``H(dt) W(dt) P(pending + dt/2)``): the
+            Strang step with the second half of the previous step's P (``pending``) merged into this one's
+            first (``dt < 0``: |dt| x the bound of H at ``u``); returns as :func:`ssp_step`."""
+            if dt < 0.0 or noise is not None:
+                status, where, bound, diffusive = disc.step_bounds(u, *pde.reference.rates(t))
                 if status != eq.OK:
                     return status, where, t, u, dt
-                dt = -dt * bound / SSP93[1]
+                if noise is not None and dt > NOISE_DIFFUSION_NUMBER * diffusive:
+                    raise ValueError(f"dt = {dt:g} exceeds the limit {NOISE_DIFFUSION_NUMBER * diffusive:g} of the "
+                                     f"noise at s = {t:g} (largest dissipative rate x dt <= 1); use a smaller dt or "
+                                     "adaptive = True")
+                if dt < 0.0:
+                    dt = -dt * bound / SSP93[1]
+                    if noise is not None:
+                        dt = min(dt, NOISE_DIFFUSION_NUMBER * diffusive)
             dt = min(dt, dt_max)
             status, where = dissipate(u, t - pending, pending + 0.5 * dt, half)
             if status != eq.OK:       # even the positive fallback: a cell beyond the table, say so
                 return status, where, t, u, dt
-            status, where, t_fail, u_fail, _ = ssp_step(half, t, dt, dt, out, SSP93)
-            return status, where, t_fail, u_fail, dt
+            if noise is None:
+                status, where, t_fail, u_fail, _ = ssp_step(half, t, dt, dt, out, SSP93)
+                return status, where, t_fail, u_fail, dt
+            status, where = add_noise(half, t, dt, noisy)
+            if status != eq.OK:
+                return status, where, t, half, dt
+            return euler_substeps(noisy, t, dt, out)
 
         def plain(u, t, dt, dt_max, out, pending):
             return ssp_step(u, t, dt, dt_max, out, SSP33)

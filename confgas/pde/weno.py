@@ -69,7 +69,7 @@ import numpy as np
 from numba import njit
 
 from . import equations as eq
-from . import fv, transport
+from . import fv, transport, weno_noise
 from .schemes import Discretisation, register
 
 EPS_WENO = 1e-40     # WENO-Z epsilon (Borges et al.)
@@ -87,11 +87,12 @@ G = 3                # ghost layers of the padded work arrays (the widest reach:
 # slots of the work array (work_array), each padded to (nx + 2G, ny + 2G): the primitive fields and p* (the
 # pressure factor, reconstructed with them in an Enskog run), the prefactors, d omega_f/dx_b (slot DW + 2 b + f),
 # the face states (primitives and p*) at the lower and upper faces, the face fluxes F and G, the state u, the
-# Rusanov speeds per axis, r_a then dt/W_a per axis, r_S, sources, div omega
+# Rusanov speeds per axis, r_a then dt/W_a per axis, r_S, sources, div omega, the smoothness floors of the
+# reconstructed fields (zero but with noise)
 P, PS, C = 0, 4, 5
 DW = C + eq.N_COEF
-QM, QP, F, GF, U, S, CW, RS, SRC, DIV = (DW + o for o in (4, 9, 14, 18, 22, 26, 28, 30, 31, 35))
-N_SLOTS = DIV + 1
+QM, QP, F, GF, U, S, CW, RS, SRC, DIV, EW = (DW + o for o in (4, 9, 14, 18, 22, 26, 28, 30, 31, 35, 36))
+N_SLOTS = EW + 5
 
 
 def work_array(nx, ny):
@@ -120,18 +121,19 @@ def fill(a):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def weno5z_pair(a, b, c, d, e):
+def weno5z_pair(a, b, c, d, e, eps=EPS_WENO):
     """WENO-Z interpolation at the two faces of the cell of point value ``c`` from the five values
     ``a .. e``: ``(value at the face toward a, value at the face toward e)``.  The two share the
     smoothness indicators (mirrored).  Linear weights (1, 10, 5)/16 give the fifth-order
-    interpolant (3, -20, 90, 60, -5)/128."""
+    interpolant (3, -20, 90, 60, -5)/128; ``eps`` is the floor of the smoothness indicators (variations
+    far below it are reconstructed with the linear weights)."""
     b0 = 13.0 / 12.0 * (a - 2.0 * b + c) ** 2 + 0.25 * (a - 4.0 * b + 3.0 * c) ** 2
     b1 = 13.0 / 12.0 * (b - 2.0 * c + d) ** 2 + 0.25 * (b - d) ** 2
     b2 = 13.0 / 12.0 * (c - 2.0 * d + e) ** 2 + 0.25 * (3.0 * c - 4.0 * d + e) ** 2
     tau = abs(b0 - b2)
-    z0 = 1.0 + (tau / (b0 + EPS_WENO)) ** 2
-    z1 = 10.0 * (1.0 + (tau / (b1 + EPS_WENO)) ** 2)
-    z2 = 1.0 + (tau / (b2 + EPS_WENO)) ** 2
+    z0 = 1.0 + (tau / (b0 + eps)) ** 2
+    z1 = 10.0 * (1.0 + (tau / (b1 + eps)) ** 2)
+    z2 = 1.0 + (tau / (b2 + eps)) ** 2
     up = ((z0 * (3.0 * a - 10.0 * b + 15.0 * c) + z1 * (-b + 6.0 * c + 3.0 * d) + 5.0 * z2 * (3.0 * c + 6.0 * d - e))
           / (8.0 * (z0 + z1 + 5.0 * z2)))
     down = ((z2 * (3.0 * e - 10.0 * d + 15.0 * c) + z1 * (-d + 6.0 * c + 3.0 * b) + 5.0 * z0 * (3.0 * c + 6.0 * b - a))
@@ -173,11 +175,13 @@ def hllc(a, nl, wxl, wyl, tl, psl, gl, nr, wxr, wyr, tr, psr, gr):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _weno_faces_along(p, a, qm, qp):
+def _weno_faces_along(p, a, qm, qp, floor):
     """Face states of every interior cell along axis ``a`` from the padded primitive fields ``p``
     (and p* as a fifth field of an Enskog run: ``p``, ``qm``, ``qp`` with five rows):
-    ``qp`` at its upper face, ``qm`` at its lower, by WENO-Z; each side scaled toward the cell's
-    state where its N or T~ falls below FACE_FLOOR of the cell's (Zhang–Shu linear scaling);
+    ``qp`` at its upper face, ``qm`` at its lower, by WENO-Z with the smoothness floors ``EPS_WENO + floor``
+    (padded, per field and cell: zero but with noise, :func:`confgas.pde.weno_noise.smoothness_floors`); each
+    side scaled toward the cell's state where its N or T~ falls below FACE_FLOOR of the cell's (Zhang–Shu
+    linear scaling);
     ghosts filled."""
     _, px, py = p.shape
     di, dj = (1, 0) if a == 0 else (0, 1)
@@ -185,7 +189,8 @@ def _weno_faces_along(p, a, qm, qp):
         for i in range(G, px - G):
             for j in range(G, py - G):
                 qm[f, i, j], qp[f, i, j] = weno5z_pair(p[f, i - 2 * di, j - 2 * dj], p[f, i - di, j - dj], p[f, i, j],
-                                                       p[f, i + di, j + dj], p[f, i + 2 * di, j + 2 * dj])
+                                                       p[f, i + di, j + dj], p[f, i + 2 * di, j + 2 * dj],
+                                                       EPS_WENO + floor[f, i, j])
     for q in (qm, qp):
         for i in range(G, px - G):
             for j in range(G, py - G):
@@ -200,13 +205,13 @@ def _weno_faces_along(p, a, qm, qp):
 
 
 @njit(cache=True, error_model="numpy")
-def _weno_faces(p, a, qm, qp):
+def _weno_faces(p, a, qm, qp, floor):
     """:func:`_weno_faces_along` with the axis a literal (inlined):
     constant strides, so the loops vectorise (10-30 % faster per call at 128^2)."""
     if a == 0:
-        _weno_faces_along(p, 0, qm, qp)
+        _weno_faces_along(p, 0, qm, qp, floor)
     else:
-        _weno_faces_along(p, 1, qm, qp)
+        _weno_faces_along(p, 1, qm, qp, floor)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -306,7 +311,7 @@ def _face_centre_fluxes(work, a, h, parts, dense):
     f = work[F:F + 4]
     if parts != DISSIPATIVE:
         rows = 5 if dense else 4
-        _weno_faces(work[P:P + rows], a, work[QM:QM + rows], work[QP:QP + rows])
+        _weno_faces(work[P:P + rows], a, work[QM:QM + rows], work[QP:QP + rows], work[EW:EW + rows])
         _hllc_fluxes(a, work[QM:QM + 5], work[QP:QP + 5], work[C + 7], f)
         fill(f)
     else:
@@ -556,12 +561,13 @@ def positive_euler_step(u, dt, dx, dy, d_h, zeta_h, kd, dens, out, work, parts=A
 @register
 class WENO(Discretisation):
     """The scheme of this module on ``grid`` (arguments: :class:`~confgas.pde.schemes.Discretisation`);
-    :meth:`positive_euler_step`, :meth:`dissipative_rate` and :meth:`step_bounds` serve the SSP
-    solvers (:mod:`.ssp`).  Each call first checks the cells' packing fraction (an Enskog table)."""
+    :meth:`positive_euler_step`, :meth:`dissipative_rate`, :meth:`step_bounds` and :meth:`stochastic_step`
+    serve the SSP solvers (:mod:`.ssp`).  Each call first checks the cells' packing fraction (an Enskog table)."""
 
     name = "weno"
     linearised = False
     dense = True
+    fluctuating = True
 
     def __init__(self, grid, transport, **kwargs):
         super().__init__(grid, transport, **kwargs)
@@ -595,3 +601,23 @@ class WENO(Discretisation):
             return status, where, math.nan, math.nan
         dx, dy = self.grid.discretization
         return step_bounds(u, dx, dy, d_h, zeta_h, self.kd, dens, self.work)
+
+    def stochastic_step(self, u, d_h, z, density, dt, amp, out):
+        """``out = u +`` one step ``dt`` of the limited stochastic increment
+        (:func:`confgas.pde.weno_noise.limited_increment`: ``z`` standard normals, ``density`` n*, ``amp`` =
+        (A_S, A_q, A_z)); ``(status, cell, limited faces)``.  Sets the smoothness floors of the reconstruction
+        at ``u`` (:func:`confgas.pde.weno_noise.smoothness_floors`) for the steps until the next call."""
+        status, where, dens = self.transport.density_fields(u[0])
+        if status != eq.OK:
+            return status, where, 0
+        dx, dy = self.grid.discretization
+        status, where = _fields(u, dx, dy, d_h, 0.0, self.kd, dens, DISSIPATIVE, self.work)
+        if status != eq.OK:
+            return status, where, 0
+        nx, ny = self.shape
+        prim, cell_var = self.work[P:P + 4, G:G + nx, G:G + ny], density / (dx * dy)
+        weno_noise.smoothness_floors(prim, cell_var * float(np.max(amp)), self.work[EW:EW + 4, G:G + nx, G:G + ny])
+        fill(self.work[EW:EW + 4])
+        limited = weno_noise.limited_increment(u, prim, self.work[C:C + eq.N_COEF, G:G + nx, G:G + ny], z,
+                                               cell_var * dt, amp, dx, dy, out)
+        return eq.OK, -1, limited

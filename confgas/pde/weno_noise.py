@@ -1,0 +1,130 @@
+"""Stochastic fluxes of the ``"weno"`` scheme: Landau–Lifshitz noise on the faces, limited so that
+no cell's internal energy is driven below a fraction of its own (docs/fluctuations.md#finite-volume-noise).
+
+The covariances are those of :mod:`.noise` (one home, :func:`confgas.pde.noise.amplitudes`), drawn
+on the faces instead of the cells: an x face carries the fluxes ``W_xx`` of M_x and ``W_xy`` of M_y
+and the heat flux ``q_x``, a y face ``W_yx``, ``W_yy`` and ``q_y``, all independent with the variance
+of a cell (``n* h/dV`` times the covariance at the face's mean of its two cells), the energy flux
+``q + W_a . omega`` (the work of the random stress).  The momentum noise ``-(D_x W_x. + D_y W_y.)``
+then has the continuum's covariance ``k^2 v d_ac`` per component, as the symmetric traceless
+stress of :mod:`.noise` has.  The face fluxes get the scheme's correction
+``G = (26 F_f - F_{f-1} - F_{f+1})/24`` (:mod:`.weno`), so the increment of a cell is ``-D C W``
+with ``D`` the face difference and ``C`` the correction.  Because the scheme's normal derivative
+``(1, -27, 27, -1)/(24 h)`` is ``C`` times the two-point difference, its diffusion operator with
+constant coefficients is ``D C nu C D^T``, and the noise ``D C W`` has exactly the covariance
+``-(L G + G L^T)`` of the discrete fluctuation–dissipation balance (Donev, Vanden-Eijnden, Garcia &
+Bell 2010) along each axis, at every wavevector; only the cross terms of the stress (tangential
+derivatives) match their normal counterparts to O(h^4).
+
+Reconstruction: WENO-Z's nonlinear weights take the grid-scale roughness of the noise for a
+discontinuity and switch to the lower-order stencils, whose upwind dissipation (without a noise to
+balance it) lowers the structure factors of every resolved mode (-25 % for the density at k h = 0.8).
+The smoothness indicators therefore get a floor of :data:`NOISE_SMOOTHNESS` times the cell's
+equilibrium variance of each field (:func:`smoothness_floors`, set at each noise step): roughness
+at the noise level is reconstructed with the linear fifth-order weights, structure well above it
+(a cluster's edge in a cell of many particles) still with WENO-Z's.
+
+Positivity: mass has no noise, so N stays.  The increment of a cell is split into its four faces'
+parts and the cooling noise, weights 1/5 (the convex splitting of :mod:`.weno`): the face's noise is
+scaled by the largest ``theta`` in [0, 1] for which ``u + 5 theta dU_f`` of both its cells keeps the
+internal energy ``E - |M|^2/(2N)`` above :data:`NOISE_FLOOR` times the cell's (a concave quadratic in
+theta), the cooling noise likewise.  The internal energy being concave in (M, E), the step then
+keeps every cell above that fraction.  A limited face is a (counted) departure from the Gaussian
+statistics, rare where the cells hold many particles.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .noise import amplitudes
+
+NOISE_SMOOTHNESS = 100.0  # smoothness floor of the reconstruction: 100 x a cell's equilibrium variance of the field,
+                          # ~10 x the smoothness indicators of white noise (7 and 13 x the variance)
+N_FACE_NORMALS = 7   # standard normals per cell and step: W_xx, W_xy, q_x (x face), W_yx, W_yy, q_y (y face), xi
+NOISE_FLOOR = 0.1    # a step's noise keeps each cell's internal energy above this fraction of its own
+PARTS = 5.0          # the parts of a cell's increment: its four faces and the cooling noise
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _theta(n, mx, my, e, dmx, dmy, de):
+    """Largest theta in [0, 1] with ``e(u + PARTS theta dU) >= NOISE_FLOOR e(u)`` (``e`` the internal
+    energy of the cell (n, mx, my), ``dU`` = (0, dmx, dmy, de))."""
+    e0 = e - 0.5 * (mx * mx + my * my) / n
+    b = PARTS * (de - (mx * dmx + my * dmy) / n)
+    c = 0.5 * PARTS * PARTS * (dmx * dmx + dmy * dmy) / n
+    room = (1.0 - NOISE_FLOOR) * e0
+    if b - c >= -room:          # theta = 1 is admissible
+        return 1.0
+    disc = math.sqrt(b * b + 4.0 * c * room)
+    return 2.0 * room / (disc - b) if b < 0.0 else (b + disc) / (2.0 * c)
+
+
+@njit(cache=True, error_model="numpy")
+def smoothness_floors(prim, cell_var, out):
+    """``out`` (4, nx, ny): :data:`NOISE_SMOOTHNESS` times the equilibrium variance of each cell's mean
+    N, w_x, w_y, T~ (``N n*/dV``, ``T~ n*/(2 N dV)`` twice, ``T~^2 n*/(N dV)``; ``cell_var = n*/dV`` times
+    the largest amplitude factor): the floors below which the WENO reconstruction sees noise, not structure
+    (module docstring)."""
+    for i in range(prim.shape[1]):
+        for j in range(prim.shape[2]):
+            n, t = prim[0, i, j], prim[3, i, j]
+            out[0, i, j] = NOISE_SMOOTHNESS * cell_var * n
+            out[1, i, j] = out[2, i, j] = NOISE_SMOOTHNESS * cell_var * 0.5 * t / n
+            out[3, i, j] = NOISE_SMOOTHNESS * cell_var * t * t / n
+
+
+@njit(cache=True, error_model="numpy")
+def limited_increment(u, prim, coef, z, var, amp, dx, dy, out):
+    """``out = u +`` one step's stochastic increment (module docstring) of the state ``u`` (4, nx, ny),
+    its primitives ``prim`` and :mod:`.transport` prefactors ``coef``; ``z`` (:data:`N_FACE_NORMALS`, nx, ny)
+    standard normals, ``var = n* h/dV``, ``amp`` = (A_S, A_q, A_z).  Returns the number of limited faces
+    and cells (cooling noise)."""
+    _, nx, ny = u.shape
+    raw = np.empty((2, 3, nx, ny))      # face-centre fluxes (M_x, M_y, E) through the upper x and y face of a cell
+    xi = np.empty((nx, ny))
+    for i in range(nx):
+        for j in range(ny):
+            for a in range(2):
+                i2, j2 = ((i + 1) % nx, j) if a == 0 else (i, (j + 1) % ny)
+                t = 0.5 * (prim[3, i, j] + prim[3, i2, j2])
+                s_amp, q_amp, _ = amplitudes(t, 0.5 * (coef[0, i, j] + coef[0, i2, j2]),
+                                             0.5 * (coef[1, i, j] + coef[1, i2, j2]), 0.0, var, amp)
+                sx, sy = s_amp * z[3 * a, i, j], s_amp * z[3 * a + 1, i, j]
+                raw[a, 0, i, j], raw[a, 1, i, j] = sx, sy
+                raw[a, 2, i, j] = (q_amp * z[3 * a + 2, i, j] + 0.5 * sx * (prim[1, i, j] + prim[1, i2, j2])
+                                   + 0.5 * sy * (prim[2, i, j] + prim[2, i2, j2]))
+            xi[i, j] = amplitudes(prim[3, i, j], 0.0, 0.0, coef[3, i, j], var, amp)[2] * z[6, i, j]
+    inc = np.empty((2, 3, nx, ny))      # the increment -G/h of the lower cell (the upper one gets +G/h)
+    for a, h in ((0, dx), (1, dy)):
+        for i in range(nx):
+            for j in range(ny):
+                if a == 0:
+                    lo, hi = raw[0, :, (i - 1) % nx, j], raw[0, :, (i + 1) % nx, j]
+                else:
+                    lo, hi = raw[1, :, i, (j - 1) % ny], raw[1, :, i, (j + 1) % ny]
+                for v in range(3):
+                    inc[a, v, i, j] = -(26.0 * raw[a, v, i, j] - lo[v] - hi[v]) / (24.0 * h)
+    limited = 0
+    out[...] = u
+    for i in range(nx):
+        for j in range(ny):
+            n, mx, my, e = u[0, i, j], u[1, i, j], u[2, i, j], u[3, i, j]
+            theta = 1.0
+            if xi[i, j] < 0.0:
+                theta = _theta(n, mx, my, e, 0.0, 0.0, xi[i, j])
+                if theta < 1.0:
+                    limited += 1
+            out[3, i, j] += theta * xi[i, j]
+            for a in range(2):
+                i2, j2 = ((i + 1) % nx, j) if a == 0 else (i, (j + 1) % ny)
+                d = inc[a, :, i, j]
+                theta = min(_theta(n, mx, my, e, d[0], d[1], d[2]),
+                            _theta(u[0, i2, j2], u[1, i2, j2], u[2, i2, j2], u[3, i2, j2], -d[0], -d[1], -d[2]))
+                if theta < 1.0:
+                    limited += 1
+                for v in range(3):
+                    out[1 + v, i, j] += theta * d[v]
+                    out[1 + v, i2, j2] -= theta * d[v]
+    return limited
