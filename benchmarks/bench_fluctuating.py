@@ -6,8 +6,10 @@ The nonlinear case of ``bench_pde_scale`` (alpha = 0.8, two modes of amplitude 0
 ``s``, on each grid: (a) ``solver = "fluctuating"`` with the local-equilibrium noise in every
 resolved mode at n* = 1e-5 (the cost does not depend on n*; 0.05 would put fewer than one particle
 in a cell of the finer grids); (b) the same solver and steps without noise; (c) the deterministic
-default, IMEX ``ext5`` at tolerance 1e-7 (adaptive). CPU seconds of ``solve`` (Numba caches warm: one untimed run
-first). Writes ``benchmarks/results/bench_fluctuating.md``.
+default, IMEX ``ext5`` at tolerance 1e-7 (adaptive); and in the finite-volume scheme (d) ``weno`` with
+the face noise, ``ssp-rk3-rkl2`` adaptive (the noise's step limit), against (e) the same solver without
+noise (the advective step). CPU seconds of ``solve`` (Numba caches warm: one untimed run first).
+Writes ``benchmarks/results/bench_fluctuating.md``.
 """
 
 import argparse
@@ -27,12 +29,19 @@ def state(grid):
     return initial.with_modes(grid, [dict(k=K, rho=0.2, w_perp=0.2), dict(k=[0.0, K], w_par=0.2)])
 
 
+KINDS = {   # name: (scheme, noise, solve options)
+    "fh": ("spectral", True, dict(solver="fluctuating", adaptive=False, dt=0.05)),
+    "nonoise": ("spectral", False, dict(solver="fluctuating", adaptive=False, dt=0.05)),
+    "imex": ("spectral", False, dict(solver="imex", tolerance=1e-7)),
+    "weno-fh": ("weno", True, dict(solver="ssp-rk3-rkl2")),
+    "weno": ("weno", False, dict(solver="ssp-rk3-rkl2")),
+}
+
+
 def solve(n, s_end, kind):
     grid = make_grid([10.0, 10.0], (n, n))
-    fluct = Noise(1e-5, seed=1) if kind == "fh" else None
-    pde = ConfinedGasPDE(0.8, 1e-3, fluctuations=fluct)
-    options = dict(solver="imex", tolerance=1e-7) if kind == "imex" else dict(solver="fluctuating", adaptive=False,
-                                                                              dt=0.05)
+    scheme, noisy, options = KINDS[kind]
+    pde = ConfinedGasPDE(0.8, 1e-3, scheme=scheme, fluctuations=Noise(1e-5, seed=1) if noisy else None)
     start = time.process_time()
     _, info = pde.solve(state(grid), s_end, tracker=None, ret_info=True, **options)
     return time.process_time() - start, int(info["solver"]["steps"])
@@ -45,9 +54,9 @@ def main():
     args = parser.parse_args()
     rows = []
     for n in args.grids:
-        for kind in ("fh", "nonoise", "imex"):
+        for kind in KINDS:
             solve(n, 1.0, kind)                              # warm-up (Numba cache, table)
-        times = {kind: solve(n, args.s, kind) for kind in ("fh", "nonoise", "imex")}
+        times = {kind: solve(n, args.s, kind) for kind in KINDS}
         rows.append((n, times))
         print(n, times, flush=True)
     lines = [f"# Fluctuating hydrodynamics: cost against the deterministic solvers (s = {args.s:g})", "",
@@ -59,8 +68,14 @@ def main():
         (fh, fh_steps), (nn, _), (im, im_steps) = t["fh"], t["nonoise"], t["imex"]
         lines.append(f"| {n}^2 | {fh:.2f} ({fh_steps}) | {nn:.2f} | {im:.2f} ({im_steps}) | {fh / nn:.2f} | "
                      f"{fh / im:.2f} |")
+    lines += ["", "Finite volume (weno, ssp-rk3-rkl2 adaptive; noise at n* = 1e-5 on every face):", "",
+              "| grid | FH s (steps) | deterministic s (steps) | FH / deterministic |", "|---|---|---|---|"]
+    for n, t in rows:
+        (fh, fh_steps), (det, det_steps) = t["weno-fh"], t["weno"]
+        lines.append(f"| {n}^2 | {fh:.2f} ({fh_steps}) | {det:.2f} ({det_steps}) | {fh / det:.2f} |")
     write_table("bench_fluctuating.md", lines)
-    return np.array([[t["fh"][0] / t["nonoise"][0] for _, t in rows]])
+    return np.array([[t["fh"][0] / t["nonoise"][0] for _, t in rows],
+                     [t["weno-fh"][0] / t["weno"][0] for _, t in rows]])
 
 
 if __name__ == "__main__":

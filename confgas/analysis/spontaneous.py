@@ -11,6 +11,8 @@ Scene table ``[spontaneous]`` (with ``[model] alpha`` and ``[initial] delta_star
     snapshots = [40, 80]                     tau of side-by-side MD particles / PDE density maps
     pde = {grid = [64, 64], scheme = "weno", solver = "ssp-rk3-rkl2"}   (positivity-preserving: the
                                              clusters' shocklets stop spectral runs; 64^2 within 0.55 % of 128^2)
+                                             with noise = {density = 0.05, ...}: fluctuating hydrodynamics
+                                             (docs/fluctuations.md), its seed by default the MD's
     pde_models = ["dilute", "enskog"]        the PDE's transport model: dilute (curve "pde"), and Enskog at the
                                              MD's density (curve "pde_enskog", docs/enskog.md#nonlinear-equations)
     sonine = 1                               Sonine terms of the PDE's transport coefficients
@@ -172,6 +174,9 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         np.savez(f, **dict(zip(("rho", "w_x", "w_y", "theta"), fields)))
     os.replace(npz.with_suffix(".tmp"), npz)
     dense = TransportTable(alpha, density=sec["density"])
+    options = pde_options(sec["pde"], "spontaneous")
+    if "noise" in options:          # each member of an ensemble its own noise: by default the MD's seed
+        options["noise"] = {"seed": sec["seed"], **options["noise"]}
     runs = {}
     for model in sec["pde_models"]:
         density, clock = model_run(model, sec["density"])
@@ -181,7 +186,7 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
                    track=[[k, 0.0], [0.0, k]], sample_interval=interval, progress=False,
                    density=density, sonine=sec["sonine"],
                    snapshot_every=max(1, int(t_end / interval) // 100) if sec["snapshots"] else 0,
-                   **pde_options(sec["pde"], "spontaneous"))
+                   **options)
         try:
             path, stop = pde_run_scene({"pde": cfg}, outdir / PDE_MODELS[model]), ""
         except UnphysicalStateError as err:     # compared as far as it got (its samples are in pde.h5.part)

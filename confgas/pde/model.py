@@ -42,7 +42,7 @@ from .reference import Reference, delta_h
 # kernel module is imported by now, and every solve goes through this module
 refresh([eq.primitives, transport.local_coefficients, transport.local_coefficients_dense, fd.rhs, fv.rhs,
          spectral._nodal_fluxes, imex.implicit_operator, reference._integrate, weno.rhs, weno.positive_euler_step,
-         noise.stochastic_fluxes, weno_noise.limited_increment],
+         noise.stochastic_fluxes, weno_noise.face_fluxes, weno_noise.limited_increment],
         [Path(__file__).parent.parent / "theory" / f"{m}.py"
          for m in ("lookup", "closed_forms", "normal_solutions", "enskog")])
 

@@ -54,6 +54,7 @@ substeps, so the noise of a step is never redrawn (no selection of the realisati
 """
 
 import functools
+import math
 
 import numpy as np
 
@@ -122,9 +123,6 @@ class _SSPSolver:
         if noise is not None and not self.split:
             raise ValueError(f'solver "{self.name}" has no noise: use solver "ssp-rk3-rkl2" for the weno scheme '
                              "with fluctuations")
-        if noise is not None and noise.k_max is not None:
-            raise ValueError(f"noise.k_max = {noise.k_max!r}: band-limited noise needs the spectral scheme (the weno "
-                             "scheme's noise is drawn on every face); leave it out")
         super().__init__(pde, backend="numpy")
         self.adaptive, self.cfl = bool(adaptive), float(cfl)
 
@@ -149,7 +147,9 @@ class _SSPSolver:
         parts = weno.EULER if self.split else weno.ALL
         noise = pde.fluctuations
         if noise is not None:
-            noise.check_grid(grid)
+            band, stiffness = disc.noise_band(noise)
+            noise.check_grid(grid, band)
+            noise_number = NOISE_DIFFUSION_NUMBER / stiffness if stiffness > 0 else math.inf   # its stiffest mode's
             rng = np.random.default_rng(noise.seed)
             normals = (N_FACE_NORMALS, *grid.shape)
             self.info.setdefault("noise_limited", 0)
@@ -240,8 +240,8 @@ class _SSPSolver:
 
         def add_noise(u, t, dt, out):
             """W(dt) of the module docstring from ``u`` into ``out``; ``(status, where)``."""
-            status, where, limited = disc.stochastic_step(u, pde.delta_h(t), rng.standard_normal(normals),
-                                                          noise.density, dt, noise.amplitudes, out)
+            status, where, limited = disc.stochastic_step(u, pde.delta_h(t), rng.standard_normal(normals), noise, dt,
+                                                          out)
             self.info["noise_limited"] += limited
             self.info["noise_faces"] += 2 * u[0].size
             return status, where
@@ -254,14 +254,14 @@ class _SSPSolver:
                 status, where, bound, diffusive = disc.step_bounds(u, *pde.reference.rates(t))
                 if status != eq.OK:
                     return status, where, t, u, dt
-                if noise is not None and dt > NOISE_DIFFUSION_NUMBER * diffusive:
-                    raise ValueError(f"dt = {dt:g} exceeds the limit {NOISE_DIFFUSION_NUMBER * diffusive:g} of the "
+                if noise is not None and dt > noise_number * diffusive:
+                    raise ValueError(f"dt = {dt:g} exceeds the limit {noise_number * diffusive:g} of the "
                                      f"noise at s = {t:g} (largest dissipative rate x dt <= 1); use a smaller dt or "
                                      "adaptive = True")
                 if dt < 0.0:
                     dt = -dt * bound / SSP93[1]
                     if noise is not None:
-                        dt = min(dt, NOISE_DIFFUSION_NUMBER * diffusive)
+                        dt = min(dt, noise_number * diffusive)
             dt = min(dt, dt_max)
             status, where = dissipate(u, t - pending, pending + 0.5 * dt, half)
             if status != eq.OK:       # even the positive fallback: a cell beyond the table, say so

@@ -602,11 +602,24 @@ class WENO(Discretisation):
         dx, dy = self.grid.discretization
         return step_bounds(u, dx, dy, d_h, zeta_h, self.kd, dens, self.work)
 
-    def stochastic_step(self, u, d_h, z, density, dt, amp, out):
-        """``out = u +`` one step ``dt`` of the limited stochastic increment
-        (:func:`confgas.pde.weno_noise.limited_increment`: ``z`` standard normals, ``density`` n*, ``amp`` =
-        (A_S, A_q, A_z)); ``(status, cell, limited faces)``.  Sets the smoothness floors of the reconstruction
-        at ``u`` (:func:`confgas.pde.weno_noise.smoothness_floors`) for the steps until the next call."""
+    def noise_band(self, noise):
+        """``(band, stiffness)`` of ``noise``: the rfft2-layout modes that get noise (None: all) and the
+        largest :func:`~confgas.pde.weno_noise.dissipation_symbol` among them over the grid's largest (1: all)."""
+        if noise.k_max is None:
+            return None, 1.0
+        (nx, ny), (dx, dy) = self.shape, self.grid.discretization
+        kx = 2 * np.pi * np.fft.fftfreq(nx, dx)[:, None]
+        ky = 2 * np.pi * np.fft.rfftfreq(ny, dy)[None, :]
+        band = noise.band(np.ones((nx, ny // 2 + 1)), -(kx ** 2 + ky ** 2))
+        symbol = weno_noise.dissipation_symbol(kx, ky, dx, dy)
+        largest = weno_noise.dissipation_symbol(np.pi / dx, np.pi / dy, dx, dy)
+        return band, float(symbol[band].max(initial=0.0) / largest)
+
+    def stochastic_step(self, u, d_h, z, noise, dt, out):
+        """``out = u +`` one step ``dt`` of the limited stochastic increment of ``noise`` (a
+        :class:`~confgas.pde.noise.Noise`; :mod:`confgas.pde.weno_noise`, ``z`` standard normals);
+        ``(status, cell, limited faces)``.  Sets the smoothness floors of the reconstruction at ``u``
+        (:func:`~confgas.pde.weno_noise.smoothness_floors`) for the steps until the next call."""
         status, where, dens = self.transport.density_fields(u[0])
         if status != eq.OK:
             return status, where, 0
@@ -615,9 +628,14 @@ class WENO(Discretisation):
         if status != eq.OK:
             return status, where, 0
         nx, ny = self.shape
-        prim, cell_var = self.work[P:P + 4, G:G + nx, G:G + ny], density / (dx * dy)
-        weno_noise.smoothness_floors(prim, cell_var * float(np.max(amp)), self.work[EW:EW + 4, G:G + nx, G:G + ny])
+        prim, amp = self.work[P:P + 4, G:G + nx, G:G + ny], noise.amplitudes
+        raw, xi = np.empty((2, 3, nx, ny)), np.empty((nx, ny))
+        weno_noise.face_fluxes(prim, self.work[C:C + eq.N_COEF, G:G + nx, G:G + ny], z, noise.density / (dx * dy) * dt,
+                               amp, raw, xi)
+        band, _ = self.noise_band(noise)
+        if band is not None:
+            raw, xi = weno_noise.project(raw, band), weno_noise.project(xi, band)
+        weno_noise.smoothness_floors(prim, float(np.max(amp)) / noise.particles_per_cell(self.grid, band),
+                                     self.work[EW:EW + 4, G:G + nx, G:G + ny])
         fill(self.work[EW:EW + 4])
-        limited = weno_noise.limited_increment(u, prim, self.work[C:C + eq.N_COEF, G:G + nx, G:G + ny], z,
-                                               cell_var * dt, amp, dx, dy, out)
-        return eq.OK, -1, limited
+        return eq.OK, -1, weno_noise.limited_increment(u, raw, xi, dx, dy, out)

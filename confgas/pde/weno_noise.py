@@ -24,6 +24,11 @@ equilibrium variance of each field (:func:`smoothness_floors`, set at each noise
 at the noise level is reconstructed with the linear fifth-order weights, structure well above it
 (a cluster's edge in a cell of many particles) still with WENO-Z's.
 
+Band-limited noise (``noise.k_max``): the face fluxes are projected on the modes ``|k| <= k_max``
+before they are differenced, so the increment ``-D C W`` is too (``D`` and ``C`` are convolutions):
+each mode of the band gets the noise of the full scheme, the others none, and the floors are those of
+the band's fluctuation (``V/(n* M)`` particles a cell, :meth:`confgas.pde.noise.Noise.particles_per_cell`).
+
 Positivity: mass has no noise, so N stays.  The increment of a cell is split into its four faces'
 parts and the cooling noise, weights 1/5 (the convex splitting of :mod:`.weno`): the face's noise is
 scaled by the largest ``theta`` in [0, 1] for which ``u + 5 theta dU_f`` of both its cells keeps the
@@ -61,6 +66,19 @@ def _theta(n, mx, my, e, dmx, dmy, de):
     return 2.0 * room / (disc - b) if b < 0.0 else (b + disc) / (2.0 * c)
 
 
+def dissipation_symbol(kx, ky, dx, dy):
+    """``|D_x C_x|^2 + |D_y C_y|^2`` at the wavevectors (kx, ky): the symbol of the scheme's
+    constant-coefficient dissipation and of the noise's covariance (module docstring), per unit
+    diffusivity: ``(4/h^2) sin^2(k h/2) (1 + sin^2(k h/2)/6)^2`` per axis."""
+    sx, sy = np.sin(0.5 * kx * dx) ** 2, np.sin(0.5 * ky * dy) ** 2
+    return 4 * sx / dx ** 2 * (1 + sx / 6) ** 2 + 4 * sy / dy ** 2 * (1 + sy / 6) ** 2
+
+
+def project(field, band):
+    """``field`` (..., nx, ny) projected on the rfft2-layout modes of ``band``."""
+    return np.fft.irfft2(np.fft.rfft2(field) * band, s=field.shape[-2:])
+
+
 @njit(cache=True, error_model="numpy")
 def smoothness_floors(prim, cell_var, out):
     """``out`` (4, nx, ny): :data:`NOISE_SMOOTHNESS` times the equilibrium variance of each cell's mean
@@ -76,14 +94,12 @@ def smoothness_floors(prim, cell_var, out):
 
 
 @njit(cache=True, error_model="numpy")
-def limited_increment(u, prim, coef, z, var, amp, dx, dy, out):
-    """``out = u +`` one step's stochastic increment (module docstring) of the state ``u`` (4, nx, ny),
-    its primitives ``prim`` and :mod:`.transport` prefactors ``coef``; ``z`` (:data:`N_FACE_NORMALS`, nx, ny)
-    standard normals, ``var = n* h/dV``, ``amp`` = (A_S, A_q, A_z).  Returns the number of limited faces
-    and cells (cooling noise)."""
-    _, nx, ny = u.shape
-    raw = np.empty((2, 3, nx, ny))      # face-centre fluxes (M_x, M_y, E) through the upper x and y face of a cell
-    xi = np.empty((nx, ny))
+def face_fluxes(prim, coef, z, var, amp, raw, xi):
+    """The step-integrated face-centre fluxes ``raw`` (2, 3, nx, ny: (M_x, M_y, E) through the upper x
+    and y face of each cell) and the cooling noise ``xi`` (nx, ny) of the primitives ``prim`` and
+    :mod:`.transport` prefactors ``coef``; ``z`` (:data:`N_FACE_NORMALS`, nx, ny) standard normals,
+    ``var = n* h/dV``, ``amp`` = (A_S, A_q, A_z)."""
+    _, nx, ny = prim.shape
     for i in range(nx):
         for j in range(ny):
             for a in range(2):
@@ -96,6 +112,14 @@ def limited_increment(u, prim, coef, z, var, amp, dx, dy, out):
                 raw[a, 2, i, j] = (q_amp * z[3 * a + 2, i, j] + 0.5 * sx * (prim[1, i, j] + prim[1, i2, j2])
                                    + 0.5 * sy * (prim[2, i, j] + prim[2, i2, j2]))
             xi[i, j] = amplitudes(prim[3, i, j], 0.0, 0.0, coef[3, i, j], var, amp)[2] * z[6, i, j]
+
+
+@njit(cache=True, error_model="numpy")
+def limited_increment(u, raw, xi, dx, dy, out):
+    """``out = u +`` the increment of the face fluxes ``raw`` and cooling noise ``xi`` (:func:`face_fluxes`,
+    band-limited or not), each face's part limited (module docstring).  Returns the number of limited faces
+    and cells (cooling noise)."""
+    _, nx, ny = u.shape
     inc = np.empty((2, 3, nx, ny))      # the increment -G/h of the lower cell (the upper one gets +G/h)
     for a, h in ((0, dx), (1, dy)):
         for i in range(nx):

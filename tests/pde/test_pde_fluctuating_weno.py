@@ -49,8 +49,8 @@ def test_one_step_face_noise_has_the_discrete_covariance():
     acc = np.zeros((4, nx, ny // 2 + 1))
     cross = np.zeros((nx, ny // 2 + 1))
     for _ in range(draws):
-        status, _, limited = disc.stochastic_step(u, pde.delta_h(0.0), rng.standard_normal((7, nx, ny)), density,
-                                                  dt, pde.fluctuations.amplitudes, out)
+        status, _, limited = disc.stochastic_step(u, pde.delta_h(0.0), rng.standard_normal((7, nx, ny)),
+                                                  pde.fluctuations, dt, out)
         assert status == 0 and limited == 0
         f = np.fft.rfft2(out - u)
         acc += np.abs(f) ** 2
@@ -81,8 +81,8 @@ def test_the_limiter_keeps_each_cell_above_the_floor_and_conserves_momentum_and_
     rng, out = np.random.default_rng(3), np.empty_like(u)
     u[1] += 0.3 * rng.standard_normal(u[0].shape)           # a state with flow, so that the kinetic part counts
     u[3] += 0.5 * (u[1] ** 2) / u[0]
-    status, _, limited = disc.stochastic_step(u, pde.delta_h(0.0), rng.standard_normal((7, 8, 8)), 6.25e-4, 30.0,
-                                              pde.fluctuations.amplitudes, out)
+    status, _, limited = disc.stochastic_step(u, pde.delta_h(0.0), rng.standard_normal((7, 8, 8)), pde.fluctuations,
+                                              30.0, out)
     assert status == 0 and limited > 10
     assert np.all(internal_energy(out) >= weno_noise.NOISE_FLOOR * internal_energy(u) * (1 - 1e-12))
     np.testing.assert_array_equal(out[0], u[0])
@@ -172,15 +172,47 @@ def test_a_fixed_step_beyond_the_noise_limit_is_refused(tmp_path):
         final_state(tmp_path, "big", nz.Noise(0.005), dt=0.5)
 
 
-def test_the_noise_needs_the_split_solver_and_every_face():
+def one_step_spectra(pde, grid, u, dt, draws, seed):
+    disc, rng, out = pde.discretisation(grid), np.random.default_rng(seed), np.empty_like(u)
+    acc = 0.0
+    for _ in range(draws):
+        disc.stochastic_step(u, pde.delta_h(0.0), rng.standard_normal((7, *grid.shape)), pde.fluctuations, dt, out)
+        acc = acc + np.abs(np.fft.rfft2(out - u)) ** 2
+    return acc / draws
+
+
+def test_band_limited_face_noise_reaches_only_the_modes_below_k_max():
+    # k_max = 1.5 k_min on a 2 l box: noise in |m| <= 1 only, there with the covariance of the full noise
+    # (400 draws of 4 modes x 3 fields: 4.5 sigma of sqrt(1/(400 x 12)))
+    pde, grid, state = at_rest([2.0, 2.0], (8, 8), 1e-3, seed=6)
+    band_pde, _, _ = at_rest([2.0, 2.0], (8, 8), 1e-3, seed=6, k_max=1.5 * math.pi)
+    full, band = (one_step_spectra(p, grid, state.data, 0.002, 400, 9) for p in (pde, band_pde))
+    k = wavenumbers(grid)
+    inside, outside = (k > 0) & (k <= 1.5 * math.pi), k > 1.5 * math.pi
+    assert inside.sum() >= 4 and outside.sum() >= 20
+    assert band[1:, outside].max() < 1e-20 * full[1:, outside].max()
+    ratio = band[1:, inside].sum() / full[1:, inside].sum()
+    assert abs(ratio - 1) < 4.5 * math.sqrt(2 / (400 * 3 * inside.sum())), ratio
+
+
+def test_band_limited_noise_lifts_the_step_limit_and_counts_the_band_particles():
+    # the seed's box on 64^2 (0.49 particles a cell: refused with noise on every face) with k_max = 3 k_min:
+    # M = 28 lattice vectors, 2000/28 = 71 particles per band cell (no warning), and the step limit of the
+    # band's stiffest mode: its symbol over the grid's largest (~ (k_max h)^2 / 10.9 ~ 1/140)
+    pde = ConfinedGasPDE(0.7, 1e-3, scheme="weno", fluctuations=nz.Noise(0.05, k_max=3 * 0.6283185307179586 + 1e-9))
+    grid = make_grid([10.0, 10.0], (64, 64))
+    band, stiffness = pde.discretisation(grid).noise_band(pde.fluctuations)
+    assert pde.fluctuations.check_grid(grid, band) == pytest.approx(100.0 / (0.05 * 28))
+    h, k_max = 10.0 / 64, 3 * 0.6283185307179586
+    assert stiffness == pytest.approx(k_max ** 2 / (2 * 4 / h ** 2 * (7 / 6) ** 2), rel=0.01)
+
+
+def test_the_noise_needs_the_split_solver():
     grid = make_grid([10.0, 10.0], (8, 8))
     state = initial.with_modes(grid, [dict(k=0.6283185307179586, rho=0.01)])
     pde = ConfinedGasPDE(0.9, 1e-3, scheme="weno", fluctuations=nz.Noise(0.05))
     with pytest.raises(ValueError, match='use solver "ssp-rk3-rkl2"'):
         pde.solve(state, 1.0, solver="ssp-rk3")
-    band = ConfinedGasPDE(0.9, 1e-3, scheme="weno", fluctuations=nz.Noise(0.05, k_max=1.0))
-    with pytest.raises(ValueError, match="noise.k_max"):
-        band.solve(state, 1.0, solver=SOLVER)
     with pytest.raises(ValueError, match=r"use one of \['spectral', 'weno'\]"):
         ConfinedGasPDE(0.9, 1e-3, scheme="fd", fluctuations=nz.Noise(0.05))
 
