@@ -138,7 +138,8 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8,
             raise error from err
         group.attrs.update(status="complete", steps=int(info["solver"]["steps"]),
                            compile_time=float(info["controller"]["profiler"]["compilation"]),
-                           solver_time=float(info["controller"]["profiler"]["solver"]))
+                           solver_time=float(info["controller"]["profiler"]["solver"]),
+                           **{k: int(v) for k, v in info["solver"].items() if k in ("noise_limited", "noise_faces")})
         writer.finish()
     return path, final, info
 

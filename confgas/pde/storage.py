@@ -3,7 +3,8 @@
 Run file ``pde.h5``, group ``pde/`` (every series is ``{step, time, value}``, time = s):
 
 * attributes: units, scheme, solver, box, shape, alpha, delta_star0, status, ``snapshots`` (the
-  name of the snapshot file, or ``""``);
+  name of the snapshot file, or ``""``); when complete ``steps``, ``compile_time``, ``solver_time`` and, for
+  the weno scheme's noise, ``noise_limited`` of ``noise_faces`` (the limited faces, docs/fluctuations.md);
 * ``wavevectors`` (K, 2), in units 1/l; ``x``, ``y``: cell centres (units l);
 * ``modes``: value (K, 4) complex, amplitudes of ``MODE_FIELDS`` = (rho, w_par, w_perp, theta)
   (convention of :mod:`confgas.pde.modes`), at every sample;
