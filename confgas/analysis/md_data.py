@@ -36,6 +36,14 @@ def s_of_tau(alpha, delta_star0, tau):
     return np.interp(tau, h.tau, grid)
 
 
+def cooling_ratio(temperature):
+    """``T(tau)/T(tau_0)`` of an MD temperature series, made non-increasing by its running minimum: a sample
+    where the MD's temperature fluctuates up (near the steady plateau) holds a model's clock instead of turning
+    it back."""
+    temperature = np.asarray(temperature, dtype=float)
+    return np.minimum.accumulate(temperature / temperature[0])
+
+
 def s_of_temperature(alpha, delta_star0, t_ratio, s_max=None):
     """Theory time s with T_H(s)/T_H(0) = ``t_ratio`` (monotone inversion, docs/theory.md#homogeneous-state)."""
     t_ratio = np.asarray(t_ratio, dtype=float)

@@ -48,7 +48,7 @@ from ..theory.table import SONINE_MAX
 from . import compare_plots
 from .coarse import coarse_grain
 from .executor import Task, run_tasks
-from .md_data import densest_cell, read_md, s_of_tau, s_of_temperature
+from .md_data import cooling_ratio, densest_cell, read_md, s_of_tau, s_of_temperature
 from .modes import AMPLITUDE_UNITS, FIELDS, mode_noise
 from .pde_data import PDE_MODELS, check_models, model_run, pde_options, read_modes, resample
 from .tasks import md_task
@@ -163,7 +163,7 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
     fields, d_start = start_fields(md_path, sec, box_l)
     after = md.tau >= sec["tau_start"] - 1e-9
     tau = md.tau[after]
-    cooled = md.temperature[after] / md.temperature[after][0]
+    cooled = cooling_ratio(md.temperature[after])
     if sec["time_axis"] == "collisions":
         s = s_of_tau(alpha, d_start, tau - tau[0])
     else:                        # the homogeneous state's own clock; with "energy" the linear theories' only

@@ -106,6 +106,16 @@ def test_time_axis_mappings_invert_the_homogeneous_theory():
         s_of_temperature(0.9, 1e-3, [1.0, 1e-9])     # below the steady plateau T_st/T(0) = 1.6e-4
 
 
+def test_a_reheating_md_sample_holds_the_clock():
+    # near the steady plateau the MD's T fluctuates up (seed 24 of ensemble_spontaneous at tau = 147.5, by 0.2 %):
+    # its T(tau)/T(0) must still map to a non-decreasing s (the linear theories refuse a time that runs back)
+    from confgas.analysis.md_data import cooling_ratio, s_of_temperature
+
+    ratio = cooling_ratio([2.0, 1.5, 1.6, 1.0, 1.2])
+    np.testing.assert_array_equal(ratio, [1.0, 0.75, 0.75, 0.5, 0.5])
+    assert np.all(np.diff(s_of_temperature(0.9, 1e-3, ratio)) >= 0)
+
+
 def test_from_pde_rescales_to_the_kinetic_temperature():
     """A strong shear flow along y (raises the kinetic T by 1/8) plus a w_y and a theta mode along
     x, rho = 0: no product of modes lands on k = (k, 0), so the canonical amplitudes computed

@@ -143,6 +143,33 @@ def test_equilibrium_structure_factors_at_every_resolved_k():
     np.testing.assert_allclose(s[:, long].mean(axis=1) / S_EXACT, 1.0, atol=4.5 * math.sqrt(1.31 / (4 * m)))
 
 
+@pytest.mark.slow
+def test_transverse_correlation_decays_with_the_discrete_shear_rate():
+    # C(t)/C(0) of the transverse velocity at k_min = pi (box 2 l, 8^2) against exp(-eta* S(k) t), S the
+    # scheme's dissipation symbol (0.994 k^2 here); errors from 10 batch means of a run to s = 1000
+    pde, grid, state = at_rest([2.0, 2.0], (8, 8), 1e-5, seed=7)
+    series = []
+
+    def sample(st, t):
+        u = st.data
+        f = np.fft.rfft2(u[1:3] / u[0]) / u[0].size
+        series.append([f[1, 1, 0], f[0, 0, 1]])             # w_y at k = (pi, 0), w_x at (0, pi)
+
+    pde.solve(state, 1000.0, dt=0.05, solver=SOLVER, tracker=[CallbackTracker(sample, 0.1)])
+    series = np.array(series[50:])
+    lags = np.array([2, 5, 10])                              # t = 0.2, 0.5, 1.0
+
+    def corr(z):
+        c0 = np.mean(np.abs(z) ** 2)
+        return np.array([np.mean((z[lag:] * np.conj(z[:-lag])).real) for lag in lags]) / c0
+
+    per_batch = np.array([[corr(b[:, j]) for j in range(2)] for b in np.array_split(series, 10)]).mean(axis=1)
+    estimate, error = per_batch.mean(axis=0), per_batch.std(axis=0, ddof=1) / math.sqrt(10)
+    rate = pde.homogeneous_rates(0.0)["eta"] * face_symbol(math.pi, 0.25)
+    want = np.exp(-rate * lags * 0.1)
+    assert np.all(np.abs(estimate - want) < 4 * error + 2e-3), (estimate, want, error)
+
+
 def final_state(tmp_path, name, fluctuations, t_end=1.0, dt=0.02):
     grid = make_grid([10.0, 10.0], (16, 16))
     state = initial.with_modes(grid, [dict(k=0.6283185307179586, rho=0.01, w_perp=0.02)])
