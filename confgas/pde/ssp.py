@@ -55,6 +55,7 @@ substeps, so the noise of a step is never redrawn (no selection of the realisati
 
 import functools
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -133,189 +134,221 @@ class _SSPSolver:
     def _make_inner_stepper(self, state):
         from pde.tools.math import OnlineStatistics
 
-        pde, grid = self.pde, state.grid
-        disc = pde.discretisation(grid)
         self.info["dt_adaptive"] = self.adaptive
         self.info["dt_statistics"] = OnlineStatistics()
         self.info.setdefault("rejected", 0)
         if self.split:
             self.info["rkl_stages"] = OnlineStatistics()
             self.info["p_fallbacks"] = 0
-        stage, new = np.empty_like(state.data), np.empty_like(state.data)
-        half, saved = np.empty_like(state.data), np.empty_like(state.data)
-        noisy, sub = np.empty_like(state.data), np.empty_like(state.data)
-        parts = weno.EULER if self.split else weno.ALL
-        noise = pde.fluctuations
-        if noise is not None:
-            band, stiffness = disc.noise_band(noise)
-            noise.check_grid(grid, band)
-            noise_number = NOISE_DIFFUSION_NUMBER / stiffness if stiffness > 0 else math.inf   # its stiffest mode's
-            rng = np.random.default_rng(noise.seed)
-            normals = (N_FACE_NORMALS, *grid.shape)
-            self.info.setdefault("noise_limited", 0)
-            self.info.setdefault("noise_faces", 0)
+        stepper = Stepper(self.pde, state.grid, self.info, split=self.split, cfl=self.cfl if self.adaptive else None,
+                          h_splits=self.h_splits)
+        if not self.adaptive:
+            stepper.dt_fixed = float(self.info["dt"])
+        return functools.partial(stepper.advance, dt_min=self.dt_min)
 
 
-        def fail(status, where, t, u):
-            """The error of a stage whose input ``u`` is unphysical: :meth:`ConfinedGasPDE.check
-            <confgas.pde.model.ConfinedGasPDE.check>` names the cause and cell."""
-            pde.check(u, t, grid)
-            return pde.stage_error(status, where, t, grid, pde.coldest_cell(u, where, pde.delta_h(t)))
+class StepResult(NamedTuple):
+    """What an attempted step (or a sequence of stages) gives: ``status`` (``equations.OK``,
+    ``weno.STEP_TOO_LARGE`` or a failure), ``where`` (flat index of the first bad cell, -1), the time ``t``
+    and input ``u`` of the failed stage, and the step ``dt`` taken or tried."""
 
-        def ssp_step(u, t, dt, dt_max, out, tableau, parts=parts):
-            """One SSP step of ``parts`` into ``out`` (``dt < 0``: |dt| x the bound at ``u`` over the
-            tableau's Euler fraction, at most ``dt_max``); returns ``(status, where, time and input
-            of the failed stage, dt)``."""
-            stages, fraction = tableau
-            current = u
-            for a_u, a_q, b, save, c in stages:
-                status, where, step = disc.positive_euler_step(current, dt * fraction if dt > 0 else dt,
-                                                               *pde.reference.rates(t + c * max(dt, 0.0)), stage, parts)
-                if status == eq.OK and dt < 0:              # the first stage set the step
-                    dt = step / fraction
-                    if dt > dt_max:                         # the last step of the interval
-                        dt = dt_max
-                        status, where, _ = disc.positive_euler_step(current, dt * fraction, *pde.reference.rates(t),
-                                                                    stage, parts)
-                if status != eq.OK:
-                    return status, where, t + c * max(dt, 0.0), current, (dt if dt > 0 else step / fraction)
-                np.multiply(stage, b, out=out)
-                if a_u:
-                    out += a_u * u
-                if a_q:
-                    out += a_q * saved
-                if save:
-                    saved[...] = out
-                current = out
-            return eq.OK, -1, t, u, dt
+    status: int
+    where: int
+    t: float
+    u: np.ndarray
+    dt: float
 
-        def dissipate(u, t, tau, out):
-            """P(tau) by RKL2 from ``u`` into ``out``; ``(status, where)``.  If an RKL2 stage is
-            unphysical (a heat or Dufour flux draining a cold cell: not stiff, but it outruns a long
-            step), P(tau) by SSP-RK3 steps of the limited dissipative Euler step instead
-            (:func:`confgas.pde.weno.positive_euler_step` with DISSIPATIVE: positive for any step,
-            stable below the forward-Euler limit)."""
-            status, where, _, diffusive = disc.step_bounds(u, *pde.reference.rates(t))
+
+class Stepper:
+    """The steps of the SSP solvers (module docstring) of ``pde`` on ``grid``, counting into ``info``;
+    ``split``: the Strang-split solver (with the noise of a model with ``fluctuations``); ``cfl``: adaptive
+    steps of that fraction of the time-step condition's bound, None: the fixed :attr:`dt_fixed`;
+    ``h_splits``: with noise, H of a step in at most 2^h_splits substeps."""
+
+    dt_fixed = None
+
+    def __init__(self, pde, grid, info, *, split, cfl, h_splits):
+        self.pde, self.grid, self.info = pde, grid, info
+        self.split, self.cfl, self.h_splits = split, cfl, h_splits
+        self.disc = pde.discretisation(grid)
+        self.parts = weno.EULER if split else weno.ALL
+        shape = (4, *grid.shape)
+        self.stage, self.new, self.half, self.saved, self.noisy, self.sub = (np.empty(shape) for _ in range(6))
+        self.noise = pde.fluctuations
+        if self.noise is not None:
+            band, stiffness = self.disc.noise_band(self.noise)
+            self.noise.check_grid(grid, band)
+            self.noise_number = NOISE_DIFFUSION_NUMBER / stiffness if stiffness > 0 else math.inf   # its stiffest mode
+            self.rng = np.random.default_rng(self.noise.seed)
+            self.normals = (N_FACE_NORMALS, *grid.shape)
+            info.setdefault("noise_limited", 0)
+            info.setdefault("noise_faces", 0)
+
+    def fail(self, status, where, t, u):
+        """The error of a stage whose input ``u`` is unphysical: :meth:`ConfinedGasPDE.check
+        <confgas.pde.model.ConfinedGasPDE.check>` names the cause and cell."""
+        self.pde.check(u, t, self.grid)
+        return self.pde.stage_error(status, where, t, self.grid, self.pde.coldest_cell(u, where, self.pde.delta_h(t)))
+
+    def ssp_step(self, u, t, dt, dt_max, out, tableau, parts=None) -> StepResult:
+        """One SSP step of ``parts`` (default: the solver's) into ``out``; ``dt`` None: ``cfl`` x the bound
+        at ``u`` over the tableau's Euler fraction, at most ``dt_max``."""
+        pde, disc, parts = self.pde, self.disc, self.parts if parts is None else parts
+        stages, fraction = tableau
+        current = u
+        for a_u, a_q, b, save, c in stages:
+            # the kernel's dt < 0: that fraction of the bound of the time-step condition at its input
+            status, where, step = disc.positive_euler_step(current, -self.cfl if dt is None else dt * fraction,
+                                                           *pde.reference.rates(t + c * (dt or 0.0)), self.stage, parts)
+            if status == eq.OK and dt is None:          # the first stage set the step
+                dt = step / fraction
+                if dt > dt_max:                         # the last step of the interval
+                    dt = dt_max
+                    status, where, _ = disc.positive_euler_step(current, dt * fraction, *pde.reference.rates(t),
+                                                                self.stage, parts)
+            if status != eq.OK:
+                return StepResult(status, where, t + c * (dt or 0.0), current, step / fraction if dt is None else dt)
+            np.multiply(self.stage, b, out=out)
+            if a_u:
+                out += a_u * u
+            if a_q:
+                out += a_q * self.saved
+            if save:
+                self.saved[...] = out
+            current = out
+        return StepResult(eq.OK, -1, t, u, dt)
+
+    def dissipate(self, u, t, tau, out):
+        """P(tau) by RKL2 from ``u`` into ``out``; ``(status, where)``.  If an RKL2 stage is
+        unphysical (a heat or Dufour flux draining a cold cell: not stiff, but it outruns a long
+        step), P(tau) by SSP-RK3 steps of the limited dissipative Euler step instead
+        (:func:`confgas.pde.weno.positive_euler_step` with DISSIPATIVE: positive for any step,
+        stable below the forward-Euler limit)."""
+        pde, disc = self.pde, self.disc
+        status, where, _, diffusive = disc.step_bounds(u, *pde.reference.rates(t))
+        if status != eq.OK:
+            return status, where
+        s = rkl.stages(tau, FE_DIFFUSION_NUMBER * diffusive)
+        self.info["rkl_stages"].add(s)
+
+        def rate(y, time, dy):
+            return disc.dissipative_rate(y, dy, pde.delta_h(time))[0]
+
+        if rkl.step(rate, u, t, tau, s, out) == eq.OK and eq.primitives(out, self.stage)[0] == eq.OK:
+            return eq.OK, -1
+        self.info["p_fallbacks"] += 1
+        current, done = u.copy(), 0.0
+        while tau - done > 1e-12 * tau:
+            status, where, _, diffusive = disc.step_bounds(current, *pde.reference.rates(t + done))
             if status != eq.OK:
                 return status, where
-            s = rkl.stages(tau, FE_DIFFUSION_NUMBER * diffusive)
-            self.info["rkl_stages"].add(s)
-
-            def rate(y, time, dy):
-                return disc.dissipative_rate(y, dy, pde.delta_h(time))[0]
-
-            if rkl.step(rate, u, t, tau, s, out) == eq.OK and eq.primitives(out, stage)[0] == eq.OK:
-                return eq.OK, -1
-            self.info["p_fallbacks"] += 1
-            current, done = u.copy(), 0.0
-            while tau - done > 1e-12 * tau:
-                status, where, _, diffusive = disc.step_bounds(current, *pde.reference.rates(t + done))
-                if status != eq.OK:
-                    return status, where
-                h = min(tau - done, FE_DIFFUSION_NUMBER * diffusive)
-                status, where, _, _, _ = ssp_step(current, t + done, h, h, out, SSP33, weno.DISSIPATIVE)
-                if status != eq.OK:
-                    return status, where
-                current[...] = out
-                done += h
-            return eq.OK, -1
-
-        def euler_substeps(u, t, dt, out):
-            """H(dt) from the noisy ``u`` into ``out``, in 2, 4, ... substeps while a stage violates the
-            time-step condition; returns as :func:`ssp_step`."""
-            for split in range(self.h_splits + 1):
-                pieces = 2 ** split
-                h, current = dt / pieces, u
-                for p in range(pieces):
-                    status, where, t_fail, u_fail, _ = ssp_step(current, t + p * h, h, h, out, SSP93)
-                    if status != eq.OK:
-                        break
-                    if p < pieces - 1:
-                        sub[...] = out
-                        current = sub
-                if status != weno.STEP_TOO_LARGE:
-                    break
-                self.info["rejected"] += 1
-            return status, where, t_fail, u_fail, dt
-
-        def add_noise(u, t, dt, out):
-            """W(dt) of the module docstring from ``u`` into ``out``; ``(status, where)``."""
-            status, where, limited = disc.stochastic_step(u, pde.delta_h(t), rng.standard_normal(normals), noise, dt,
-                                                          out)
-            self.info["noise_limited"] += limited
-            self.info["noise_faces"] += 2 * u[0].size
-            return status, where
-
-        def strang(u, t, dt, dt_max, out, pending):
-            """``H(dt) P(pending + dt/2)`` into ``out`` (with noise ``H(dt) W(dt) P(pending + dt/2)``): the
-            Strang step with the second half of the previous step's P (``pending``) merged into this one's
-            first (``dt < 0``: |dt| x the bound of H at ``u``); returns as :func:`ssp_step`."""
-            if dt < 0.0 or noise is not None:
-                status, where, bound, diffusive = disc.step_bounds(u, *pde.reference.rates(t))
-                if status != eq.OK:
-                    return status, where, t, u, dt
-                if noise is not None and dt > noise_number * diffusive:
-                    raise ValueError(f"dt = {dt:g} exceeds the limit {noise_number * diffusive:g} of the "
-                                     f"noise at s = {t:g} (largest dissipative rate x dt <= 1); use a smaller dt or "
-                                     "adaptive = True")
-                if dt < 0.0:
-                    dt = -dt * bound / SSP93[1]
-                    if noise is not None:
-                        dt = min(dt, noise_number * diffusive)
-            dt = min(dt, dt_max)
-            status, where = dissipate(u, t - pending, pending + 0.5 * dt, half)
-            if status != eq.OK:       # even the positive fallback: a cell beyond the table, say so
-                return status, where, t, u, dt
-            if noise is None:
-                status, where, t_fail, u_fail, _ = ssp_step(half, t, dt, dt, out, SSP93)
-                return status, where, t_fail, u_fail, dt
-            status, where = add_noise(half, t, dt, noisy)
+            h = min(tau - done, FE_DIFFUSION_NUMBER * diffusive)
+            status, where, *_ = self.ssp_step(current, t + done, h, h, out, SSP33, weno.DISSIPATIVE)
             if status != eq.OK:
-                return status, where, t, half, dt
-            return euler_substeps(noisy, t, dt, out)
+                return status, where
+            current[...] = out
+            done += h
+        return eq.OK, -1
 
-        def plain(u, t, dt, dt_max, out, pending):
-            return ssp_step(u, t, dt, dt_max, out, SSP33)
+    def euler_substeps(self, u, t, dt, out) -> StepResult:
+        """H(dt) from the noisy ``u`` into ``out``, in 2, 4, ... substeps while a stage violates the
+        time-step condition (the noise of the step is kept)."""
+        for split in range(self.h_splits + 1):
+            pieces = 2 ** split
+            h, current = dt / pieces, u
+            for p in range(pieces):
+                result = self.ssp_step(current, t + p * h, h, h, out, SSP93)
+                if result.status != eq.OK:
+                    break
+                if p < pieces - 1:
+                    self.sub[...] = out
+                    current = self.sub
+            if result.status != weno.STEP_TOO_LARGE:
+                break
+            self.info["rejected"] += 1
+        return result._replace(dt=dt)
 
-        attempt = strang if self.split else plain
+    def add_noise(self, u, t, dt, out):
+        """W(dt) of the module docstring from ``u`` into ``out``; ``(status, where)``."""
+        z = self.rng.standard_normal(self.normals)
+        status, where, limited = self.disc.stochastic_step(u, self.pde.delta_h(t), z, self.noise, dt, out)
+        self.info["noise_limited"] += limited
+        self.info["noise_faces"] += 2 * u[0].size
+        return status, where
 
-        def inner(state_data, t_start, t_end):
-            u = np.array(state_data)
-            t, pending = t_start, 0.0     # P(pending) is still to be applied to u (split solver)
-            while t_end - t > 1e-12 * max(1.0, abs(t_end)):
-                dt = -self.cfl if self.adaptive else float(self.info["dt"])
-                while True:
-                    status, where, t_fail, u_fail, dt = attempt(u, t, dt, t_end - t, new, pending)
-                    if status == eq.OK:
-                        break
-                    if status != weno.STEP_TOO_LARGE:
-                        raise fail(status, where, t_fail, u_fail)
-                    if not self.adaptive:
-                        raise ValueError(f"dt = {dt:g} violates the positivity time-step condition of the "
-                                         f"weno scheme at s = {t_fail:g}; use a smaller dt or adaptive = True")
-                    self.info["rejected"] += 1
-                    dt *= 0.5
-                    if dt < self.dt_min:
-                        break
-                if not (dt >= self.dt_min or (status == eq.OK and dt == t_end - t)):
-                    raise UnphysicalStateError(
-                        f"the time step {dt:g} fell below {self.dt_min:g} (positivity and stability bound)",
-                        time=t, where=pde.describe_cell(grid, where) if where >= 0 else None)
-                u[...] = new
-                t += dt
-                pending = 0.5 * dt if self.split else 0.0
-                self.info["steps"] += 1
-                self.info["dt_statistics"].add(dt)
-            if pending > 0.0:
-                status, where = dissipate(u, t - pending, pending, new)
-                if status != eq.OK:
-                    raise fail(status, where, t - pending, u)
-                u[...] = new
-            pde.check(u, t, grid)
-            state_data[...] = u
-            return t
+    def strang(self, u, t, dt, dt_max, out, pending) -> StepResult:
+        """``H(dt) P(pending + dt/2)`` into ``out`` (with noise ``H(dt) W(dt) P(pending + dt/2)``): the
+        Strang step with the second half of the previous step's P (``pending``) merged into this one's
+        first (``dt`` None: ``cfl`` x the bound of H at ``u``)."""
+        pde, disc, noise = self.pde, self.disc, self.noise
+        if dt is None or noise is not None:
+            status, where, bound, diffusive = disc.step_bounds(u, *pde.reference.rates(t))
+            if status != eq.OK:
+                return StepResult(status, where, t, u, math.nan)
+            if noise is not None and dt is not None and dt > self.noise_number * diffusive:
+                raise ValueError(f"dt = {dt:g} exceeds the limit {self.noise_number * diffusive:g} of the "
+                                 f"noise at s = {t:g} (largest dissipative rate x dt <= 1); use a smaller dt or "
+                                 "adaptive = True")
+            if dt is None:
+                dt = self.cfl * bound / SSP93[1]
+                if noise is not None:
+                    dt = min(dt, self.noise_number * diffusive)
+        dt = min(dt, dt_max)
+        status, where = self.dissipate(u, t - pending, pending + 0.5 * dt, self.half)
+        if status != eq.OK:       # even the positive fallback: a cell beyond the table, say so
+            return StepResult(status, where, t, u, dt)
+        if noise is None:
+            return self.ssp_step(self.half, t, dt, dt, out, SSP93)._replace(dt=dt)
+        status, where = self.add_noise(self.half, t, dt, self.noisy)
+        if status != eq.OK:
+            return StepResult(status, where, t, self.half, dt)
+        return self.euler_substeps(self.noisy, t, dt, out)
 
-        return inner
+    def attempt(self, u, t, dt, dt_max, out, pending) -> StepResult:
+        """One step from ``u`` at ``t`` into ``out`` (``dt`` None: adaptive)."""
+        if self.split:
+            return self.strang(u, t, dt, dt_max, out, pending)
+        return self.ssp_step(u, t, dt, dt_max, out, SSP33)
+
+    def advance(self, state_data, t_start, t_end, *, dt_min):
+        """Evolve ``state_data`` in place from ``t_start`` to ``t_end`` (py-pde's inner stepper); returns the
+        time reached.  A step the time-step condition rejects is halved (adaptive) or refused (fixed)."""
+        pde, grid, info = self.pde, self.grid, self.info
+        u = np.array(state_data)
+        t, pending = t_start, 0.0     # P(pending) is still to be applied to u (split solver)
+        while t_end - t > 1e-12 * max(1.0, abs(t_end)):
+            dt = None if self.cfl is not None else self.dt_fixed
+            while True:
+                result = self.attempt(u, t, dt, t_end - t, self.new, pending)
+                dt = result.dt
+                if result.status == eq.OK:
+                    break
+                if result.status != weno.STEP_TOO_LARGE:
+                    raise self.fail(result.status, result.where, result.t, result.u)
+                if self.cfl is None:
+                    raise ValueError(f"dt = {dt:g} violates the positivity time-step condition of the "
+                                     f"weno scheme at s = {result.t:g}; use a smaller dt or adaptive = True")
+                info["rejected"] += 1
+                dt *= 0.5
+                if dt < dt_min:
+                    break
+            if not (dt >= dt_min or (result.status == eq.OK and dt == t_end - t)):
+                raise UnphysicalStateError(
+                    f"the time step {dt:g} fell below {dt_min:g} (positivity and stability bound)",
+                    time=t, where=pde.describe_cell(grid, result.where) if result.where >= 0 else None)
+            u[...] = self.new
+            t += dt
+            pending = 0.5 * dt if self.split else 0.0
+            info["steps"] += 1
+            info["dt_statistics"].add(dt)
+        if pending > 0.0:
+            status, where = self.dissipate(u, t - pending, pending, self.new)
+            if status != eq.OK:
+                raise self.fail(status, where, t - pending, u)
+            u[...] = self.new
+        pde.check(u, t, grid)
+        state_data[...] = u
+        return t
 
 
 @functools.cache

@@ -29,13 +29,16 @@ before they are differenced, so the increment ``-D C W`` is too (``D`` and ``C``
 each mode of the band gets the noise of the full scheme, the others none, and the floors are those of
 the band's fluctuation (``V/(n* M)`` particles a cell, :meth:`confgas.pde.noise.Noise.particles_per_cell`).
 
-Positivity: mass has no noise, so N stays.  The increment of a cell is split into its four faces'
-parts and the cooling noise, weights 1/5 (the convex splitting of :mod:`.weno`): the face's noise is
-scaled by the largest ``theta`` in [0, 1] for which ``u + 5 theta dU_f`` of both its cells keeps the
-internal energy ``E - |M|^2/(2N)`` above :data:`NOISE_FLOOR` times the cell's (a concave quadratic in
-theta), the cooling noise likewise.  The internal energy being concave in (M, E), the step then
-keeps every cell above that fraction.  A limited face is a (counted) departure from the Gaussian
-statistics, rare where the cells hold many particles.
+Positivity: mass has no noise, so N stays.  A step whose increment keeps every cell's internal energy
+``E - |M|^2/(2N)`` above :data:`NOISE_FLOOR` of its own is taken as drawn.  For a cell that would fall
+below it, its increment is split into its four faces' parts and the cooling noise, weights 1/5 (the
+convex splitting of :mod:`.weno`), and each of its faces' noise is scaled by the largest ``theta`` in
+[0, 1] for which ``u + 5 theta dU_f`` of both cells of the face keeps the floor (a concave quadratic in
+theta), the cooling noise likewise; the internal energy being concave in (M, E), that cell then keeps
+the floor.  Neighbours that fall below it through the change are treated alike, until none does (at
+worst every face is limited).  Limiting only the cells that need it matters for band-limited noise,
+whose smooth face fluxes are much larger than their differences.  A limited face is a (counted)
+departure from the Gaussian statistics, rare where the cells hold many particles.
 """
 
 import math
@@ -114,11 +117,16 @@ def face_fluxes(prim, coef, z, var, amp, raw, xi):
             xi[i, j] = amplitudes(prim[3, i, j], 0.0, 0.0, coef[3, i, j], var, amp)[2] * z[6, i, j]
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _internal(u, i, j):
+    return u[3, i, j] - 0.5 * (u[1, i, j] ** 2 + u[2, i, j] ** 2) / u[0, i, j]
+
+
 @njit(cache=True, error_model="numpy")
 def limited_increment(u, raw, xi, dx, dy, out):
     """``out = u +`` the increment of the face fluxes ``raw`` and cooling noise ``xi`` (:func:`face_fluxes`,
-    band-limited or not), each face's part limited (module docstring).  Returns the number of limited faces
-    and cells (cooling noise)."""
+    band-limited or not), limited where a cell would fall below :data:`NOISE_FLOOR` of its internal energy
+    (module docstring).  Returns the number of limited faces and cells (cooling noise)."""
     _, nx, ny = u.shape
     inc = np.empty((2, 3, nx, ny))      # the increment -G/h of the lower cell (the upper one gets +G/h)
     for a, h in ((0, dx), (1, dy)):
@@ -130,25 +138,34 @@ def limited_increment(u, raw, xi, dx, dy, out):
                     lo, hi = raw[1, :, i, (j - 1) % ny], raw[1, :, i, (j + 1) % ny]
                 for v in range(3):
                     inc[a, v, i, j] = -(26.0 * raw[a, v, i, j] - lo[v] - hi[v]) / (24.0 * h)
-    limited = 0
-    out[...] = u
-    for i in range(nx):
-        for j in range(ny):
-            n, mx, my, e = u[0, i, j], u[1, i, j], u[2, i, j], u[3, i, j]
-            theta = 1.0
-            if xi[i, j] < 0.0:
-                theta = _theta(n, mx, my, e, 0.0, 0.0, xi[i, j])
-                if theta < 1.0:
-                    limited += 1
-            out[3, i, j] += theta * xi[i, j]
-            for a in range(2):
-                i2, j2 = ((i + 1) % nx, j) if a == 0 else (i, (j + 1) % ny)
-                d = inc[a, :, i, j]
-                theta = min(_theta(n, mx, my, e, d[0], d[1], d[2]),
-                            _theta(u[0, i2, j2], u[1, i2, j2], u[2, i2, j2], u[3, i2, j2], -d[0], -d[1], -d[2]))
-                if theta < 1.0:
-                    limited += 1
-                for v in range(3):
-                    out[1 + v, i, j] += theta * d[v]
-                    out[1 + v, i2, j2] -= theta * d[v]
-    return limited
+    theta = np.ones((3, nx, ny))        # per upper x face, upper y face, cooling noise of each cell
+    marked = np.zeros((nx, ny), dtype=np.bool_)
+    while True:
+        out[...] = u
+        for i in range(nx):
+            for j in range(ny):
+                out[3, i, j] += theta[2, i, j] * xi[i, j]
+                for a in range(2):
+                    i2, j2 = ((i + 1) % nx, j) if a == 0 else (i, (j + 1) % ny)
+                    for v in range(3):
+                        out[1 + v, i, j] += theta[a, i, j] * inc[a, v, i, j]
+                        out[1 + v, i2, j2] -= theta[a, i, j] * inc[a, v, i, j]
+        fresh = 0
+        for i in range(nx):
+            for j in range(ny):
+                if not marked[i, j] and _internal(out, i, j) < NOISE_FLOOR * _internal(u, i, j):
+                    marked[i, j] = True
+                    fresh += 1
+                    n, mx, my, e = u[0, i, j], u[1, i, j], u[2, i, j], u[3, i, j]
+                    if xi[i, j] < 0.0:
+                        theta[2, i, j] = _theta(n, mx, my, e, 0.0, 0.0, xi[i, j])
+                    # its four faces (upper x, upper y of itself; those of its lower neighbours) by the rule
+                    for a, fi, fj in ((0, i, j), (1, i, j), (0, (i - 1) % nx, j), (1, i, (j - 1) % ny)):
+                        i2, j2 = ((fi + 1) % nx, fj) if a == 0 else (fi, (fj + 1) % ny)
+                        d = inc[a, :, fi, fj]
+                        rule = min(_theta(u[0, fi, fj], u[1, fi, fj], u[2, fi, fj], u[3, fi, fj], d[0], d[1], d[2]),
+                                   _theta(u[0, i2, j2], u[1, i2, j2], u[2, i2, j2], u[3, i2, j2],
+                                          -d[0], -d[1], -d[2]))
+                        theta[a, fi, fj] = min(theta[a, fi, fj], rule)
+        if fresh == 0:
+            return int(np.sum(theta < 1.0))

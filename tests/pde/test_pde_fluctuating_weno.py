@@ -89,6 +89,23 @@ def test_the_limiter_keeps_each_cell_above_the_floor_and_conserves_momentum_and_
     np.testing.assert_allclose(out[1:].sum(axis=(1, 2)), u[1:].sum(axis=(1, 2)), rtol=0, atol=1e-12 * 64)
 
 
+def test_smooth_noise_is_limited_only_where_a_cell_would_fall_below_the_floor():
+    # band-limited noise (|k| <= 1.3 on a 10 l box, 12 lattice vectors) over a long step from a state with
+    # flow and temperature modes: its smooth face fluxes are ~1/(k h) = 2.5 x their differences, so a
+    # per-face rule would limit faces although every cell keeps > 80 % of its internal energy
+    grid = make_grid([10.0, 10.0], (16, 16))
+    state = initial.with_modes(grid, [dict(k=0.6283185307179586, rho=0.3, w_perp=0.3),
+                                      dict(k=[0.0, 0.6283185307179586], theta=0.2)])
+    pde = ConfinedGasPDE(0.7, 1e-3, scheme="weno", fluctuations=nz.Noise(0.05, k_max=1.3))
+    pde.reference.extend(10.0)
+    disc, u = pde.discretisation(grid), state.data
+    out = np.empty_like(u)
+    z = np.random.default_rng(0).standard_normal((7, 16, 16))
+    status, _, limited = disc.stochastic_step(u, pde.delta_h(0.0), z, pde.fluctuations, 0.3, out)
+    assert status == 0 and limited == 0
+    assert 0.5 < (internal_energy(out) / internal_energy(u)).min() < 0.99     # the noise did act
+
+
 def structure_factors(pde, state, t_end, t_skip, interval):
     """Time-averaged S = N_p <|f_k|^2> of (rho, w_x, w_y, theta) from a run, and the number of samples."""
     acc, count = [0.0], [0]
