@@ -51,6 +51,9 @@ linear diffusive mode ``dx = -lambda x ds + sigma dW`` has the stationary varian
 chosen before the noise is drawn (from the state at its start: adaptive steps stay non-anticipating);
 if the noise then makes a stage of H violate the time-step condition, H alone is split into 2, 4, ...
 substeps, so the noise of a step is never redrawn (no selection of the realisations).
+
+One :class:`Stepper` per solve takes the steps (py-pde calls its :meth:`Stepper.advance`); an attempt
+returns a :class:`StepResult`.
 """
 
 import functools
