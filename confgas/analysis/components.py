@@ -310,6 +310,8 @@ def _fluctuations_keys():
         scheduler=(str | None, "dask scheduler address (none: a local cluster)"),
         workers=(Annotated[int, Ge(1)] | None, "parallel runs (default: one per core)"),
         fh=({"grid": (list[Annotated[int, Ge(1)]], fh["grid"], "[nx, ny] cells (>= 1 particle each)"),
+             "scheme": (str, fh["scheme"], "the PDE's scheme: spectral (solver fluctuating, fixed dt) or weno "
+                                           "(ssp-rk3-rkl2, adaptive steps; dt unused)"),
              "dt": (POSITIVE, fh["dt"], "time step in s"),
              "seeds": (COUNT, fh["seeds"], "FH runs per alpha"),
              "s_equil": (POSITIVE, fh["s_equil"], "s discarded from the uniform start"),

@@ -6,7 +6,8 @@ Delta = Delta*_st v0, the first-Sonine steady state; alpha = 1: equilibrium, Del
 
 * ``seeds`` MD runs: random disks at T = 1, ``tau_equil`` collisions per particle to reach the state,
   then ``tau_run`` more, sampled every ``sample_every``;
-* ``fh.seeds`` runs of fluctuating hydrodynamics (:mod:`confgas.pde.fluctuating`) on the same box
+* ``fh.seeds`` runs of fluctuating hydrodynamics (``fh.scheme``: spectral, :mod:`confgas.pde.fluctuating`, or
+  the weno scheme's face noise, :mod:`confgas.pde.weno_noise`) on the same box
   (side ``sqrt(N n*)`` l) and grid ``fh.grid``, from the uniform state, the first ``fh.s_equil``
   discarded, then as long as the MD (in s) and sampled as often;
 
@@ -51,7 +52,8 @@ from .pde_data import read_modes
 
 DEFAULTS = dict(alphas=[1.0], N=2000, density=0.05, seeds=8, tau_equil=100.0, tau_run=2000.0, sample_every=1.0,
                 harmonics=3, lag_max=20.0, executor="local", scheduler=None, workers=None,
-                fh=dict(grid=[12, 12], dt=0.1, seeds=4, s_equil=40.0, stress=1.0, heat=1.0, cooling=0.0, k_max=None))
+                fh=dict(grid=[12, 12], scheme="spectral", dt=0.1, seeds=4, s_equil=40.0, stress=1.0, heat=1.0,
+                        cooling=0.0, k_max=None))
 FH_KEYS = set(DEFAULTS["fh"])
 S_IDEAL = np.array([1.0, 0.5, 0.5, 1.0])     # ideal-gas equilibrium per particle (docs/fluctuations.md#covariances)
 
@@ -80,6 +82,7 @@ def check(sec) -> dict:
         check_positive(f"fluctuations.fh.{key}", fh[key])
     if len(fh["grid"]) != 2:
         raise ValueError(f"fluctuations.fh.grid = {fh['grid']!r} must be [nx, ny]")
+    _fh_solver(fh)                                          # a scheme with stochastic fluxes, now
     box = box_length(sec)
     grid = _grid(box, fh["grid"])
     noise(sec["density"], fh).check_grid(grid, _noise_band(grid, fh))   # refuses too few particles per cell, now
@@ -131,11 +134,23 @@ def noise(density, fh, seed=0):
     return Noise(density, stress=fh["stress"], heat=fh["heat"], cooling=fh["cooling"], seed=seed, k_max=fh["k_max"])
 
 
+def _fh_solver(fh):
+    """The stochastic solver of the ``fh`` table's scheme (ValueError naming ``fluctuations.fh.scheme``)."""
+    from ..pde import solvers
+
+    try:
+        return solvers.get(solvers.solver_for(fh["scheme"], None, True))
+    except ValueError as err:
+        raise ValueError(f"fluctuations.fh.scheme = {fh['scheme']!r}: {err}") from None
+
+
 def _noise_band(grid, fh):
-    """The spectral scheme's noisy modes on ``grid`` for the ``fh`` table (:meth:`Noise.band`)."""
+    """The noisy modes on ``grid`` of the ``fh`` table's scheme (:meth:`Noise.band`; the spectral scheme's
+    within its dealiased band, the weno scheme's among all)."""
     from ..pde.spectral import dealias_mask, symbols
 
-    return noise(0.5, fh).band(dealias_mask(grid), symbols(grid)[2].real)   # the band: density aside
+    mask = dealias_mask(grid) if fh["scheme"] == "spectral" else np.ones(symbols(grid)[2].shape)
+    return noise(0.5, fh).band(mask, symbols(grid)[2].real)   # the band: density aside
 
 
 def _grid(box, shape):
@@ -189,12 +204,13 @@ def fh_run(outdir, *, alpha, N, density, seed, fh, s_run, s_sample, ks):
 
     g = _grid(math.sqrt(N * density), fh["grid"])
     d0 = reference_delta_star(alpha)
-    pde = ConfinedGasPDE(alpha, d0, fluctuations=noise(density, fh, seed))
+    pde = ConfinedGasPDE(alpha, d0, scheme=fh["scheme"], fluctuations=noise(density, fh, seed))
     state = initial.from_primitives(g, *np.zeros((4, *g.shape)))
     path, status, error, s_stop = Path(outdir) / "pde.h5", "complete", "", math.nan
+    solver = _fh_solver(fh)
     try:
-        run(pde, state, fh["s_equil"] + s_run, path, solver="fluctuating", adaptive=False, dt=fh["dt"],
-            track=[tuple(k) for k in ks], sample_interval=s_sample, progress=False)
+        run(pde, state, fh["s_equil"] + s_run, path, solver=solver.name, adaptive=not solver.fixed_steps,
+            dt=fh["dt"], track=[tuple(k) for k in ks], sample_interval=s_sample, progress=False)
     except UnphysicalStateError as err:
         path, status, error, s_stop = path.with_name(path.name + ".part"), "stopped", str(err), err.time
     s_axis, amps = read_modes(path)

@@ -87,7 +87,10 @@ def can_run(solver: Solver, scheme) -> bool:
 def solver_for(scheme, solver=None, fluctuations=False) -> str:
     """``solver`` checked against ``scheme`` and the noise (ValueError naming the reason and the alternative), or
     the scheme's default (module docstring); returns the registered name."""
-    schemes.get(scheme)                  # an unknown scheme is refused whatever the solver
+    if fluctuations and not schemes.get(scheme).fluctuating:    # (an unknown scheme is refused whatever the solver)
+        raise ValueError(f'scheme "{scheme}" has no stochastic fluxes: use one of '
+                         f"{sorted(k for k, v in schemes.SCHEMES.items() if v.fluctuating)}")
+    schemes.get(scheme)
     if solver is None:
         chosen = next((s.name for s in SOLVERS.values()
                        if (s.stochastic if fluctuations else s.default) and can_run(s, scheme)), None)

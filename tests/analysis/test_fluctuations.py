@@ -30,7 +30,8 @@ def test_wavevectors_half_plane_sorted_with_the_axes_first():
 @pytest.mark.parametrize("change, match", [(dict(harmonics=4), "outside the band"),
                                            (dict(fh=dict(grid=[64, 64])), "particles per cell"),
                                            (dict(tau_run=2.0), "at least 4 samples"),
-                                           (dict(alphas=[1.2]), "fluctuations.alphas")])
+                                           (dict(alphas=[1.2]), "fluctuations.alphas"),
+                                           (dict(fh=dict(scheme="fd")), "fluctuations.fh.scheme")])
 def test_bad_tables_are_refused_before_anything_runs(change, match):
     with pytest.raises(ValueError, match=match):
         fl.check(change)
@@ -93,3 +94,17 @@ def test_reduce_reports_fh_as_nan_when_every_fh_run_stopped_early(tmp_path):
     # S = N <|A|^2>/4 with <|A|^2> = 2 x 0.02^2: 0.4; each entry a mean of 100 exponential variates per
     # run, 2 runs (7 % relative scatter): 5 sigma
     np.testing.assert_allclose(res["s_md"], 0.4, rtol=0.35)
+
+
+def test_an_fh_run_in_the_weno_scheme_takes_its_stochastic_solver(tmp_path):
+    # fh.scheme = "weno": the face noise with ssp-rk3-rkl2, adaptive steps; 18.7 particles a cell (4^2 on the
+    # 300-disk box), no stop within s = 5; 21 samples (s = 1, 1.25, ..., 6), the sampled modes fluctuate
+    fh = dict(fl.DEFAULTS["fh"], grid=[4, 4], scheme="weno", s_equil=1.0)
+    ks = fl.wavevectors(dict(N=300, density=0.05, harmonics=1))
+    path = fl.fh_run(tmp_path, alpha=1.0, N=300, density=0.05, seed=0, fh=fh, s_run=5.0, s_sample=0.25, ks=ks)
+    with h5py.File(path) as h5:
+        assert h5.attrs["status"] == "complete"
+        amps = h5["amplitudes"][()]
+    with h5py.File(tmp_path / "pde.h5") as h5:
+        assert h5["pde"].attrs["solver"] == "ssp-rk3-rkl2" and h5["pde"].attrs["adaptive"]
+    assert amps.shape == (21, len(ks), 4) and np.all(np.abs(amps).std(axis=0) > 0)
