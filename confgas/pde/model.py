@@ -85,9 +85,8 @@ class ConfinedGasPDE(PDEBase):
         if fluctuations is not None and not isinstance(fluctuations, noise.Noise):
             raise ValueError(f"fluctuations = {fluctuations!r} must be a confgas.pde.noise.Noise or None")
         if fluctuations is not None and not schemes.get(scheme).fluctuating:
-            noisy = sorted(k for k, v in schemes.SCHEMES.items() if v.fluctuating)
             raise ValueError(f'fluctuations need a scheme with stochastic fluxes; scheme "{scheme}" has none: '
-                             f"use one of {noisy}")
+                             f"use one of {schemes.fluctuating_names()}")
         self.fluctuations = fluctuations
         self.alpha = check_alpha(alpha)
         self.delta_star0 = float(check_positive("delta_star0", delta_star0))

@@ -41,6 +41,11 @@ def register(cls):
     return cls
 
 
+def fluctuating_names():
+    """The registered schemes with stochastic fluxes (``fluctuating``), sorted."""
+    return sorted(name for name, cls in SCHEMES.items() if cls.fluctuating)
+
+
 def get(name):
     """The registered class of scheme ``name`` (ValueError naming the registered ones)."""
     if name not in SCHEMES:

@@ -87,10 +87,8 @@ def can_run(solver: Solver, scheme) -> bool:
 def solver_for(scheme, solver=None, fluctuations=False) -> str:
     """``solver`` checked against ``scheme`` and the noise (ValueError naming the reason and the alternative), or
     the scheme's default (module docstring); returns the registered name."""
-    if fluctuations and not schemes.get(scheme).fluctuating:    # (an unknown scheme is refused whatever the solver)
-        raise ValueError(f'scheme "{scheme}" has no stochastic fluxes: use one of '
-                         f"{sorted(k for k, v in schemes.SCHEMES.items() if v.fluctuating)}")
-    schemes.get(scheme)
+    if not schemes.get(scheme).fluctuating and fluctuations:   # (an unknown scheme is refused whatever the solver)
+        raise ValueError(f'scheme "{scheme}" has no stochastic fluxes: use one of {schemes.fluctuating_names()}')
     if solver is None:
         chosen = next((s.name for s in SOLVERS.values()
                        if (s.stochastic if fluctuations else s.default) and can_run(s, scheme)), None)
@@ -100,10 +98,8 @@ def solver_for(scheme, solver=None, fluctuations=False) -> str:
         return chosen
     entry = get(solver)
     if fluctuations and not entry.stochastic:
-        fit = [s.name for s in SOLVERS.values() if s.stochastic and can_run(s, scheme)]
-        raise ValueError(f'solver = {solver!r} ignores the noise of this model: use solver "{fit[0]}"' if fit else
-                         f'solver = {solver!r} ignores the noise of this model, and no solver runs scheme "{scheme}" '
-                         f'with noise: use scheme "spectral" or "weno"')
+        raise ValueError(f'solver = {solver!r} ignores the noise of this model: use solver '
+                         f'"{solver_for(scheme, None, True)}"')
     if entry.linearised and not schemes.get(scheme).linearised:
         raise ValueError(f'solver "{entry.name}" needs the linearised scheme as its implicit part; scheme '
                          f'"{scheme}" has none (its linearisation is state dependent): use solver "runge-kutta"')

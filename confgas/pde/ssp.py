@@ -144,9 +144,7 @@ class _SSPSolver:
             self.info["rkl_stages"] = OnlineStatistics()
             self.info["p_fallbacks"] = 0
         stepper = Stepper(self.pde, state.grid, self.info, split=self.split, cfl=self.cfl if self.adaptive else None,
-                          h_splits=self.h_splits)
-        if not self.adaptive:
-            stepper.dt_fixed = float(self.info["dt"])
+                          dt_fixed=None if self.adaptive else float(self.info["dt"]), h_splits=self.h_splits)
         return functools.partial(stepper.advance, dt_min=self.dt_min)
 
 
@@ -165,14 +163,12 @@ class StepResult(NamedTuple):
 class Stepper:
     """The steps of the SSP solvers (module docstring) of ``pde`` on ``grid``, counting into ``info``;
     ``split``: the Strang-split solver (with the noise of a model with ``fluctuations``); ``cfl``: adaptive
-    steps of that fraction of the time-step condition's bound, None: the fixed :attr:`dt_fixed`;
+    steps of that fraction of the time-step condition's bound, None: the fixed steps ``dt_fixed``;
     ``h_splits``: with noise, H of a step in at most 2^h_splits substeps."""
 
-    dt_fixed = None
-
-    def __init__(self, pde, grid, info, *, split, cfl, h_splits):
+    def __init__(self, pde, grid, info, *, split, cfl, dt_fixed, h_splits):
         self.pde, self.grid, self.info = pde, grid, info
-        self.split, self.cfl, self.h_splits = split, cfl, h_splits
+        self.split, self.cfl, self.dt_fixed, self.h_splits = split, cfl, dt_fixed, h_splits
         self.disc = pde.discretisation(grid)
         self.parts = weno.EULER if split else weno.ALL
         shape = (4, *grid.shape)

@@ -572,6 +572,7 @@ class WENO(Discretisation):
     def __init__(self, grid, transport, **kwargs):
         super().__init__(grid, transport, **kwargs)
         self.work = work_array(*self.shape)
+        self._noise_bands = {}      # k_max -> noise_band (each step of a noisy run reads it)
 
     def rate(self, u, out, d_h, zeta_h):
         status, where, dens = self.transport.density_fields(u[0])
@@ -605,6 +606,11 @@ class WENO(Discretisation):
     def noise_band(self, noise):
         """``(band, stiffness)`` of ``noise``: the rfft2-layout modes that get noise (None: all) and the
         largest :func:`~confgas.pde.weno_noise.dissipation_symbol` among them over the grid's largest (1: all)."""
+        if noise.k_max not in self._noise_bands:
+            self._noise_bands[noise.k_max] = self._band_of(noise)
+        return self._noise_bands[noise.k_max]
+
+    def _band_of(self, noise):
         if noise.k_max is None:
             return None, 1.0
         (nx, ny), (dx, dy) = self.shape, self.grid.discretization

@@ -62,7 +62,8 @@ def test_one_step_face_noise_has_the_discrete_covariance():
     band = symbol > 0
     rates = pde.homogeneous_rates(0.0)
     scale = nx * ny * density / (dx * dy) * dt
-    n_modes = band.sum() * 0.9                              # the k_y = 0 column holds each mode twice
+    # independent modes: the k_y = 0 and Nyquist columns of the rfft layout hold each mode twice (k and -k)
+    n_modes = band[:, 1:-1].sum() + (band[:, 0].sum() + band[:, -1].sum()) / 2
     sigma = math.sqrt(1 / (draws * n_modes))
     for row, coefficient in ((1, rates["eta"]), (2, rates["eta"]), (3, rates["kappa"] / 2)):
         ratio = acc[row][band] / (scale * coefficient * symbol[band])
@@ -184,6 +185,7 @@ def test_transverse_correlation_decays_with_the_discrete_shear_rate():
     estimate, error = per_batch.mean(axis=0), per_batch.std(axis=0, ddof=1) / math.sqrt(10)
     rate = pde.homogeneous_rates(0.0)["eta"] * face_symbol(math.pi, 0.25)
     want = np.exp(-rate * lags * 0.1)
+    # + 2e-3: the split step's own error in the decay, (lambda dt)^2 ~ 6e-4 at lambda dt = 0.025 (dt ~ 0.0125)
     assert np.all(np.abs(estimate - want) < 4 * error + 2e-3), (estimate, want, error)
 
 
@@ -234,6 +236,7 @@ def test_band_limited_face_noise_reaches_only_the_modes_below_k_max():
     k = wavenumbers(grid)
     inside, outside = (k > 0) & (k <= 1.5 * math.pi), k > 1.5 * math.pi
     assert inside.sum() >= 4 and outside.sum() >= 20
+    # the projection leaves only rounding outside the band: |f|^2 ~ (1e-16)^2 of the full noise's, 1e-20 with margin
     assert band[1:, outside].max() < 1e-20 * full[1:, outside].max()
     ratio = band[1:, inside].sum() / full[1:, inside].sum()
     assert abs(ratio - 1) < 4.5 * math.sqrt(2 / (400 * 3 * inside.sum())), ratio
@@ -248,6 +251,7 @@ def test_band_limited_noise_lifts_the_step_limit_and_counts_the_band_particles()
     band, stiffness = pde.discretisation(grid).noise_band(pde.fluctuations)
     assert pde.fluctuations.check_grid(grid, band) == pytest.approx(100.0 / (0.05 * 28))
     h, k_max = 10.0 / 64, 3 * 0.6283185307179586
+    # rel 0.01: the band's symbol is k^2 (1 + O((k h)^2/12)), k h = 0.29 -> 0.7 %
     assert stiffness == pytest.approx(k_max ** 2 / (2 * 4 / h ** 2 * (7 / 6) ** 2), rel=0.01)
 
 
