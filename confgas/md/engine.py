@@ -206,6 +206,9 @@ class EDMD:
         if np.shape(state["k"])[1:] != (kernels.K_COLUMNS,):
             raise ValueError(f"state: k has shape {np.shape(state['k'])}, the event loop keeps "
                              f"{kernels.K_COLUMNS} columns (a checkpoint of an older event-loop layout?)")
+        if np.shape(state["cal"]) != (kernels.CAL_ENTRIES,):
+            raise ValueError(f"state: cal has shape {np.shape(state['cal'])}, the calendar keeps "
+                             f"{kernels.CAL_ENTRIES} entries (a checkpoint of an older event-loop layout?)")
         self = cls.__new__(cls)
         self.alpha, self.delta = float(state["alpha"]), float(state["delta"])
         self.sync_every, self.collapse_tol = int(state["sync_every"]), float(state["collapse_tol"])

@@ -25,8 +25,11 @@ Scheme (one pending event per particle, O(N) memory):
   ``[cur, cur + nb)`` (slot ``b mod nb``); later events wait in an overflow list (slot ``nb``),
   filed again each time ``cur`` passes a multiple of ``nb``. The next event is the head of the
   current bucket. ``dt`` is set at every :func:`rebuild` from the median time to the next event
-  (~2 events per bucket); it sets only the cost, never the order of events. O(1) per event where
-  a tournament tree (this engine's earlier calendar) or the C peer's lazy binary heap are
+  (~2 events per bucket) and re-timed when the window wraps if the events it held were off that
+  by more than 2x (:func:`retime`: a cooling gas slows 5-fold between two rebuilds of the seed's
+  run, and the calendar then walked 20-130 empty buckets and refiled 15-64 overflow disks per
+  collision); it sets only the cost, never the order of events. O(1) per event where a
+  tournament tree (this engine's earlier calendar) or the C peer's lazy binary heap are
   O(log N); at N = 2000 the three cost about the same.
 
 Cost against N (elastic, n = 0.05, measured on a 2-core VM with 2 MB of L2 a core): the cost per
@@ -52,7 +55,8 @@ for the heads), the calendar's int32 heads in ``bucket`` (2N to 4N slots). Per d
 rows, 4 of list links, 4 per cell and 8-16 of calendar heads; with the engine's 8-byte disk
 numbers 120-125 bytes at n = 0.05 and the default cell size (one cell a disk; was 160-170 with
 doubly linked cells, 64-byte int rows and int64 heads).
-State tuple ``st = (f, k, cells, bucket, cal, dt)`` with ``cal = [cur, particles in slots < nb]``
+State tuple ``st = (f, k, cells, bucket, cal, dt)`` with ``cal = [cur, particles in slots < nb,
+events counted since bucket ``start``, start]``
 and ``dt = [bucket width]``; geometry tuple ``geo = (L, ncell, w)``; kernels take them unpacked.
 """
 
@@ -71,7 +75,8 @@ INF = math.inf
 X, Y, VX, VY, TLOC, TC, TX, TEV = range(8)  # columns of f
 CELL, COUNT, PARTNER, PCOUNT, XDIR, QSLOT, QNEXT, QPREV = range(8)  # columns of k
 K_COLUMNS = 8
-CUR, NLIST = range(2)  # entries of cal
+CAL_ENTRIES = 4
+CUR, NLIST, EVENTS, START = range(CAL_ENTRIES)  # entries of cal
 NOWHERE = -1  # QSLOT of a particle not in the calendar
 BUCKET_EVENTS = 2.0  # mean events per calendar bucket
 STATE_FIELDS = ("f", "k", "cells", "bucket", "cal", "dt")
@@ -85,7 +90,7 @@ def allocate_state(n, ncell):
     k = np.full((n, K_COLUMNS), -1, np.int32)
     k[:, COUNT] = k[:, PCOUNT] = 0
     k[:, QSLOT] = NOWHERE
-    return (f, k, np.full(ncell * ncell + n, -1, np.int32), np.full(nb + 1, -1, np.int32), np.zeros(2, np.int64),
+    return (f, k, np.full(ncell * ncell + n, -1, np.int32), np.full(nb + 1, -1, np.int32), np.zeros(CAL_ENTRIES, np.int64),
             np.ones(1))
 
 
@@ -135,8 +140,9 @@ def schedule(p, f, k, bucket, cal, dt):
 @leaf
 def next_bucket(f, k, bucket, cal, dt):
     """Move the calendar on from an empty current bucket. Returns 0, 1 if the overflow must be
-    refiled now (``cur`` reached a multiple of ``nb``, or jumped to the earliest overflow event
-    when no bucket holds any), or 2 if no event is left."""
+    refiled now (``cur`` jumped to the earliest overflow event when no bucket holds any), 3 if
+    ``cur`` reached a multiple of ``nb`` (the window wrapped: refile, or :func:`retime`), or 2 if no
+    event is left."""
     nb = bucket.shape[0] - 1
     if cal[NLIST] == 0:
         t, p = INF, bucket[nb]
@@ -148,7 +154,61 @@ def next_bucket(f, k, bucket, cal, dt):
         cal[CUR] = int(t / dt[0])
         return 1
     cal[CUR] += 1
-    return 1 if cal[CUR] & (nb - 1) == 0 else 0
+    return 3 if cal[CUR] & (nb - 1) == 0 else 0
+
+
+@njit(cache=True, error_model="numpy")
+def refile_overflow(f, k, bucket, cal, dt):
+    """File the overflow list's particles again (the window has moved on)."""
+    nb = bucket.shape[0] - 1
+    q = bucket[nb]
+    bucket[nb] = -1
+    while q >= 0:
+        nxt = k[q, QNEXT]
+        k[q, QSLOT] = NOWHERE
+        schedule(q, f, k, bucket, cal, dt)
+        q = nxt
+
+
+@njit(cache=True, error_model="numpy")
+def refile_all(f, k, bucket, cal, dt):
+    """File every particle again in an empty calendar, its clock at the earliest bucket of any
+    pending event (rounded as :func:`schedule` rounds)."""
+    cur = np.int64(-1)
+    for p in range(f.shape[0]):
+        if f[p, TEV] < INF and (cur < 0 or int(f[p, TEV] / dt[0]) < cur):
+            cur = int(f[p, TEV] / dt[0])
+    bucket[:] = -1
+    cal[CUR] = cal[START] = max(cur, 0)
+    cal[NLIST] = cal[EVENTS] = 0
+    for p in range(f.shape[0]):
+        k[p, QSLOT] = NOWHERE
+        schedule(p, f, k, bucket, cal, dt)
+
+
+@njit(cache=True, error_model="numpy")
+def retime(f, k, bucket, cal, dt):
+    """At a wrap of the window: if the buckets since ``start`` held fewer than half or more than
+    twice ``BUCKET_EVENTS`` events each, set the bucket width from the pending events
+    (:func:`bucket_width`) and file every particle again; otherwise refile only the overflow. Amortised O(1) per event (a window
+    holds ~``nb * BUCKET_EVENTS`` >= 2N events)."""
+    nb = bucket.shape[0] - 1
+    per_bucket = cal[EVENTS] / max(cal[CUR] - cal[START], 1)
+    cal[EVENTS], cal[START] = 0, cal[CUR]
+    if 0.5 * BUCKET_EVENTS <= per_bucket <= 2.0 * BUCKET_EVENTS:
+        refile_overflow(f, k, bucket, cal, dt)
+    else:
+        dt[0] = bucket_width(f, cal[CUR] * dt[0])
+        refile_all(f, k, bucket, cal, dt)
+
+
+@njit(cache=True, error_model="numpy")
+def bucket_width(f, now):
+    """Calendar bucket width for ``BUCKET_EVENTS`` events per bucket from the pending event times
+    (all ``>= now``): a particle's events come ~ median / ln 2 apart, the gas's n times more often."""
+    wait = f[:, TEV][f[:, TEV] < INF] - now
+    median = np.median(wait) if wait.size else 0.0
+    return BUCKET_EVENTS * median / (math.log(2.0) * f.shape[0]) if median > 0.0 else 1.0
 
 
 # ---- prediction ----------------------------------------------------------------------------------
@@ -257,15 +317,8 @@ def rebuild(f, k, cells, bucket, cal, dt, L, ncell, w):
         scan(p, 0.0, f, k, cells, L, ncell, -1, 1, -1, 1)
         predict_crossing(p, 0.0, f, k, ncell, w)
         f[p, TEV] = min(f[p, TC], f[p, TX])
-    finite = f[:, TEV][f[:, TEV] < INF]
-    # events of one particle come ~ median / ln 2 apart, of all n ~ n times more often
-    median = np.median(finite) if finite.size else 0.0
-    dt[0] = BUCKET_EVENTS * median / (math.log(2.0) * n) if median > 0.0 else 1.0
-    bucket[:] = -1
-    cal[:] = 0
-    for p in range(n):
-        k[p, QSLOT] = NOWHERE
-        schedule(p, f, k, bucket, cal, dt)
+    dt[0] = bucket_width(f, 0.0)
+    refile_all(f, k, bucket, cal, dt)
 
 
 @njit(cache=True, error_model="numpy")
@@ -333,16 +386,14 @@ def run_events(f, k, cells, bucket, cal, dt, L, ncell, w, alpha, delta, now, n_c
             status = next_bucket(f, k, bucket, cal, dt)
             if status == 2:
                 return 2, INF, done, -1, -1, 0.0
-            if status == 1:  # refile the overflow list
-                q = bucket[nb]
-                bucket[nb] = -1
-                while q >= 0:
-                    nxt = k[q, QNEXT]
-                    k[q, QSLOT] = NOWHERE
-                    schedule(q, f, k, bucket, cal, dt)
-                    q = nxt
+            if status == 1:  # a jump over empty buckets: count the events from here
+                cal[EVENTS], cal[START] = 0, cal[CUR]
+                refile_overflow(f, k, bucket, cal, dt)
+            elif status == 3:
+                retime(f, k, bucket, cal, dt)
             continue
         now = f[p, TEV]
+        cal[EVENTS] += 1
         if f[p, TX] <= f[p, TC]:
             advance(p, now, f)
             c = crossed_cell(p, f, k, L, ncell)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from confgas.md import EDMD, random_state
+from confgas.md import EDMD, kernels, random_state
 
 # images up to 5 boxes away: the relative flight before a collision is ~ a few mean free paths
 # (l = 1/n = 6.7 at n = 0.15, box >= 4.5), far below 5 boxes
@@ -148,3 +148,22 @@ def test_calendar_far_events_and_jumps_give_the_exact_sequence():
     log = sim.run(len(expected), record_events=True)
     np.testing.assert_array_equal(np.c_[log.i, log.j], [(i, j) for _, i, j in expected])
     np.testing.assert_allclose(log.time, [t for t, _, _ in expected], rtol=1e-12)
+
+
+@pytest.mark.parametrize("factor", [1e-3, 1e3])
+def test_calendar_retimes_a_bad_bucket_width_without_changing_the_sequence(factor):
+    """A bucket width 1000x too small (most events in the overflow, hundreds of empty buckets per
+    event) or too large (all events in a few long sorted buckets) sets only the cost: the
+    collisions are those of an untouched run, bit for bit. The gas cools 1000-fold in these
+    100 collisions per disk, so both runs re-time their calendars as they go (kernels.retime),
+    and the bad one ends within the 2x band that the re-timing keeps around the untouched one's."""
+    pos, vel, box = random_state(400, 0.05, 1.0, seed=3)
+    ref = EDMD(pos, vel, box, alpha=0.7, delta=0.01, sync_every=10**9)
+    sim = EDMD(pos, vel, box, alpha=0.7, delta=0.01, sync_every=10**9)
+    f, k, _, bucket, cal, dt = sim._st
+    dt[0] *= factor
+    kernels.refile_all(f, k, bucket, cal, dt)
+    a, b = ref.run(20_000, record_events=True), sim.run(20_000, record_events=True)
+    np.testing.assert_array_equal(np.c_[a.i, a.j], np.c_[b.i, b.j])
+    np.testing.assert_array_equal(a.time, b.time)
+    assert 0.5 < dt[0] / ref._st[5][0] < 2.0
