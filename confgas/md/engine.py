@@ -16,6 +16,7 @@ from ..params import check_alpha, check_int, check_nonnegative, check_range
 from . import initial, kernels, observables
 
 COLLAPSE_TOL = 1e-7
+SORT_EVERY = 1.0  # collisions per disk between renumberings in cell order (benchmarks/bench_md.py)
 
 
 @dataclass(frozen=True)
@@ -41,6 +42,9 @@ class EDMD:
         cell_size: minimal cell side, in ``[1, box/4]``; default ``1/sqrt(n)`` (about one disk per
             cell) clamped to that range, i.e. ``min(max(1, 1/sqrt(n)), box/4)``.
         sync_every: collisions between synchronisations of all particles (default ``20 N``).
+        sort_every: collisions between renumberings of the disks in cell order (default
+            ``SORT_EVERY * N``; :func:`~confgas.md.kernels.renumber`: the trajectory is the same,
+            only the memory an event touches stays close as the disks move).
         collapse_tol: for ``Delta = 0, alpha < 1``, a collision with ``|g_n|`` below
             ``collapse_tol * v_rms`` is taken as inelastic collapse and raises
             :class:`~confgas.errors.UnphysicalStateError` (a Maxwell gas does this with
@@ -48,7 +52,7 @@ class EDMD:
     """
 
     def __init__(self, positions, velocities, box, alpha=1.0, delta=0.0, *, cell_size=None,
-                 sync_every=None, collapse_tol=COLLAPSE_TOL):
+                 sync_every=None, sort_every=None, collapse_tol=COLLAPSE_TOL):
         pos, vel, box = _checked_state(positions, velocities, box)
         n = len(pos)
         self.alpha = check_alpha(alpha)
@@ -58,6 +62,7 @@ class EDMD:
             cell_size = min(max(1.0, 1.0 / math.sqrt(density)), box / 4)
         cell_size = float(check_range("cell_size", cell_size, 1.0, box / 4))
         self.sync_every = check_int("sync_every", 20 * n if sync_every is None else sync_every, 1)
+        self.sort_every = check_int("sort_every", max(1, int(SORT_EVERY * n)) if sort_every is None else sort_every, 1)
         self.collapse_tol = float(check_nonnegative("collapse_tol", collapse_tol))
         ncell = int(box // cell_size)
         self._geo = (box, ncell, box / ncell)
@@ -65,7 +70,7 @@ class EDMD:
         self._st[0][:, kernels.X:kernels.Y + 1], self._st[0][:, kernels.VX:kernels.VY + 1] = pos, vel
         self._ids = np.arange(n)  # internal slot -> disk number given by the caller
         self._clock, self._offset, self._collisions = 0.0, 0.0, 0
-        self._sort_and_rebuild()
+        self._rebuild()
 
     @classmethod
     def random(cls, N, density, T0=1.0, seed=0, *, mode=None, **kwargs):
@@ -141,7 +146,8 @@ class EDMD:
         tol = self.collapse_tol if (self.delta == 0.0 and self.alpha < 1.0) else 0.0
         done = 0
         while done < collisions:
-            chunk = min(collisions - done, self.sync_every - self._collisions % self.sync_every)
+            chunk = min(collisions - done, self.sync_every - self._collisions % self.sync_every,
+                        self.sort_every - self._collisions % self.sort_every)
             views = [a[done:] if record_events else a for a in (log.time, log.i, log.j, log.g_n)]
             status, clock, ran, i, j, g_n = kernels.run_events(
                 *self._st, *self._geo, self.alpha, self.delta, self._clock, chunk, tol, *views
@@ -166,6 +172,8 @@ class EDMD:
                 )
             if self._collisions % self.sync_every == 0:
                 self.synchronize()
+            elif self._collisions % self.sort_every == 0:
+                self._sort()
         return log
 
     def synchronize(self):
@@ -175,17 +183,19 @@ class EDMD:
         kernels.advance_all(self._st[0], self.box, self._clock)
         self._offset += self._clock
         self._clock = 0.0
-        self._sort_and_rebuild()
+        self._rebuild()
 
-    def _sort_and_rebuild(self):
-        """Renumber the slots along a Z-order (Morton) curve through the cells, so that
-        neighbours sit close in memory at any N, then predict all events."""
-        f, k = self._st[0], self._st[1]
-        ncell, w = self._geo[1], self._geo[2]
-        cx, cy = (np.minimum((f[:, a] / w).astype(np.int64), ncell - 1) for a in (kernels.X, kernels.Y))
-        order = np.argsort(_morton(cx, cy), kind="stable")
-        f[:], k[:], self._ids = f[order], k[order], self._ids[order]
+    def _rebuild(self):
+        """Predict all events from the positions at clock 0, then number the disks in cell order."""
         kernels.rebuild(*self._st, *self._geo)
+        self._sort()
+
+    def _sort(self):
+        """Renumber the slots in cell order (the events to come unchanged, bit for bit)."""
+        f, k, cells, bucket = self._st[:4]
+        order = kernels.cell_order(cells, self.N)
+        kernels.renumber(f, k, cells, bucket, order)
+        self._ids = self._ids[order]
 
     # ---- checkpoints ---------------------------------------------------------------------------
     def get_state(self):
@@ -193,7 +203,7 @@ class EDMD:
         state = dict(zip(kernels.STATE_FIELDS, (a.copy() for a in self._st)), ids=self._ids.copy())
         state.update(box=self.box, ncell=self._geo[1], alpha=self.alpha, delta=self.delta,
                      clock=self._clock, offset=self._offset, collisions=self._collisions,
-                     sync_every=self.sync_every, collapse_tol=self.collapse_tol)
+                     sync_every=self.sync_every, sort_every=self.sort_every, collapse_tol=self.collapse_tol)
         return state
 
     @classmethod
@@ -212,6 +222,7 @@ class EDMD:
         self = cls.__new__(cls)
         self.alpha, self.delta = float(state["alpha"]), float(state["delta"])
         self.sync_every, self.collapse_tol = int(state["sync_every"]), float(state["collapse_tol"])
+        self.sort_every = int(state["sort_every"])
         box, ncell = float(state["box"]), int(state["ncell"])
         self._geo = (box, ncell, box / ncell)
         self._st = tuple(np.array(state[name]) for name in kernels.STATE_FIELDS)
@@ -219,14 +230,6 @@ class EDMD:
         self._clock, self._offset = float(state["clock"]), float(state["offset"])
         self._collisions = int(state["collisions"])
         return self
-
-
-def _morton(cx, cy):
-    """Z-order key of cell coordinates (< 2**31): their bits interleaved."""
-    key = np.zeros_like(cx)
-    for bit in range(31):
-        key |= ((cx >> bit) & 1) << (2 * bit) | ((cy >> bit) & 1) << (2 * bit + 1)
-    return key
 
 
 def _checked_state(positions, velocities, box):

@@ -322,6 +322,47 @@ def rebuild(f, k, cells, bucket, cal, dt, L, ncell, w):
 
 
 @njit(cache=True, error_model="numpy")
+def cell_order(cells, n):
+    """The slots in the order of the cell lists: cells by index (row by row), each list from its
+    head; disks of one cell and of a row of cells then sit next to each other in memory."""
+    nc = cells.shape[0] - n
+    order, i = np.empty(n, np.int64), 0
+    for c in range(nc):
+        p = cells[c]
+        while p >= 0:
+            order[i], i = p, i + 1
+            p = cells[nc + p]
+    return order
+
+
+@njit(cache=True, error_model="numpy")
+def renumber(f, k, cells, bucket, order):
+    """Move the disk in slot ``order[i]`` to slot ``i`` and relabel every stored slot number
+    (partners, cell and calendar lists, their heads). The lists keep their order, so the events
+    that follow are the same, bit for bit; only the memory an event touches moves closer."""
+    n = f.shape[0]
+    nc = cells.shape[0] - n
+    new = np.empty(n, np.int32)
+    for i in range(n):
+        new[order[i]] = i
+    f[:] = f[order]
+    k[:] = k[order]
+    for i in range(n):
+        for col in (PARTNER, QNEXT, QPREV):
+            if k[i, col] >= 0:
+                k[i, col] = new[k[i, col]]
+    nxt = cells[nc:].copy()
+    for c in range(nc):
+        if cells[c] >= 0:
+            cells[c] = new[cells[c]]
+    for p in range(n):
+        cells[nc + new[p]] = new[nxt[p]] if nxt[p] >= 0 else -1
+    for s in range(bucket.shape[0]):
+        if bucket[s] >= 0:
+            bucket[s] = new[bucket[s]]
+
+
+@njit(cache=True, error_model="numpy")
 def advance_all(f, L, now):
     """Advance every particle to ``now``, wrap into the box and set the local times to 0."""
     for p in range(f.shape[0]):

@@ -167,3 +167,16 @@ def test_calendar_retimes_a_bad_bucket_width_without_changing_the_sequence(facto
     np.testing.assert_array_equal(np.c_[a.i, a.j], np.c_[b.i, b.j])
     np.testing.assert_array_equal(a.time, b.time)
     assert 0.5 < dt[0] / ref._st[5][0] < 2.0
+
+
+def test_renumbering_in_cell_order_leaves_the_trajectory_bit_for_bit():
+    """Renumbering the disks in cell order (kernels.renumber) only moves rows in memory: a run that
+    renumbers every 7 collisions gives the collisions, positions and velocities of one that never
+    does, bit for bit (cooling and clustering, with syncs in between)."""
+    runs = [EDMD.random(500, 0.08, 1.0, seed=6, alpha=0.7, delta=1e-3, sync_every=4000, sort_every=every)
+            for every in (7, 10**9)]
+    logs = [sim.run(15_000, record_events=True) for sim in runs]
+    for name in ("time", "i", "j", "g_n"):
+        np.testing.assert_array_equal(getattr(logs[0], name), getattr(logs[1], name))
+    np.testing.assert_array_equal(runs[0].positions, runs[1].positions)
+    np.testing.assert_array_equal(runs[0].velocities, runs[1].velocities)
