@@ -1,19 +1,23 @@
-"""Benchmark of the event-driven MD (confgas.md) beside a compact C peer, in one run.
+"""Benchmark of the event-driven MD (confgas.md) beside two compact C peers, in one run.
 
     python benchmarks/bench_md.py [--quick] [--scaling]
 
 Prints a table and writes ``benchmarks/results/bench_md.md`` and ``bench_md.png``:
 * collisions per CPU second, N = 2000, n = 0.05, tau 0 -> 200, elastic and the seed's run
-  (alpha = 0.7, Delta = 1e-4 v0(0)/sqrt 2), against ``edmd_peer.c`` (same algorithm with a binary
-  heap; gcc -O3 -march=native -ffp-contract=off, at its best cell size) from the same initial
-  state, best of 3 interleaved repeats; at one cell size both give the same final temperature
-  (the same trajectory, collision by collision);
+  (alpha = 0.7, Delta = 1e-4 v0(0)/sqrt 2), against ``edmd_peer.c`` (the same event scheme with a
+  binary heap) and ``edmd_peer_pairs.c`` (the other common scheme: one heap entry per predicted
+  pair, valid while both collision counters match, three new cells after a crossing), both
+  gcc -O3 -march=native -ffp-contract=off at their best cell size, from the same initial state,
+  best of 3 interleaved repeats; at one cell size confgas and ``edmd_peer.c`` give the same final
+  temperature (the same trajectory, collision by collision);
+* where the cooling run loses against the elastic one: its rate and events per collision (cell
+  crossings, stale predictions, overflow refilings, calendar re-timings) in blocks of tau = 25;
 * cost per collision (elastic, n = 0.05) for N = 1e3 ... 1e6, and state memory per disk, beside
   the C peer's from the same initial state (its cost from the difference of two run lengths, so
   that neither its set-up nor its first prediction of all events counts), and a profile at
   N = 1e4 and the largest N: single kernel operations on random disks (a 3 x 3 neighbour scan, a
-  calendar filing, a cell move) and the cost with the disks numbered at random instead of along
-  the Morton curve; ``--scaling`` runs only this part;
+  calendar filing, a cell move) and the cost with the disks numbered at random instead of in
+  cell order; ``--scaling`` runs only this part;
 * sampling overhead of the seed scene (samples every tau = 0.25, N = 2000, tau 0 -> 400; best of
   the repeats);
 * wall time of ``python -m confgas.md seed`` (Figs. 5-8 and T from one run).
@@ -41,13 +45,14 @@ from confgas.md.scene import run_scene  # noqa: E402
 
 HERE = Path(__file__).parent
 RESULTS = HERE / "results"
-PEER_CELLS = (2.0, 3.0, 4.47)
+PEER_CELLS = (2.0, 2.5, 3.0, 4.47)
+PEERS = ("edmd_peer", "edmd_peer_pairs")
 CASES = {"elastic": (1.0, 0.0), "seed run": (0.7, 1e-4)}  # Delta = 1e-4 v0(0)/sqrt 2 at T0 = 1
 
 
-def build_peer(tmp):
-    exe = Path(tmp) / "edmd_peer"
-    subprocess.run(["gcc", "-O3", "-march=native", "-ffp-contract=off", "-o", str(exe), str(HERE / "edmd_peer.c"),
+def build_peer(tmp, name="edmd_peer"):
+    exe = Path(tmp) / name
+    subprocess.run(["gcc", "-O3", "-march=native", "-ffp-contract=off", "-o", str(exe), str(HERE / f"{name}.c"),
                     "-lm"],
                    check=True)
     return exe
@@ -137,12 +142,10 @@ def profile(sizes, rows):
                  ", ".join(f"{name} {times[10**4, op]:.0f} -> {times[sizes[-1], op]:.0f} ns"
                            for op, name in enumerate(ops))))
     sims = {}
-    for label in ("Morton", "random"):
+    for label in ("in cell order", "at random"):
         sim = EDMD.random(sizes[-1], 0.05, 1.0, seed=1, alpha=1.0)
-        if label == "random":  # renumber at random and predict again (what the engine does at a sync)
-            perm = np.random.default_rng(1).permutation(sim.N)
-            sim._st[0][:], sim._st[1][:], sim._ids = sim._st[0][perm], sim._st[1][perm], sim._ids[perm]
-            kernels.rebuild(*sim._st, *sim._geo)
+        if label == "at random":  # until the next sync, 20 N collisions on
+            sim.renumber(np.random.default_rng(1).permutation(sim.N))
         sim.run(sim.N // 2)
         sims[label] = sim
     cost = {label: [] for label in sims}
@@ -151,8 +154,25 @@ def profile(sizes, rows):
             t = time.process_time()
             sim.run(max(100_000, sim.N // 2))
             cost[label].append(1e6 * (time.process_time() - t) / max(100_000, sim.N // 2))
-    rows.append((f"N = {sizes[-1]:.0e}, disks numbered along the Morton curve / at random",
+    rows.append((f"N = {sizes[-1]:.0e}, disks numbered " + " / ".join(sims),
                  " / ".join(f"{min(c):.2f}" for c in cost.values()) + " us/collision (best of 2)"))
+
+
+def cooling_blocks(pos, vel, box, rows, block=25.0, tau=200.0):
+    """The seed's run in blocks of tau: rate and events per collision, beside the elastic run's."""
+    n = len(pos)
+    for case, (alpha, delta) in CASES.items():
+        sim = EDMD(pos, vel, box, alpha=alpha, delta=delta)
+        cells = []
+        for _ in range(int(tau / block)):
+            before, t = sim.event_counts, time.process_time()
+            sim.run(int(block * n / 2))
+            rate = block * n / 2 / (time.process_time() - t)
+            per = {key: (v - before[key]) / (block * n / 2) for key, v in sim.event_counts.items()}
+            cells.append(f"{rate / 1e5:.2f}e5 ({per['crossings']:.1f}, {per['stale']:.2f}, {per['refiled']:.2f}, "
+                         f"{per['retimes'] * 1e4:.1f}e-4)")
+        rows.append((f"{case}, tau blocks of {block:g}: coll/s (crossings, stale, refiled, re-timings per collision)",
+                     "; ".join(cells)))
 
 
 def write_results(rows, sizes, costs, peer, rates):
@@ -168,8 +188,8 @@ def write_results(rows, sizes, costs, peer, rates):
     ax.semilogx(sizes, peer, "s--", label="C peer (edmd_peer.c)")
     ax.set(xlabel="N (n = 0.05, alpha = 1)", ylabel="cost per collision (us)", ylim=(0, 1.3 * max(costs + peer)))
     if rates:
-        ax.set_title("confgas.md: " + ", ".join(f"{c} {o / p:.2f}x C" for c, (o, p) in rates.items()) + " (N = 2000)",
-                     fontsize=8)
+        ax.set_title("confgas.md at N = 2000: " + ", ".join(f"{c} {o / p:.2f}x {name}" for (c, name), (o, p)
+                                                           in rates.items()), fontsize=6)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(RESULTS / "bench_md.png", dpi=120)
@@ -191,7 +211,7 @@ def main():
     n, tau = 2000, 200
     pos, vel, box = random_state(n, 0.05, 1.0, seed=1)
     with tempfile.TemporaryDirectory() as tmp:
-        exe = build_peer(tmp)
+        exes = {name: build_peer(tmp, name) for name in PEERS}
         state = Path(tmp) / "state.bin"
         np.concatenate([pos.ravel(), vel.ravel()]).tofile(state)
         best = {}
@@ -199,22 +219,25 @@ def main():
             for case, (alpha, delta) in CASES.items():
                 r, t_end = confgas_rate(pos, vel, box, alpha, delta, tau * n // 2, n // 4)
                 best.setdefault((case, "confgas"), []).append((r, t_end))
-                for cell in PEER_CELLS:
-                    rate = peer_rate(exe, state, n, box, alpha, delta, tau * n // 2, cell)
-                    best.setdefault((case, cell), []).append(rate)
+                for name, exe in exes.items():
+                    for cell in PEER_CELLS:
+                        rate = peer_rate(exe, state, n, box, alpha, delta, tau * n // 2, cell)
+                        best.setdefault((case, name, cell), []).append(rate)
+        # same cell size, same trajectory as edmd_peer.c: the final temperatures agree to the last digit
+        same_cell = PEER_CELLS[2]
+        t_same = confgas_rate(pos, vel, box, *CASES["seed run"], tau * n // 2, n // 4, same_cell)[1]
     for case in CASES:
         ours, t_ours = max(best[(case, "confgas")])
-        cell, (peer, t_peer) = max(((c, max(best[(case, c)])) for c in PEER_CELLS), key=lambda x: x[1][0])
-        rates[case] = (ours, peer)
+        cells = []
+        for name in PEERS:
+            cell, (peer, t_peer) = max(((c, max(best[(case, name, c)])) for c in PEER_CELLS), key=lambda x: x[1][0])
+            cells.append(f"{name} {peer:.3g} (cell {cell}, ratio {ours / peer:.2f}, T/T0 {t_peer:.4g})")
+            rates[case, name] = (ours, peer)
         rows.append((f"{case}: N = 2000, n = 0.05, tau 0 -> {tau}",
-                     f"confgas {ours:.3g} coll/s, C peer {peer:.3g} coll/s (cell {cell}), ratio {ours / peer:.2f} "
-                     f"(T/T0 at the end {t_ours:.6g} / {t_peer:.6g})"))
-
-    # same cell size, same trajectory: the final temperatures agree to the last digit
-    cell = PEER_CELLS[1]
-    t_ours = confgas_rate(pos, vel, box, *CASES["seed run"], tau * n // 2, n // 4, cell)[1]
-    t_peer = max(best[("seed run", cell)])[1]
-    rows.append((f"seed run at cell size {cell} (both codes)", f"T/T0 at the end {t_ours:.10g} / {t_peer:.10g}"))
+                     f"confgas {ours:.3g} coll/s (T/T0 at the end {t_ours:.4g}); " + "; ".join(cells)))
+    rows.append((f"seed run at cell size {same_cell} (confgas, edmd_peer)",
+                 f"T/T0 at the end {t_same:.10g} / {max(best[('seed run', 'edmd_peer', same_cell)])[1]:.10g}"))
+    cooling_blocks(pos, vel, box, rows)
 
     costs, peer = cost_vs_n(sizes, rows)
     profile(sizes, rows)

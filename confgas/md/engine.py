@@ -16,7 +16,10 @@ from ..params import check_alpha, check_int, check_nonnegative, check_range
 from . import initial, kernels, observables
 
 COLLAPSE_TOL = 1e-7
-SORT_EVERY = 1.0  # collisions per disk between renumberings in cell order (benchmarks/bench_md.py)
+# default cell side CELL_DENSITY/n: the fastest within ~5 % at n = 0.05-0.5, N = 2e3-1e5 (1/sqrt(n), the
+# earlier default, was 4-25 % slower at n >= 0.1); it balances the cell crossings (~ lambda/w per free
+# path) against the disks scanned (~ n w^2)
+CELL_DENSITY = 0.2
 
 
 @dataclass(frozen=True)
@@ -39,12 +42,9 @@ class EDMD:
         box: side ``L`` of the periodic square (``L >= 4``: at least 4 x 4 cells of side >= 1).
         alpha: coefficient of normal restitution, ``0 < alpha <= 1``.
         delta: the speed ``Delta >= 0`` added to the normal relative velocity.
-        cell_size: minimal cell side, in ``[1, box/4]``; default ``1/sqrt(n)`` (about one disk per
-            cell) clamped to that range, i.e. ``min(max(1, 1/sqrt(n)), box/4)``.
+        cell_size: minimal cell side, in ``[1, box/4]``; default ``CELL_DENSITY / n`` (0.57 dilute
+            mean free paths) clamped to that range, i.e. ``min(max(1, 0.2/n), box/4)``.
         sync_every: collisions between synchronisations of all particles (default ``20 N``).
-        sort_every: collisions between renumberings of the disks in cell order (default
-            ``SORT_EVERY * N``; :func:`~confgas.md.kernels.renumber`: the trajectory is the same,
-            only the memory an event touches stays close as the disks move).
         collapse_tol: for ``Delta = 0, alpha < 1``, a collision with ``|g_n|`` below
             ``collapse_tol * v_rms`` is taken as inelastic collapse and raises
             :class:`~confgas.errors.UnphysicalStateError` (a Maxwell gas does this with
@@ -52,17 +52,16 @@ class EDMD:
     """
 
     def __init__(self, positions, velocities, box, alpha=1.0, delta=0.0, *, cell_size=None,
-                 sync_every=None, sort_every=None, collapse_tol=COLLAPSE_TOL):
+                 sync_every=None, collapse_tol=COLLAPSE_TOL):
         pos, vel, box = _checked_state(positions, velocities, box)
         n = len(pos)
         self.alpha = check_alpha(alpha)
         self.delta = float(check_nonnegative("delta", delta))
         density = n / box**2
         if cell_size is None:
-            cell_size = min(max(1.0, 1.0 / math.sqrt(density)), box / 4)
+            cell_size = min(max(1.0, CELL_DENSITY / density), box / 4)
         cell_size = float(check_range("cell_size", cell_size, 1.0, box / 4))
         self.sync_every = check_int("sync_every", 20 * n if sync_every is None else sync_every, 1)
-        self.sort_every = check_int("sort_every", max(1, int(SORT_EVERY * n)) if sort_every is None else sort_every, 1)
         self.collapse_tol = float(check_nonnegative("collapse_tol", collapse_tol))
         ncell = int(box // cell_size)
         self._geo = (box, ncell, box / ncell)
@@ -119,6 +118,14 @@ class EDMD:
         return sum(a.nbytes for a in self._st) + self._ids.nbytes
 
     @property
+    def event_counts(self):
+        """Events of the run so far besides the collisions: cell crossings, stale predictions
+        (re-predicted when they came up), overflow disks filed again and re-timings of the calendar
+        (docs/md.md#event-loop), as a dict of ints."""
+        cal = self._st[4]
+        return {name: int(cal[i]) for name, i in kernels.EVENT_COUNTS.items()}
+
+    @property
     def velocities(self):
         return self._in_caller_order(self._st[0][:, kernels.VX:kernels.VY + 1])
 
@@ -146,8 +153,7 @@ class EDMD:
         tol = self.collapse_tol if (self.delta == 0.0 and self.alpha < 1.0) else 0.0
         done = 0
         while done < collisions:
-            chunk = min(collisions - done, self.sync_every - self._collisions % self.sync_every,
-                        self.sort_every - self._collisions % self.sort_every)
+            chunk = min(collisions - done, self.sync_every - self._collisions % self.sync_every)
             views = [a[done:] if record_events else a for a in (log.time, log.i, log.j, log.g_n)]
             status, clock, ran, i, j, g_n = kernels.run_events(
                 *self._st, *self._geo, self.alpha, self.delta, self._clock, chunk, tol, *views
@@ -172,8 +178,6 @@ class EDMD:
                 )
             if self._collisions % self.sync_every == 0:
                 self.synchronize()
-            elif self._collisions % self.sort_every == 0:
-                self._sort()
         return log
 
     def synchronize(self):
@@ -186,15 +190,18 @@ class EDMD:
         self._rebuild()
 
     def _rebuild(self):
-        """Predict all events from the positions at clock 0, then number the disks in cell order."""
+        """Predict all events from the positions at clock 0, then number the disks in cell order
+        (neighbours next to each other in memory; the events to come unchanged, bit for bit).
+        Renumbering every N collisions as well did not change the cost at N = 2e3-1e6 beyond the
+        run-to-run noise (+4 % at 2e3 for the calls, -3 to +2 % at 1e4-1e6)."""
         kernels.rebuild(*self._st, *self._geo)
-        self._sort()
+        self.renumber(kernels.cell_order(self._st[2], self.N))
 
-    def _sort(self):
-        """Renumber the slots in cell order (the events to come unchanged, bit for bit)."""
+    def renumber(self, order):
+        """Move the disk in slot ``order[i]`` to slot ``i`` (:func:`~confgas.md.kernels.renumber`);
+        the trajectory and everything the caller sees are unchanged."""
         f, k, cells, bucket = self._st[:4]
-        order = kernels.cell_order(cells, self.N)
-        kernels.renumber(f, k, cells, bucket, order)
+        kernels.renumber(f, k, cells, bucket, np.asarray(order, np.int64))
         self._ids = self._ids[order]
 
     # ---- checkpoints ---------------------------------------------------------------------------
@@ -203,7 +210,7 @@ class EDMD:
         state = dict(zip(kernels.STATE_FIELDS, (a.copy() for a in self._st)), ids=self._ids.copy())
         state.update(box=self.box, ncell=self._geo[1], alpha=self.alpha, delta=self.delta,
                      clock=self._clock, offset=self._offset, collisions=self._collisions,
-                     sync_every=self.sync_every, sort_every=self.sort_every, collapse_tol=self.collapse_tol)
+                     sync_every=self.sync_every, collapse_tol=self.collapse_tol)
         return state
 
     @classmethod
@@ -222,7 +229,6 @@ class EDMD:
         self = cls.__new__(cls)
         self.alpha, self.delta = float(state["alpha"]), float(state["delta"])
         self.sync_every, self.collapse_tol = int(state["sync_every"]), float(state["collapse_tol"])
-        self.sort_every = int(state["sort_every"])
         box, ncell = float(state["box"]), int(state["ncell"])
         self._geo = (box, ncell, box / ncell)
         self._st = tuple(np.array(state[name]) for name in kernels.STATE_FIELDS)

@@ -56,7 +56,8 @@ rows, 4 of list links, 4 per cell and 8-16 of calendar heads; with the engine's 
 numbers 120-125 bytes at n = 0.05 and the default cell size (one cell a disk; was 160-170 with
 doubly linked cells, 64-byte int rows and int64 heads).
 State tuple ``st = (f, k, cells, bucket, cal, dt)`` with ``cal = [cur, particles in slots < nb,
-events counted since bucket ``start``, start]``
+events counted since bucket ``start``, start, and the run's event counts: cell crossings, stale
+predictions, overflow refilings, re-timings]``
 and ``dt = [bucket width]``; geometry tuple ``geo = (L, ncell, w)``; kernels take them unpacked.
 """
 
@@ -75,8 +76,9 @@ INF = math.inf
 X, Y, VX, VY, TLOC, TC, TX, TEV = range(8)  # columns of f
 CELL, COUNT, PARTNER, PCOUNT, XDIR, QSLOT, QNEXT, QPREV = range(8)  # columns of k
 K_COLUMNS = 8
-CAL_ENTRIES = 4
-CUR, NLIST, EVENTS, START = range(CAL_ENTRIES)  # entries of cal
+CAL_ENTRIES = 8
+CUR, NLIST, EVENTS, START, CROSSINGS, STALE, REFILED, RETIMES = range(CAL_ENTRIES)  # entries of cal
+EVENT_COUNTS = {"crossings": CROSSINGS, "stale": STALE, "refiled": REFILED, "retimes": RETIMES}
 NOWHERE = -1  # QSLOT of a particle not in the calendar
 BUCKET_EVENTS = 2.0  # mean events per calendar bucket
 STATE_FIELDS = ("f", "k", "cells", "bucket", "cal", "dt")
@@ -90,8 +92,8 @@ def allocate_state(n, ncell):
     k = np.full((n, K_COLUMNS), -1, np.int32)
     k[:, COUNT] = k[:, PCOUNT] = 0
     k[:, QSLOT] = NOWHERE
-    return (f, k, np.full(ncell * ncell + n, -1, np.int32), np.full(nb + 1, -1, np.int32), np.zeros(CAL_ENTRIES, np.int64),
-            np.ones(1))
+    return (f, k, np.full(ncell * ncell + n, -1, np.int32), np.full(nb + 1, -1, np.int32),
+            np.zeros(CAL_ENTRIES, np.int64), np.ones(1))
 
 
 # Every kernel called inside the event loop is a leaf (it calls no other kernel and allocates
@@ -167,6 +169,7 @@ def refile_overflow(f, k, bucket, cal, dt):
         nxt = k[q, QNEXT]
         k[q, QSLOT] = NOWHERE
         schedule(q, f, k, bucket, cal, dt)
+        cal[REFILED] += 1
         q = nxt
 
 
@@ -190,15 +193,15 @@ def refile_all(f, k, bucket, cal, dt):
 def retime(f, k, bucket, cal, dt):
     """At a wrap of the window: if the buckets since ``start`` held fewer than half or more than
     twice ``BUCKET_EVENTS`` events each, set the bucket width from the pending events
-    (:func:`bucket_width`) and file every particle again; otherwise refile only the overflow. Amortised O(1) per event (a window
-    holds ~``nb * BUCKET_EVENTS`` >= 2N events)."""
-    nb = bucket.shape[0] - 1
+    (:func:`bucket_width`) and file every particle again; otherwise refile only the overflow.
+    Amortised O(1) per event (a window holds ~``nb * BUCKET_EVENTS`` >= 2N events)."""
     per_bucket = cal[EVENTS] / max(cal[CUR] - cal[START], 1)
     cal[EVENTS], cal[START] = 0, cal[CUR]
     if 0.5 * BUCKET_EVENTS <= per_bucket <= 2.0 * BUCKET_EVENTS:
         refile_overflow(f, k, bucket, cal, dt)
     else:
         dt[0] = bucket_width(f, cal[CUR] * dt[0])
+        cal[RETIMES] += 1
         refile_all(f, k, bucket, cal, dt)
 
 
@@ -436,6 +439,7 @@ def run_events(f, k, cells, bucket, cal, dt, L, ncell, w, alpha, delta, now, n_c
         now = f[p, TEV]
         cal[EVENTS] += 1
         if f[p, TX] <= f[p, TC]:
+            cal[CROSSINGS] += 1
             advance(p, now, f)
             c = crossed_cell(p, f, k, L, ncell)
             cell_remove(p, cells, k)
@@ -449,6 +453,7 @@ def run_events(f, k, cells, bucket, cal, dt, L, ncell, w, alpha, delta, now, n_c
             continue
         q = np.int64(k[p, PARTNER])
         if k[q, COUNT] != k[p, PCOUNT]:  # stale: the partner has collided since the prediction
+            cal[STALE] += 1
             f[p, TC] = INF
             scan(p, now, f, k, cells, L, ncell, -1, 1, -1, 1)
             schedule(p, f, k, bucket, cal, dt)

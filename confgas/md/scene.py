@@ -52,7 +52,7 @@ KEYS = {
     "flush_every": (Annotated[int, Ge(1)], 256,
                     "samples buffered between writes to disk: a run killed hard loses at most this many "
                     "samples (none on a Python exception); resumable from the last checkpoint either way"),
-    "cell_size": (Annotated[float, Ge(1)], None, "minimal cell side, in [1, L/4] (default 1/sqrt(n) clamped "
+    "cell_size": (Annotated[float, Ge(1)], None, "minimal cell side, in [1, L/4] (default 0.2/n clamped "
                                                  "to that range)"),
     "plots": (list[Literal[tuple(plots.FIGURES)]], [],
               "figures: fig5 (u_x modes), fig6 (density modes), fig7 (first snapshot), fig8 (u_y modes), "

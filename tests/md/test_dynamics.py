@@ -167,16 +167,39 @@ def test_calendar_retimes_a_bad_bucket_width_without_changing_the_sequence(facto
     np.testing.assert_array_equal(np.c_[a.i, a.j], np.c_[b.i, b.j])
     np.testing.assert_array_equal(a.time, b.time)
     assert 0.5 < dt[0] / ref._st[5][0] < 2.0
+    assert sim.event_counts["retimes"] > 0 and ref.event_counts["retimes"] > 0
 
 
-def test_renumbering_in_cell_order_leaves_the_trajectory_bit_for_bit():
-    """Renumbering the disks in cell order (kernels.renumber) only moves rows in memory: a run that
-    renumbers every 7 collisions gives the collisions, positions and velocities of one that never
-    does, bit for bit (cooling and clustering, with syncs in between)."""
-    runs = [EDMD.random(500, 0.08, 1.0, seed=6, alpha=0.7, delta=1e-3, sync_every=4000, sort_every=every)
-            for every in (7, 10**9)]
-    logs = [sim.run(15_000, record_events=True) for sim in runs]
+def test_renumbering_leaves_the_trajectory_bit_for_bit():
+    """Renumbering the disks (kernels.renumber: rows moved, every stored slot number relabelled)
+    only moves memory: after a random renumbering mid-run the collisions, positions and velocities
+    are those of the run left alone, bit for bit (cooling and clustering, syncs in between)."""
+    ref = EDMD.random(500, 0.08, 1.0, seed=6, alpha=0.7, delta=1e-3, sync_every=4000)
+    ref.run(1234)
+    sim = EDMD.from_state(ref.get_state())
+    sim.renumber(np.random.default_rng(0).permutation(sim.N))
+    logs = [s.run(15_000, record_events=True) for s in (ref, sim)]
     for name in ("time", "i", "j", "g_n"):
         np.testing.assert_array_equal(getattr(logs[0], name), getattr(logs[1], name))
-    np.testing.assert_array_equal(runs[0].positions, runs[1].positions)
-    np.testing.assert_array_equal(runs[0].velocities, runs[1].velocities)
+    np.testing.assert_array_equal(ref.positions, sim.positions)
+    np.testing.assert_array_equal(ref.velocities, sim.velocities)
+
+
+def test_cell_crossings_per_collision_follow_the_mean_free_path():
+    """An elastic gas crosses 8 lambda/(pi w) cell walls per collision (each disk crosses 4/(pi w)
+    walls of a square grid of side w per unit path, E|cos| + E|sin| = 4/pi, and a collision ends
+    two free paths) with the Enskog mean free path lambda = 1/(2 sqrt 2 n chi). At n = 0.05
+    Henderson's chi (1.065) is right to < 0.1 %; 2e5 collisions bring ~1e6 crossings, whose count
+    scatters by ~0.3 % (paths between collisions are independent to a few %): 1.5 % tolerance."""
+    from confgas.theory.enskog import CONTACT_VALUES, packing_fraction
+
+    density = 0.05
+    sim = EDMD.random(4000, density, 1.0, seed=8, cell_size=2.5)
+    sim.run(20_000)
+    before = sim.event_counts["crossings"]
+    sim.run(200_000)
+    per_collision = (sim.event_counts["crossings"] - before) / 200_000
+    chi = CONTACT_VALUES["henderson"].chi(packing_fraction(density))
+    mean_free_path = 1 / (2 * np.sqrt(2) * density * chi)
+    w = sim.box / sim._geo[1]
+    assert per_collision == pytest.approx(8 * mean_free_path / (np.pi * w), rel=0.015)
