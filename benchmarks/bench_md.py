@@ -158,6 +158,24 @@ def profile(sizes, rows):
                  " / ".join(f"{min(c):.2f}" for c in cost.values()) + " us/collision (best of 2)"))
 
 
+def dense_rows(exe, tmp, rows, n=2000, collisions=400_000):
+    """Elastic disks at higher density: confgas (default cell 0.2/n, at least 1) beside edmd_peer.c
+    at its best cell size, and the events per collision."""
+    for density in (0.2, 0.5):
+        pos, vel, box = random_state(n, density, 1.0, seed=2)
+        state = Path(tmp) / f"dense{density}.bin"
+        np.concatenate([pos.ravel(), vel.ravel()]).tofile(state)
+        sim = EDMD(pos, vel, box)
+        t = time.process_time()
+        sim.run(collisions)
+        ours = collisions / (time.process_time() - t)
+        counts = {key: v / collisions for key, v in sim.event_counts.items()}
+        peer, cell = max((peer_rate(exe, state, n, box, 1.0, 0.0, collisions, c)[0], c) for c in (1.0, 1.25, 1.5, 2.0))
+        rows.append((f"elastic, N = {n}, n = {density}",
+                     f"confgas {ours:.3g} coll/s ({counts['crossings']:.2f} crossings, {counts['stale']:.2f} stale "
+                     f"per collision), edmd_peer {peer:.3g} (cell {cell}): ratio {ours / peer:.2f}"))
+
+
 def cooling_blocks(pos, vel, box, rows, block=25.0, tau=200.0):
     """The seed's run in blocks of tau: rate and events per collision, beside the elastic run's."""
     n = len(pos)
@@ -235,6 +253,7 @@ def main():
             rates[case, name] = (ours, peer)
         rows.append((f"{case}: N = 2000, n = 0.05, tau 0 -> {tau}",
                      f"confgas {ours:.3g} coll/s (T/T0 at the end {t_ours:.4g}); " + "; ".join(cells)))
+        dense_rows(exes["edmd_peer"], tmp, rows)
     rows.append((f"seed run at cell size {same_cell} (confgas, edmd_peer)",
                  f"T/T0 at the end {t_same:.10g} / {max(best[('seed run', 'edmd_peer', same_cell)])[1]:.10g}"))
     cooling_blocks(pos, vel, box, rows)

@@ -17,7 +17,7 @@ import numpy as np
 from timing import best_of, write_table
 
 from confgas.md import EDMD
-from confgas.md.spectra import Spectra, lattice
+from confgas.md.spectra import SINGLE_EPS, Spectra, lattice
 
 
 def direct(pos, vel, box, m):
@@ -35,15 +35,15 @@ def main():
     ap.add_argument("--N", type=int, default=20000)
     ap.add_argument("--harmonics", type=int, default=14)
     ap.add_argument("--tau", type=float, default=0.25)
-    ap.add_argument("--eps", type=float, nargs="+", default=[1e-9, 1e-6])
+    ap.add_argument("--eps", type=float, nargs="+", default=[1e-9, 1e-6, 1e-5])
     args = ap.parse_args()
     sim = EDMD.random(args.N, 0.05, 1.0, seed=1)
     sim.run(args.N)                                    # warm the kernels, relax the start
     box = sim.box
     m = lattice(box, 2 * math.pi / box * args.harmonics)
-    pos, vel = sim.positions, sim.velocities
+    pos, vel = sim.state()
     ref = direct(pos, vel, box, m)
-    t_direct = best_of(lambda: direct(sim.positions, sim.velocities, box, m))
+    t_direct = best_of(lambda: direct(*sim.state(), box, m))
     step = int(args.tau * args.N / 2)
     t_md = best_of(lambda: sim.run(step))
     lines = [f"N = {args.N}, n = 0.05, K = {len(m)} modes (|m| <= {args.harmonics}), one sample every tau = "
@@ -54,9 +54,9 @@ def main():
     for eps in args.eps:
         spectra = Spectra(box, m, eps=eps)
         err = np.abs(spectra(pos, vel) - ref).max() / args.N
-        t = best_of(lambda: spectra(sim.positions, sim.velocities))   # noqa: B023 - timed right here
-        lines.append(f"| NUFFT, eps = {eps:g} (plan reused) | {t:.4f} | {t / t_direct:.3f} | {t / t_md:.2f} | "
-                     f"{err:.1e} |")
+        t = best_of(lambda: spectra(*sim.state()))   # noqa: B023 - timed right here
+        label = f"NUFFT, eps = {eps:g}{' (single)' if eps >= SINGLE_EPS else ''} (plan reused)"
+        lines.append(f"| {label} | {t:.4f} | {t / t_direct:.3f} | {t / t_md:.2f} | {err:.1e} |")
     write_table("bench_spectra.md", lines)
 
 

@@ -178,7 +178,7 @@ def md_run(outdir, *, alpha, N, density, seed, tau_equil, tau_run, sample_every,
     amps, tau, temp, a2 = np.empty((n, len(ks), 4), complex), np.empty(n), np.empty(n), np.empty(n)
     for i in range(n):
         sim.run(step)
-        pos, vel = sim.positions, sim.velocities
+        pos, vel = sim.state()
         amps[i] = particle_modes(pos, vel, sim.box, ks, length)
         obs = sample(pos, vel, sim.box)
         tau[i], temp[i], a2[i] = sim.tau, obs["temperature"], obs["a2"]

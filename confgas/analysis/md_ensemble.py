@@ -70,7 +70,7 @@ def member_run(outdir, *, alpha, N, density, delta_star0, seed, tau_max, sample_
     for i in range(n):
         if i:
             sim.run(step)
-        pos, vel = sim.positions, sim.velocities
+        pos, vel = sim.state()
         tau[i], temp[i] = sim.tau, 0.5 * np.mean(np.sum(vel * vel, axis=1))
         amps[i] = particle_modes(pos, vel, sim.box, ks, length)
     path = Path(outdir) / "member.h5"

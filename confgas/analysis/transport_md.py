@@ -106,7 +106,7 @@ def equilibrate(alpha, N, density, seed, tau_equil):
     stats = []
     for _ in range(40):
         sim.run(int(tau_equil / 80 * per_tau))
-        s = sample(sim.positions, sim.velocities, sim.box)
+        s = sample(*sim.state(), sim.box)
         stats.append((s["temperature"], s["a2"], s["a3"]))
     return sim, np.array(stats)
 
@@ -131,7 +131,7 @@ def steady_run(alpha, sec, seed):
     # collisions per unit s: sqrt(2 pi)(1 - a2/16) times the Enskog factor chi of the collision rate
     step = max(1, int(s_end * cf.collision_rate(float(stats[:, 1].mean())) * density_factors(sec["density"]).chi
                       * per_tau / sec["samples"]))
-    pos0, vel0 = sim.positions, sim.velocities
+    pos0, vel0 = sim.state()
     records = []
     for sign in (1.0, -1.0):
         vel = vel0.copy()
@@ -145,7 +145,7 @@ def steady_run(alpha, sec, seed):
         for i in range(sec["samples"] + 1):
             if i:
                 run.run(step)
-            p, v = run.positions, run.velocities
+            p, v = run.state()
             t.append(run.time)
             b.append(mode_projections(p, v, ks, v0))
             temp.append(0.5 * np.mean(np.sum(v * v, axis=1)) - np.sum(b[-1] ** 2) * v0**2 / 4)

@@ -106,11 +106,14 @@ class EDMD:
     @property
     def positions(self):
         """Positions at the current time, wrapped into ``[0, box)`` (a copy)."""
-        f = self._st[0]
-        dt = (self._clock - f[:, kernels.TLOC])[:, None]
-        x = np.mod(f[:, kernels.X:kernels.Y + 1] + f[:, kernels.VX:kernels.VY + 1] * dt, self.box)
-        x[x >= self.box] = 0.0
-        return self._in_caller_order(x)
+        return self.state()[0]
+
+    def state(self):
+        """Positions at the current time (wrapped into ``[0, box)``) and velocities, copies in the
+        caller's numbering, from one pass over the disks."""
+        pos, vel = np.empty((self.N, 2)), np.empty((self.N, 2))
+        kernels.current_state(self._st[0], self.box, self._clock, self._ids, pos, vel)
+        return pos, vel
 
     @property
     def nbytes(self):
@@ -127,7 +130,8 @@ class EDMD:
 
     @property
     def velocities(self):
-        return self._in_caller_order(self._st[0][:, kernels.VX:kernels.VY + 1])
+        """Velocities (a copy)."""
+        return self.state()[1]
 
     def observables(self):
         """All observables of the current state in one pass, as the flat vector of
@@ -136,11 +140,6 @@ class EDMD:
         f, out = self._st[0], np.empty(observables.SIZE)
         observables.sample_flat(f[:, kernels.X], f[:, kernels.Y], f[:, kernels.VX], f[:, kernels.VY],
                                 f[:, kernels.TLOC], self._clock, self.box, out)
-        return out
-
-    def _in_caller_order(self, rows):
-        out = np.empty_like(rows)
-        out[self._ids] = rows
         return out
 
     # ---- dynamics ----------------------------------------------------------------------------

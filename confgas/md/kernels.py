@@ -375,6 +375,17 @@ def advance_all(f, L, now):
         f[p, TLOC] = 0.0
 
 
+@njit(cache=True, error_model="numpy")
+def current_state(f, L, now, ids, pos, vel):
+    """Positions at ``now`` wrapped into the box (as :func:`advance_all` wraps them) and velocities,
+    written to rows ``ids[p]`` of ``pos`` and ``vel`` (the caller's numbering); the state is untouched."""
+    for p in range(f.shape[0]):
+        for a in range(2):
+            x = (f[p, X + a] + f[p, VX + a] * (now - f[p, TLOC])) % L
+            pos[ids[p], a] = x if x < L else 0.0
+            vel[ids[p], a] = f[p, VX + a]
+
+
 # ---- events --------------------------------------------------------------------------------------
 @leaf
 def advance(p, now, f):

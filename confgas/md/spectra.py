@@ -8,7 +8,8 @@ For disks at ``r_j`` with velocities ``v_j`` in a periodic box of side L, at the
 All four come from one non-uniform FFT of type 1 (FINUFFT, Barnett, Magland & af Klinteberg, SIAM J. Sci.
 Comput. 41, C479 (2019)): the strengths are spread onto a fine grid and transformed, O(N + K log K) for K
 modes instead of the O(N K) of the direct sum, to the relative accuracy ``eps``.  A :class:`Spectra` keeps
-the transform's plan for one box and set of modes, so a trajectory pays the set-up once.
+the transform's plan for one box and set of modes, so a trajectory pays the set-up once; from a tolerance of
+``SINGLE_EPS`` up it runs in single precision.
 """
 
 import math
@@ -19,6 +20,8 @@ from ..params import check_range
 
 EPS = 1e-9    # FINUFFT's tolerance, relative to sum |c_j| ~ N: an error of 1e-9 N, 1e-7 of a mode's thermal
               # size sqrt(N) at N = 1e4 (1e-12 costs 1.6-2x as much at N = 2e4, benchmarks/bench_spectra.py)
+SINGLE_EPS = 1e-5  # from this tolerance up, the transform runs in single precision: 2x faster at N = 2e4
+                   # (an error of 1e-5 N is still 1e-3 of a mode's thermal size sqrt(N) at N = 1e4)
 
 
 def lattice(box, k_max) -> np.ndarray:
@@ -48,18 +51,20 @@ class Spectra:
         self.half = int(np.abs(self.m).max())
         size = 2 * self.half + 1
         self._index = (self.m[:, 0] + self.half, self.m[:, 1] + self.half)
-        self._plan = finufft.Plan(1, (size, size), n_trans=4, eps=float(check_range("eps", eps, 1e-15, 1e-2)),
-                                  isign=-1, dtype="complex128")
+        eps = float(check_range("eps", eps, 1e-15, 1e-2))
+        self._real = np.float32 if eps >= SINGLE_EPS else np.float64
+        self._plan = finufft.Plan(1, (size, size), n_trans=4, eps=eps, isign=-1,
+                                  dtype="complex64" if self._real is np.float32 else "complex128")
 
     def __call__(self, positions, velocities) -> np.ndarray:
         pos = np.ascontiguousarray(positions, dtype=float)
         vel = np.asarray(velocities, dtype=float)
         scale = 2 * math.pi / self.box
-        self._plan.setpts(np.ascontiguousarray(pos[:, 0] * scale), np.ascontiguousarray(pos[:, 1] * scale))
-        strengths = np.empty((4, len(pos)), dtype=complex)
+        self._plan.setpts(*(np.ascontiguousarray(pos[:, a] * scale, dtype=self._real) for a in range(2)))
+        strengths = np.empty((4, len(pos)), dtype=np.complex64 if self._real is np.float32 else complex)
         strengths[0] = 1.0
         strengths[1] = vel[:, 0]
         strengths[2] = vel[:, 1]
         strengths[3] = 0.5 * np.sum(vel * vel, axis=1)
         grid = self._plan.execute(strengths)           # (4, size, size), modes -half .. half per axis
-        return grid[:, self._index[0], self._index[1]].T
+        return grid[:, self._index[0], self._index[1]].T.astype(complex)

@@ -112,7 +112,7 @@ class H5MDWriter:
         if self._snapshots is None:
             group = self.h5.require_group("particles/all")
             self._snapshots = [Series(group, name, (sim.N, 2)) for name in ("position", "velocity")]
-        for series, value in zip(self._snapshots, (sim.positions, sim.velocities)):
+        for series, value in zip(self._snapshots, sim.state()):
             series.append(sim.collisions, sim.time, value)
 
 

@@ -20,8 +20,12 @@ def test_bad_tables_are_refused():
         em.check({"seeds": 1})
 
 
-def test_elastic_disks_have_the_hard_disk_pressure_and_contact_value(tmp_path):
-    n, seeds = 0.25, 4
+@pytest.mark.parametrize("n", [0.25, 0.5])
+def test_elastic_disks_have_the_hard_disk_pressure_and_contact_value(tmp_path, n):
+    """The pressure and contact value of elastic disks against the hard-disk fluid's, up to the
+    engine's highest density (n = 0.5, phi = 0.39), where Henderson's chi is within 0.16 % of
+    Luding's more accurate form (chi - phi^3/(128 (1 - phi)^4))."""
+    seeds = 4
     vals = []
     for i in range(seeds):
         (tmp_path / f"s{i}").mkdir()

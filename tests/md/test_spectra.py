@@ -33,14 +33,17 @@ def test_lattice_is_the_half_plane_within_k_max():
     assert (np.hypot(*m.T) <= 2.5).all()
 
 
-def test_nufft_matches_the_direct_sum():
+@pytest.mark.parametrize("eps", [1e-12, 1e-5])
+def test_nufft_matches_the_direct_sum(eps):
+    """Double precision (1e-12) and single (1e-5, from SINGLE_EPS up), each within its tolerance."""
     rng = np.random.default_rng(3)
     box, n = 40.0, 3000
     pos, vel = rng.uniform(0, box, (n, 2)), rng.normal(0, 1, (n, 2))
     m = lattice(box, 2 * math.pi / box * 9)
-    got, ref = Spectra(box, m, eps=1e-12)(pos, vel), _direct(pos, vel, box, m)
-    # FINUFFT's tolerance 1e-12 is relative to sum |c_j| (~ N): 1e-12 * 3 N * 10 of margin
-    assert np.abs(got - ref).max() < 1e-12 * 3 * n * 10
+    got, ref = Spectra(box, m, eps=eps)(pos, vel), _direct(pos, vel, box, m)
+    # FINUFFT's tolerance is relative to sum |c_j| (~ N): eps * 3 N * 10 of margin
+    assert np.abs(got - ref).max() < eps * 3 * n * 10
+    assert got.dtype == complex
     assert np.abs(ref).max() > 10   # the sums are not trivially small
 
 
