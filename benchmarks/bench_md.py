@@ -244,6 +244,8 @@ def main():
         # same cell size, same trajectory as edmd_peer.c: the final temperatures agree to the last digit
         same_cell = PEER_CELLS[2]
         t_same = confgas_rate(pos, vel, box, *CASES["seed run"], tau * n // 2, n // 4, same_cell)[1]
+        dense = []
+        dense_rows(exes["edmd_peer"], tmp, dense)
     for case in CASES:
         ours, t_ours = max(best[(case, "confgas")])
         cells = []
@@ -253,10 +255,10 @@ def main():
             rates[case, name] = (ours, peer)
         rows.append((f"{case}: N = 2000, n = 0.05, tau 0 -> {tau}",
                      f"confgas {ours:.3g} coll/s (T/T0 at the end {t_ours:.4g}); " + "; ".join(cells)))
-        dense_rows(exes["edmd_peer"], tmp, rows)
     rows.append((f"seed run at cell size {same_cell} (confgas, edmd_peer)",
                  f"T/T0 at the end {t_same:.10g} / {max(best[('seed run', 'edmd_peer', same_cell)])[1]:.10g}"))
     cooling_blocks(pos, vel, box, rows)
+    rows += dense
 
     costs, peer = cost_vs_n(sizes, rows)
     profile(sizes, rows)

@@ -32,20 +32,21 @@ Scheme (one pending event per particle, O(N) memory):
   tournament tree (this engine's earlier calendar) or the C peer's lazy binary heap are
   O(log N); at N = 2000 the three cost about the same.
 
-Cost against N (elastic, n = 0.05, measured on a 2-core VM with 2 MB of L2 a core): the cost per
-collision grows 2.7-3.2x from N = 1e3 to 1e6, the C peer's 3.4-4.9x (benchmarks/bench_md.py),
-most of it between 1e4 and 1e5, where the state outgrows L2. A collision brings ~5 events (1
-collision, 3.75 cell crossings, 0.23 stale predictions) and ~6 calendar filings, each at a random
-place in the box, so beyond L2 nearly every row, cell head and calendar node an event touches is a
-miss (~80 ns each when they follow one another, ~25 ns when independent). At N = 1e6 against
-1e4, one at a time on random disks: a 3 x 3 scan 0.9-1.2 us against 0.3-0.5, a calendar filing
-0.18 against 0.04, a cell move 0.06-0.08 against 0.02. What only rearranges the memory an event
-touches did not change the cost at N = 1e6 beyond the run-to-run noise of 5-10 %: random instead
-of Morton numbering (and Morton numbering for the C peer), rows aligned to cache lines,
-prefetching the next events' rows, cell heads and first neighbours, cells as contiguous arrays of
-indices or of positions and velocities (one scan timed alone), cell sides 2.2-6 (4.47, the
-default, is the fastest at 1e4 and at 1e6), calendar buckets of 0.1-4 events (0.5 events: ~6 %
-faster at 1e6, ~5 % slower at 1e4).
+Cost against N (elastic, n = 0.05, 2-core VM with 512 kB of L2 a core; benchmarks/bench_md.py,
+docs/md.md#event-loop): the cost per collision grows 3.2-4.5x from N = 1e3 to 1e6, the C peers'
+5.7-6.1x, most of it between 1e4 and 1e5, where the state outgrows L2. A collision brings ~5-6
+events (1 collision, 4.2 cell crossings at the default cell side, 0.2 stale predictions) and ~6
+calendar filings, each at a random place in the box, so beyond L2 nearly every row, cell head and
+calendar node an event touches is a miss. At N = 1e6 against 1e4, one at a time on random disks:
+a 3 x 3 scan 0.7-0.8 us against 0.22, a calendar filing 0.16-0.18 against 0.03, a cell move 0.05
+against 0.01. What only rearranges the memory an event touches did not change the cost at N = 1e6
+beyond the run-to-run noise of 5-10 %: disks renumbered in cell order at every sync, every N
+collisions or at random, rows aligned to cache lines, prefetching the next events' rows, cell heads
+and first neighbours, cells as contiguous arrays of indices or of positions and velocities (one scan
+timed alone), calendar buckets of 0.1-4 events (0.5 events: ~6 % faster at 1e6, ~5 % slower at 1e4).
+Nor, at N = 2000, the cell's two indices kept instead of one (no integer division per event; -2 %),
+the leaves inlined (-7 %) or one joint scan of the union of the colliding pair's 3 x 3 blocks
+(+1-2 %, dropped).
 
 Memory layout: per-particle data are rows of a float array ``f`` (8 columns, 64 bytes) X, Y, VX,
 VY, TLOC, TC, TX, TEV and of an int32 array ``k`` (8 columns, 32 bytes) CELL, COUNT, PARTNER,
