@@ -43,7 +43,9 @@ against 0.01. What only rearranges the memory an event touches did not change th
 beyond the run-to-run noise of 5-10 %: disks renumbered in cell order at every sync, every N
 collisions or at random, rows aligned to cache lines, prefetching the next events' rows, cell heads
 and first neighbours, cells as contiguous arrays of indices or of positions and velocities (one scan
-timed alone), calendar buckets of 0.1-4 events (0.5 events: ~6 % faster at 1e6, ~5 % slower at 1e4).
+timed alone), calendar buckets of 0.1-4 events (0.5 events: ~6 % faster at 1e6, ~5 % slower at 1e4),
+unsorted buckets (filed at the head, the earliest found when the bucket comes up: 5.44 against 5.58
+us/collision at 1e6, means of three alternating runs that scatter by 10 %).
 Nor, at N = 2000, the cell's two indices kept instead of one (no integer division per event; -2 %),
 the leaves inlined (-7 %) or one joint scan of the union of the colliding pair's 3 x 3 blocks
 (+1-2 %, dropped).
