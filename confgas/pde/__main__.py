@@ -16,6 +16,7 @@ confgas.pde.run; a run can be given on the command line alone.
   python -m confgas.pde my.toml --set grid=[64,64] --out runs/a
   python -m confgas.pde --set alpha=0.9 --set delta_star0=1e-3 --set t_end=100 \\
       --set 'modes=[{k=0.2, rho=1e-3, w_perp=1e-4}]'      no scene file: into out/pde/
+  python -m confgas.pde my.toml --out runs/a --restart     continue an interrupted run from its checkpoint
   python -m confgas.pde list                  every packaged scene"""
 
 
@@ -23,6 +24,10 @@ def parse_args(argv=None):
     parser = cli.Parser(prog=PROG, description=DESCRIPTION)
     parser.add_argument("scene", nargs="?", metavar="SCENE", help="scene (packaged name or TOML file), or list")
     cli.add_scene_options(parser)
+    parser.add_argument("--restart", action="store_true",
+                        help="continue the interrupted run in the output folder from its checkpoint, bit for bit "
+                             "(same scene; t_end may change); refused with exit status 2 when that run is "
+                             "finished or has no checkpoint")
     return parser.parse_args(argv)
 
 
@@ -46,7 +51,7 @@ def run(args):
 
     scene = build_scene(args)
     name = cli.scene_name(scene, "pde", Path(args.scene).stem if args.scene else "pde")
-    print(run_scene(scene, cli.output_dir(args.out, name)))
+    print(run_scene(scene, cli.output_dir(args.out, name), restart=args.restart))
 
 
 def main(argv=None) -> int:

@@ -115,11 +115,13 @@ def solver_class():
             adaptive: must be False (the steps are fixed: an error estimate of one noise
                 realisation does not control the statistics).
             tolerance: not used; accepted so that :func:`confgas.pde.run.run` can pass it.
+            rng_state: the noise generator's ``bit_generator.state`` to continue from (a checkpoint's);
+                the generator sits in ``info["rng"]``.
         """
 
         name = SOLVER_NAME
 
-        def __init__(self, pde, *, backend="numpy", adaptive=False, tolerance=None):
+        def __init__(self, pde, *, backend="numpy", adaptive=False, tolerance=None, rng_state=None):
             if not hasattr(pde, "rate_hat"):
                 raise ValueError(f'solver "{SOLVER_NAME}" solves confgas.pde.ConfinedGasPDE only, '
                                  f"not {type(pde).__name__}")
@@ -127,9 +129,14 @@ def solver_class():
                 raise ValueError('solver "fluctuating" takes fixed steps: adaptive must be false '
                                  "(dt: the step, default CFL 0.5 of the sound at the grid scale)")
             super().__init__(pde, backend="numpy")
+            self.rng_state = rng_state
 
         def make_stepper(self, state, dt=None):
             self._stepper = Stepper(self.pde, state.grid)
+            if self._stepper.noise is not None:
+                if self.rng_state is not None:
+                    self._stepper.rng.bit_generator.state = self.rng_state
+                self.info["rng"] = self._stepper.rng
             dt = self._stepper.default_dt(state.data) if dt is None else dt
             return super().make_stepper(state, dt=dt)
 

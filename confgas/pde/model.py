@@ -23,6 +23,7 @@ steppers reject the step.
 """
 
 import math
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -76,12 +77,15 @@ class ConfinedGasPDE(PDEBase):
         fluctuations: a :class:`~confgas.pde.noise.Noise`: the stochastic fluxes of fluctuating
             hydrodynamics (docs/fluctuations.md), in the schemes with ``fluctuating`` (spectral: solver
             ``"fluctuating"``; weno: ``"ssp-rk3-rkl2"``); None (default): the deterministic equations.
+        fft_threads: threads of the Fourier transforms, an integer >= 1; None: the environment's
+            ``CONFGAS_FFT_THREADS`` when the model is made (:func:`confgas.pde.schemes.fft_threads`), default 1.
     """
 
     explicit_time_dependence = True
 
-    def __init__(self, alpha, delta_star0, *, scheme="spectral", table=None, fluctuations=None):
+    def __init__(self, alpha, delta_star0, *, scheme="spectral", table=None, fluctuations=None, fft_threads=None):
         super().__init__()
+        self.fft_threads = schemes.fft_threads(fft_threads)
         if fluctuations is not None and not isinstance(fluctuations, noise.Noise):
             raise ValueError(f"fluctuations = {fluctuations!r} must be a confgas.pde.noise.Noise or None")
         if fluctuations is not None and not schemes.get(scheme).fluctuating:
@@ -108,9 +112,7 @@ class ConfinedGasPDE(PDEBase):
         self.transport = transport.LocalTransport(self.table)
         self.d_max = float(self.kernel_data[0][lookup.D_MAX])   # largest tabulated Delta*
         self.reference = Reference(self.table, self.delta_star0)
-        self.last_rhs_failure = None
-        self.last_accepted = None   # (s, min T~) of the last state that passed check()
-        self._discretisations = {}
+        self._per_thread = threading.local()   # what a solve changes (see _local): one solve per thread at once
 
     # ---------------------------------------------------------------- reference state
     def delta_h(self, s: float) -> float:
@@ -133,9 +135,37 @@ class ConfinedGasPDE(PDEBase):
     def discretisation(self, grid) -> schemes.Discretisation:
         """The scheme's :class:`~confgas.pde.schemes.Discretisation` on ``grid`` (one per grid)."""
         key = (tuple(grid.shape), tuple(grid.discretization))
-        if key not in self._discretisations:
-            self._discretisations[key] = self.scheme_class(grid, self.transport)
-        return self._discretisations[key]
+        cache = self._local().discretisations
+        if key not in cache:
+            cache[key] = self.scheme_class(grid, self.transport, workers=self.fft_threads)
+        return cache[key]
+
+    def _local(self):
+        """This thread's solve state: its discretisations (they hold work arrays), the right-hand side of
+        py-pde's entry point, and the diagnostics of the solve (``last_rhs_failure``: the first unphysical
+        stage since the last accepted step; ``last_accepted``: (s, min T~) of the last state that passed
+        :meth:`check`). Per thread, so that one model can be solved in several threads at once."""
+        local = self._per_thread
+        if not hasattr(local, "discretisations"):
+            local.discretisations, local.rhs, local.rhs_grid = {}, None, None
+            local.last_rhs_failure = local.last_accepted = None
+        return local
+
+    @property
+    def last_rhs_failure(self):
+        return self._local().last_rhs_failure
+
+    @last_rhs_failure.setter
+    def last_rhs_failure(self, value):
+        self._local().last_rhs_failure = value
+
+    @property
+    def last_accepted(self):
+        return self._local().last_accepted
+
+    @last_accepted.setter
+    def last_accepted(self, value):
+        self._local().last_accepted = value
 
     def symbols(self, grid):
         """(gx, gy, lap, pc): Fourier symbols of the linearised discretisation (rfft2 layout);
@@ -199,10 +229,11 @@ class ConfinedGasPDE(PDEBase):
 
     def evolution_rate(self, state, t: float = 0):
         """du/ds as a field (py-pde's numpy backend entry point)."""
-        if getattr(self, "_rhs_grid", None) is not state.grid:
-            self._rhs, self._rhs_grid = self.make_rhs(state.grid), state.grid
+        local = self._local()
+        if local.rhs_grid is not state.grid:
+            local.rhs, local.rhs_grid = self.make_rhs(state.grid), state.grid
         rate = state.copy()
-        rate.data = self._rhs(state.data, t)
+        rate.data = local.rhs(state.data, t)
         return rate
 
     # ---------------------------------------------------------------- guards
@@ -325,6 +356,6 @@ class ConfinedGasPDE(PDEBase):
         self.reference.extend(float(t_end) + 1.0)
         self.last_rhs_failure = None
         self.last_accepted = None
-        self._rhs_grid = None
+        self._local().rhs_grid = None
         return super().solve(state, t_range, dt, tracker, backend=backend, solver=solver,
                              ret_info=ret_info, **kwargs)

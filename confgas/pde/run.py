@@ -7,6 +7,7 @@ with their types, ranges and defaults in docs/scenes.md.  Lengths in l = 1/(n_H 
 
 import copy
 import dataclasses
+import json
 import logging
 import math
 from pathlib import Path
@@ -24,7 +25,7 @@ from ..theory import D_FAR, TransportTable
 from ..theory.enskog import PHI_MAX
 from ..theory.linear import MODE_FIELDS
 from ..theory.table import SONINE_MAX
-from . import initial, solvers
+from . import checkpoint, initial, solvers
 from .model import ConfinedGasPDE, make_grid
 from .noise import CLOSE_PACKING, Noise
 from .storage import UNITS, H5Tracker, snapshots_path
@@ -90,10 +91,16 @@ SCENE_KEYS = {
 @locks_folder("path", parent=True)
 def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8, adaptive=True,
         dt=None, imex_scheme=None, track=None, sample_interval=1.0, snapshot_every=0, progress=True,
-        parameters=None, trackers_extra=()):
+        parameters=None, trackers_extra=(), restart=False):
     """Evolve ``state`` to ``t_end`` and write ``path`` (see :mod:`confgas.pde.storage`).
 
     ``trackers_extra`` are further py-pde trackers, e.g. ``pde.MemoryStorage().tracker(1.0)``.
+    Every sample also replaces the checkpoint ``<path>_checkpoint.h5`` (:mod:`.checkpoint`); with
+    ``restart=True`` an interrupted run (``path.part`` and its checkpoint) continues from it (``state`` then
+    only gives the grid), with the same ``t_end`` to the files of an uninterrupted run bit for bit; the
+    ``parameters`` must be those of the checkpoint except ``t_end``. A finished run, or none, is refused
+    (ValueError).  Ctrl-C (which py-pde returns from) leaves ``path.part`` with status ``interrupted``
+    and raises KeyboardInterrupt.
 
     Returns ``(path, final_state, info)``.  On an unphysical state the
     :class:`~confgas.errors.UnphysicalStateError` propagates and ``path.part`` keeps every sample
@@ -110,24 +117,42 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8,
     if solver == "imex" and imex_scheme is not None:
         kwargs["tableau"] = imex_scheme
     path = Path(path)
-    with open_run_file(path) as h5:
-        write_parameters(h5, parameters or {})
+    parameters = parameters or {}
+    settings = json.loads(json.dumps(parameters, default=str))   # as the checkpoint stores them
+    ckpt_path = checkpoint.checkpoint_path(path)
+    ckpt = _restart_point(path, ckpt_path, settings, t_end, state) if restart else None
+    interrupts = (sample_interval if ckpt is None
+                  else checkpoint.ResumedInterrupts(sample_interval, ckpt.t_next))
+    with open_run_file(path, resume=restart) as h5:
         group = h5.require_group("pde")
-        group.attrs.update(units=UNITS, scheme=pde.scheme, solver=solver, alpha=pde.alpha,
-                           delta_star0=pde.delta_star0, density=pde.table.density, sonine=pde.table.sonine,
-                           box=[b[1] - b[0] for b in grid.axes_bounds],
-                           shape=list(grid.shape), tolerance=kwargs["tolerance"], adaptive=adaptive,
-                           status="running")
-        if pde.fluctuations is not None:
-            group.attrs.update({f"noise_{k}": v for k, v in dataclasses.asdict(pde.fluctuations).items()
-                                if v is not None})
-        writer = H5Tracker(group, pde, grid, track, interrupts=sample_interval, snapshots=snapshot_every,
-                           snapshot_path=snapshots_path(path))
-        tracker_list = [writer, *trackers_extra]
+        if ckpt is None:
+            write_parameters(h5, parameters)
+            group.attrs.update(units=UNITS, scheme=pde.scheme, solver=solver, alpha=pde.alpha,
+                               delta_star0=pde.delta_star0, density=pde.table.density, sonine=pde.table.sonine,
+                               box=[b[1] - b[0] for b in grid.axes_bounds],
+                               shape=list(grid.shape), tolerance=kwargs["tolerance"], adaptive=adaptive)
+            if pde.fluctuations is not None:
+                group.attrs.update({f"noise_{k}": v for k, v in dataclasses.asdict(pde.fluctuations).items()
+                                    if v is not None})
+        group.attrs["status"] = "running"
+        writer = H5Tracker(group, pde, grid, track, interrupts=interrupts, snapshots=snapshot_every,
+                           snapshot_path=snapshots_path(path),
+                           resume=None if ckpt is None else (ckpt.samples, ckpt.snapshots))
+        saver = checkpoint.CheckpointTracker(ckpt_path, writer, settings, interrupts,
+                                             steps_before=0 if ckpt is None else ckpt.steps)
+        tracker_list = [writer, saver, *trackers_extra]
         if progress:
-            tracker_list.append(trackers.ProgressTracker(interrupts=sample_interval))
+            tracker_list.append(trackers.ProgressTracker(interrupts=interrupts))
+        if ckpt is None:
+            start, t_range = pde.project(state), t_end
+        else:
+            start, t_range = state.copy(), (ckpt.t, t_end)
+            start.data[...] = ckpt.data
+            dt = ckpt.dt if adaptive and ckpt.dt is not None else dt
+            if ckpt.rng is not None:
+                kwargs["rng_state"] = ckpt.rng
         try:
-            final, info = pde.solve(pde.project(state), t_end, dt=dt, tracker=tracker_list, solver=solver,
+            final, info = pde.solve(start, t_range, dt=dt, tracker=tracker_list, solver=solver,
                                     ret_info=True, **kwargs)
         except (UnphysicalStateError, RuntimeError) as err:
             error = err if isinstance(err, UnphysicalStateError) else _as_unphysical(pde, err)
@@ -136,12 +161,44 @@ def run(pde: ConfinedGasPDE, state, t_end, path, *, solver=None, tolerance=1e-8,
             if error is err:
                 raise
             raise error from err
-        group.attrs.update(status="complete", steps=int(info["solver"]["steps"]),
+        if not info["controller"].get("successful", True):   # py-pde returns on Ctrl-C: keep the .part file
+            group.attrs.update(status="interrupted", error=str(info["controller"].get("stop_reason")))
+            h5.flush()
+            raise KeyboardInterrupt(f"{path}: {info['controller'].get('stop_reason')}; --restart continues it")
+        group.attrs.update(status="complete", steps=saver.steps_before + int(info["solver"]["steps"]),
                            compile_time=float(info["controller"]["profiler"]["compilation"]),
                            solver_time=float(info["controller"]["profiler"]["solver"]),
                            **{k: int(v) for k, v in info["solver"].items() if k in ("noise_limited", "noise_faces")})
         writer.finish()
+    ckpt_path.unlink(missing_ok=True)
     return path, final, info
+
+
+def _restart_point(path, ckpt_path, parameters, t_end, state):
+    """The checkpoint to continue ``path`` from; ValueError if there is no interrupted run, if it is
+    finished, or if its parameters (other than ``t_end``) differ from these."""
+    part = path.with_name(path.name + ".part")
+    if path.exists() and not part.exists():
+        raise ValueError(f"restart: {path} is a finished run, there is nothing to continue (a finished run is not "
+                         "extended); run without restart to run it again")
+    if not (part.exists() and ckpt_path.exists()):
+        raise ValueError(f"restart: no interrupted run with a checkpoint at {path} ({part.name} and "
+                         f"{ckpt_path.name}); run without restart to start it")
+    ckpt = checkpoint.read(ckpt_path)
+
+    def without_t_end(p):
+        table = dict(p.get("pde", p))
+        table.pop("t_end", None)
+        return {**p, "pde": table} if "pde" in p else table
+
+    if without_t_end(ckpt.parameters) != without_t_end(parameters):
+        raise ValueError(f"restart: the parameters differ from those of {ckpt_path} (only t_end may change): "
+                         f"checkpoint {ckpt.parameters}, now {parameters}")
+    if t_end < ckpt.t:
+        raise ValueError(f"restart: t_end = {t_end} is below the checkpoint's t = {ckpt.t}")
+    if ckpt.data.shape != state.data.shape:
+        raise ValueError(f"restart: the checkpoint's state has shape {ckpt.data.shape}, the grid {state.data.shape}")
+    return ckpt
 
 
 def _as_unphysical(pde, err):
@@ -183,9 +240,10 @@ def scene_config(scene: dict) -> dict:
 
 
 @locks_folder("outdir")
-def run_scene(scene: dict, outdir) -> Path:
+def run_scene(scene: dict, outdir, *, restart=False) -> Path:
     """Run the PDE part of a parsed scene (keys: module docstring); write ``outdir/pde.h5`` and
-    ``outdir/pde_modes.png``; return the HDF5 path."""
+    ``outdir/pde_modes.png``; return the HDF5 path. ``restart``: continue the interrupted run in
+    ``outdir`` from its checkpoint (:func:`run`)."""
     cfg = scene_config(scene)
     for key, (_, default, _) in SCENE_KEYS.items():
         if default is not ... and default is not None and key not in cfg:
@@ -219,7 +277,8 @@ def run_scene(scene: dict, outdir) -> Path:
     path, _, _ = run(pde, state, cfg["t_end"], outdir / "pde.h5", solver=cfg.get("solver"),
                      tolerance=cfg["tolerance"], adaptive=cfg["adaptive"], dt=cfg.get("dt"),
                      imex_scheme=cfg.get("imex_scheme"), track=track, sample_interval=cfg["sample_interval"],
-                     snapshot_every=cfg["snapshot_every"], progress=cfg["progress"], parameters={"pde": cfg})
+                     snapshot_every=cfg["snapshot_every"], progress=cfg["progress"], parameters={"pde": cfg},
+                     restart=restart)
     from .plots import plot_modes
     plot_modes(path, outdir / "pde_modes.png")
     logging.getLogger(__name__).info("PDE run written to %s", path)

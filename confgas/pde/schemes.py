@@ -19,18 +19,19 @@ import scipy.fft as sfft
 from . import equations as eq
 
 
-def _fft_threads():
-    """Threads of scipy.fft: ``CONFGAS_FFT_THREADS``, default 1.  One thread because sweeps run one
-    process per core and a second FFT thread then only waits for a busy core: at 128^2 on the
-    2-core machine at load ~2.4, 2 threads made the IMEX stepping 2.2x slower in wall time and
-    1.2x in CPU time (a batched rfft2 of 6 fields: 0.10 against 0.06 ms of CPU a field)."""
-    raw = os.environ.get("CONFGAS_FFT_THREADS", "1")
+def fft_threads(value=None) -> int:
+    """Threads of scipy.fft: ``value``, or if None the environment's ``CONFGAS_FFT_THREADS`` (read now, not
+    at import), default 1.  One thread because sweeps run one process per core and a second FFT thread
+    then only waits for a busy core: at 128^2 on the 2-core machine at load ~2.4, 2 threads made the IMEX
+    stepping 2.2x slower in wall time and 1.2x in CPU time (a batched rfft2 of 6 fields: 0.10 against
+    0.06 ms of CPU a field)."""
+    name, raw = ("fft_threads", str(value)) if value is not None else (
+        "CONFGAS_FFT_THREADS", os.environ.get("CONFGAS_FFT_THREADS", "1"))
     if not raw.isdigit() or int(raw) < 1:
-        raise ValueError(f"CONFGAS_FFT_THREADS = {raw!r} must be an integer >= 1")
+        raise ValueError(f"{name} = {raw!r} must be an integer >= 1")
     return int(raw)
 
 
-WORKERS = _fft_threads()        # threads of scipy.fft
 PER_FIELD_MIN = 128 * 128       # inverse transforms field by field from this many cells (Discretisation.ifft)
 SCHEMES = {}                    # name -> Discretisation subclass
 
@@ -60,7 +61,7 @@ class Discretisation:
     Args:
         grid: the periodic :class:`pde.CartesianGrid`.
         transport: the table's :class:`~confgas.pde.transport.LocalTransport`.
-        workers: threads of the Fourier transforms (default :data:`WORKERS`).
+        workers: threads of the Fourier transforms (default: :func:`fft_threads`).
     """
 
     name = ""
@@ -70,11 +71,11 @@ class Discretisation:
                            # a ``stochastic_step`` of the state: weno)
     dense = False          # takes an Enskog table (finite density); else dilute only
 
-    def __init__(self, grid, transport, workers=WORKERS):
+    def __init__(self, grid, transport, workers=None):
         self.grid = grid
         self.transport = transport
         self.shape = nx, ny = tuple(grid.shape)
-        self.workers = int(workers)
+        self.workers = fft_threads(workers)
         self.e0 = 0.5 * nx * ny            # spectrum of E_H = 1/2 at k = 0
         self.mask = np.ones((nx, ny // 2 + 1))
 

@@ -20,7 +20,7 @@ from numba import njit
 
 from . import equations as eq
 from . import noise
-from .schemes import WORKERS, Discretisation, register
+from .schemes import Discretisation, register
 
 
 def wavenumbers(grid):
@@ -116,7 +116,7 @@ class Spectral(Discretisation):
     fluctuating = True
     dense = True
 
-    def __init__(self, grid, transport, workers=WORKERS):
+    def __init__(self, grid, transport, workers=None):
         super().__init__(grid, transport, workers)
         nx, ny = self.shape
         self._gx, self._gy, self._lap = symbols(grid)

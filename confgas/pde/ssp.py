@@ -110,13 +110,15 @@ class _SSPSolver:
         cfl: fraction of the bound, in (0, 1].
         tolerance: not used (the step follows from stability and positivity, not an error
             estimate); accepted so that :func:`confgas.pde.run.run` can pass it.
+        rng_state: with noise, the ``bit_generator.state`` to continue from (a checkpoint's); the
+            generator sits in ``info["rng"]``.
     """
 
     split = False
     dt_min = 1e-10
     h_splits = 10     # with noise: H of a step in at most 2^10 substeps before the step is given up
 
-    def __init__(self, pde, *, backend="numpy", adaptive=True, cfl=0.9, tolerance=None):
+    def __init__(self, pde, *, backend="numpy", adaptive=True, cfl=0.9, tolerance=None, rng_state=None):
         disc_class = getattr(pde, "scheme_class", None)
         if disc_class is None or not hasattr(disc_class, "positive_euler_step"):
             raise ValueError(f'solver "{self.name}" needs a confgas.pde.ConfinedGasPDE with '
@@ -128,7 +130,7 @@ class _SSPSolver:
             raise ValueError(f'solver "{self.name}" has no noise: use solver "ssp-rk3-rkl2" for the weno scheme '
                              "with fluctuations")
         super().__init__(pde, backend="numpy")
-        self.adaptive, self.cfl = bool(adaptive), float(cfl)
+        self.adaptive, self.cfl, self.rng_state = bool(adaptive), float(cfl), rng_state
 
     def make_stepper(self, state, dt=None):
         # adaptive steps need no initial dt (py-pde warns if none is given)
@@ -144,7 +146,8 @@ class _SSPSolver:
             self.info["rkl_stages"] = OnlineStatistics()
             self.info["p_fallbacks"] = 0
         stepper = Stepper(self.pde, state.grid, self.info, split=self.split, cfl=self.cfl if self.adaptive else None,
-                          dt_fixed=None if self.adaptive else float(self.info["dt"]), h_splits=self.h_splits)
+                          dt_fixed=None if self.adaptive else float(self.info["dt"]), h_splits=self.h_splits,
+                          rng_state=self.rng_state)
         return functools.partial(stepper.advance, dt_min=self.dt_min)
 
 
@@ -166,7 +169,7 @@ class Stepper:
     steps of that fraction of the time-step condition's bound, None: the fixed steps ``dt_fixed``;
     ``h_splits``: with noise, H of a step in at most 2^h_splits substeps."""
 
-    def __init__(self, pde, grid, info, *, split, cfl, dt_fixed, h_splits):
+    def __init__(self, pde, grid, info, *, split, cfl, dt_fixed, h_splits, rng_state=None):
         self.pde, self.grid, self.info = pde, grid, info
         self.split, self.cfl, self.dt_fixed, self.h_splits = split, cfl, dt_fixed, h_splits
         self.disc = pde.discretisation(grid)
@@ -178,7 +181,9 @@ class Stepper:
             band, stiffness = self.disc.noise_band(self.noise)
             self.noise.check_grid(grid, band)
             self.noise_number = NOISE_DIFFUSION_NUMBER / stiffness if stiffness > 0 else math.inf   # its stiffest mode
-            self.rng = np.random.default_rng(self.noise.seed)
+            self.rng = info["rng"] = np.random.default_rng(self.noise.seed)
+            if rng_state is not None:
+                self.rng.bit_generator.state = rng_state
             self.normals = (N_FACE_NORMALS, *grid.shape)
             info.setdefault("noise_limited", 0)
             info.setdefault("noise_faces", 0)

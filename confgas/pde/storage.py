@@ -24,6 +24,7 @@ import json
 import os
 from pathlib import Path
 
+import h5py
 import numpy as np
 from pde import FieldCollection, FileStorage, ScalarField, VectorField
 from pde.trackers.base import TrackerBase
@@ -76,13 +77,23 @@ class H5Tracker(TrackerBase):
         snapshot_path: the final name of the snapshot file (required if ``snapshots``).
     """
 
-    def __init__(self, group, pde, grid, wavevectors, interrupts=1.0, snapshots=0, snapshot_path=None):
+    def __init__(self, group, pde, grid, wavevectors, interrupts=1.0, snapshots=0, snapshot_path=None,
+                 resume=None):
         super().__init__(interrupts=interrupts)
         self.pde, self.grid = pde, grid
         self.wavevectors = [check_wavevector(grid, k) for k in wavevectors]
         self.snapshots = int(snapshots)
+        self.snapshot_path = Path(snapshot_path) if snapshot_path is not None else None
+        if self.snapshots and self.snapshot_path is None:
+            raise ValueError("H5Tracker: snapshots > 0 needs snapshot_path")
+        if resume is None:
+            self._start(group)
+        else:
+            self._resume(group, *resume)
+
+    def _start(self, group):
         group["wavevectors"] = np.array(self.wavevectors).reshape(-1, 2)
-        x, y = np.moveaxis(grid.cell_coords, -1, 0)
+        x, y = np.moveaxis(self.grid.cell_coords, -1, 0)
         group["x"], group["y"] = x[:, 0], y[0]
         self.modes = Series(group, "modes", (len(self.wavevectors), 4), dtype=complex)
         self.modes.value.attrs["fields"] = ",".join(MODE_FIELDS)
@@ -90,9 +101,6 @@ class H5Tracker(TrackerBase):
         self.reference.value.attrs["fields"] = "delta_star_H,T_H/T_H(0)"
         self.totals = Series(group, "totals", (4,))
         self.totals.value.attrs["fields"] = "N,M_x,M_y,E"
-        self.snapshot_path = Path(snapshot_path) if snapshot_path is not None else None
-        if self.snapshots and self.snapshot_path is None:
-            raise ValueError("H5Tracker: snapshots > 0 needs snapshot_path")
         group.attrs["snapshots"] = self.snapshot_path.name if self.snapshots else ""
         self.storage = None
         if self.snapshots:
@@ -102,11 +110,31 @@ class H5Tracker(TrackerBase):
                     "pde": {k: attr_value(v) for k, v in group.attrs.items() if k not in ("status", "snapshots")},
                     "parameters": {k: attr_value(v) for k, v in parameters.items()}}
             # closed after every append, so an interrupted run keeps every snapshot taken
-            self.storage = FileStorage(self.snapshot_path.with_name(self.snapshot_path.name + ".part"), info=info,
-                                       keep_opened=False)
-        self.count = 0
+            self.storage = FileStorage(self._part(), info=info, keep_opened=False)
+        self.count = self.snapshot_count = 0
+        self._writing = self._skip = False
+
+    def _resume(self, group, samples, snapshots):
+        """Go on with the series of an interrupted run, cut back to its checkpoint's ``samples`` and
+        ``snapshots`` (a kill between a sample and its checkpoint leaves one more on disk)."""
+        self.modes, self.reference, self.totals = (Series.reopen(group, name, samples)
+                                                   for name in ("modes", "reference", "totals"))
+        self.storage = None
+        if self.snapshots:
+            with h5py.File(self._part(), "a") as h5:
+                for name in ("times", "data"):
+                    h5[name].resize(snapshots, axis=0)
+            self.storage = FileStorage(self._part(), write_mode="append", keep_opened=False)
+        self.count, self.snapshot_count = samples, snapshots
+        self._writing, self._skip = False, True
+
+    def _part(self):
+        return self.snapshot_path.with_name(self.snapshot_path.name + ".part")
 
     def handle(self, field, t):
+        if self._skip:   # a resumed run's first interrupt, at its checkpoint: that sample is on disk
+            self._skip = False
+            return
         u = field.data
         d_h = self.pde.delta_h(t)
         self.modes.append(self.count, t, mode_amplitudes(u, self.grid, self.wavevectors))
@@ -114,9 +142,11 @@ class H5Tracker(TrackerBase):
         self.totals.append(self.count, t, u.sum(axis=(1, 2)) * float(np.prod(self.grid.discretization)))
         if self.storage is not None and self.count % self.snapshots == 0:
             fields = snapshot_fields(self.grid, u)
-            if self.count == 0:
+            if not self._writing:   # the first snapshot of this process (py-pde then opens the file)
                 self.storage.start_writing(fields)
+                self._writing = True
             self.storage.append(fields, t)
+            self.snapshot_count += 1
         self.count += 1
 
     def finish(self):

@@ -101,7 +101,7 @@ def test_cli_reports_a_runtime_error_in_one_line(tmp_path, monkeypatch, capsys):
     import confgas.pde.__main__ as cli
     import confgas.pde.run
 
-    def fail(scene, outdir):
+    def fail(scene, outdir, restart=False):
         raise RuntimeError("the step size control\ngave up")
 
     monkeypatch.setattr(confgas.pde.run, "run_scene", fail)

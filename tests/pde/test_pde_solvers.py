@@ -41,3 +41,33 @@ def test_py_pde_registry_names_are_aliases_and_the_model_checks_them():
     noisy = ConfinedGasPDE(0.8, 0.05, fluctuations=Noise(0.05, seed=1))
     with pytest.raises(ValueError, match='use solver "fluctuating"'):
         noisy.solve(state, 0.1, tracker=None, solver="imex")
+
+
+@pytest.mark.parametrize("scheme, solver", [("spectral", "imex"), ("weno", "ssp-rk3-rkl2")])
+def test_one_model_solved_in_two_threads_at_once_as_one_after_the_other(scheme, solver):
+    """A model keeps what a solve changes (its discretisations' work arrays, the right-hand side, the
+    failure diagnostics) per thread: two threads solving one ConfinedGasPDE at once, from two states,
+    give what two solves one after the other give, bit for bit."""
+    import threading
+
+    import numpy as np
+
+    pde = ConfinedGasPDE(0.8, 0.02, scheme=scheme)
+    grid = make_grid([20.0, 20.0], [16, 16])
+    k = 2 * math.pi / 20.0
+    states = [initial.from_primitives(grid, *initial.modes_fields(grid, [dict(k=[k, 0.0], rho=a),
+                                                                         dict(k=[0.0, k], w_perp=0.05)]))
+              for a in (0.1, 0.2)]
+
+    def solve(state):
+        return pde.solve(pde.project(state), 3.0, tracker=None, solver=solver).data
+
+    alone = [solve(s) for s in states]
+    together = [None, None]
+    threads = [threading.Thread(target=lambda i=i: together.__setitem__(i, solve(states[i]))) for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for a, b in zip(alone, together, strict=True):
+        np.testing.assert_array_equal(a, b)

@@ -2,9 +2,6 @@
 beyond the 2/3 band) equal scipy's batched irfft2; their thread count comes from
 CONFGAS_FFT_THREADS."""
 
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -29,13 +26,25 @@ def test_inverse_transform_equals_irfft2(n):
 
 
 @pytest.mark.parametrize("value, ok", [("2", True), ("0", False), ("two", False)])
-def test_fft_threads_from_the_environment(value, ok):
-    """A fresh interpreter takes CONFGAS_FFT_THREADS as the transforms' thread count, and refuses
-    a value that is not an integer >= 1 with a message naming the variable and the range."""
-    code = "from confgas.pde import schemes; print(schemes.WORKERS)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         env={**os.environ, "CONFGAS_FFT_THREADS": value})
+def test_fft_threads_from_the_environment_when_the_model_is_made(value, ok, monkeypatch):
+    """CONFGAS_FFT_THREADS is read when a model is made (not at import), as the transforms' thread count;
+    a value that is not an integer >= 1 is refused with a message naming the variable and the range."""
+    from confgas.pde import ConfinedGasPDE, make_grid
+
+    monkeypatch.setenv("CONFGAS_FFT_THREADS", value)
     if ok:
-        assert out.stdout.strip() == value
+        pde = ConfinedGasPDE(0.9, 1e-3)
+        assert pde.fft_threads == 2 and pde.discretisation(make_grid([10.0, 10.0], [8, 8])).workers == 2
     else:
-        assert out.returncode != 0 and "CONFGAS_FFT_THREADS" in out.stderr and ">= 1" in out.stderr
+        with pytest.raises(ValueError, match=r"CONFGAS_FFT_THREADS = .* must be an integer >= 1"):
+            ConfinedGasPDE(0.9, 1e-3)
+
+
+def test_fft_threads_given_to_the_model_win_over_the_environment(monkeypatch):
+    from confgas.pde import ConfinedGasPDE, make_grid
+
+    monkeypatch.setenv("CONFGAS_FFT_THREADS", "2")
+    pde = ConfinedGasPDE(0.9, 1e-3, fft_threads=1)
+    assert pde.discretisation(make_grid([10.0, 10.0], [8, 8])).workers == 1
+    with pytest.raises(ValueError, match=r"fft_threads = '0' must be an integer >= 1"):
+        ConfinedGasPDE(0.9, 1e-3, fft_threads=0)
