@@ -58,7 +58,7 @@ def read(path) -> Checkpoint:
     with h5py.File(path, "r") as h5:
         a = h5.attrs
         dt = float(a["dt"])
-        return Checkpoint(np.array(h5["data"]), float(a["t"]), float(a["t_next"]), None if np.isnan(dt) else dt,
+        return Checkpoint(h5["data"][()], float(a["t"]), float(a["t_next"]), None if np.isnan(dt) else dt,
                           int(a["samples"]), int(a["snapshots"]), int(a["steps"]), json.loads(a["rng"]),
                           json.loads(a["parameters"]))
 
