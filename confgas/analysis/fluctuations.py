@@ -145,11 +145,12 @@ def _fh_solver(fh):
 
 
 def _noise_band(grid, fh):
-    """The noisy modes on ``grid`` of the ``fh`` table's scheme (:meth:`Noise.band`; the spectral scheme's
-    within its dealiased band, the weno scheme's among all)."""
-    from ..pde.spectral import dealias_mask, symbols
+    """The noisy modes on ``grid`` of the ``fh`` table's scheme (:meth:`Noise.band` among the modes the scheme
+    evolves, :meth:`Discretisation.mode_mask <confgas.pde.schemes.Discretisation.mode_mask>`)."""
+    from ..pde import schemes
+    from ..pde.spectral import symbols
 
-    mask = dealias_mask(grid) if fh["scheme"] == "spectral" else np.ones(symbols(grid)[2].shape)
+    mask = schemes.get(fh["scheme"]).mode_mask(grid)
     return noise(0.5, fh).band(mask, symbols(grid)[2].real)   # the band: density aside
 
 

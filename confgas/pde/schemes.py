@@ -77,7 +77,14 @@ class Discretisation:
         self.shape = nx, ny = tuple(grid.shape)
         self.workers = fft_threads(workers)
         self.e0 = 0.5 * nx * ny            # spectrum of E_H = 1/2 at k = 0
-        self.mask = np.ones((nx, ny // 2 + 1))
+        self.mask = self.mode_mask(grid)
+
+    @staticmethod
+    def mode_mask(grid):
+        """The modes (rfft2 layout) the scheme evolves on ``grid``: all of them (a band-limited scheme,
+        fewer); read without building the scheme, e.g. for the band of its noise."""
+        nx, ny = tuple(grid.shape)
+        return np.ones((nx, ny // 2 + 1))
 
     @property
     def kd(self):

@@ -115,13 +115,13 @@ class Spectral(Discretisation):
     band_limited = True
     fluctuating = True
     dense = True
+    mode_mask = staticmethod(dealias_mask)   # the 2/3-dealiased band
 
     def __init__(self, grid, transport, workers=None):
         super().__init__(grid, transport, workers)
         nx, ny = self.shape
         self._gx, self._gy, self._lap = symbols(grid)
         self.ikx, self.iky = np.ascontiguousarray(self._gx[:, 0]), np.ascontiguousarray(self._gy[0, :])
-        self.mask = dealias_mask(grid)
         self._keep = self.mask > 0
         self._prim = np.empty((4, nx, ny))
         self._coef = np.empty((eq.N_COEF, nx, ny))
