@@ -9,7 +9,6 @@ and steps so far, and the run's parameters (JSON).  A killed run thus loses at m
 """
 
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,6 +16,8 @@ import h5py
 import numpy as np
 from pde.trackers.base import TrackerBase
 from pde.trackers.interrupts import ConstantInterrupts
+
+from ..io import atomic_h5
 
 SUFFIX = "_checkpoint.h5"
 
@@ -44,14 +45,11 @@ class Checkpoint:
 
 def write(path, ckpt: Checkpoint):
     """Write ``ckpt`` to ``path`` atomically (a killed writer leaves the previous checkpoint)."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    with h5py.File(tmp, "w") as h5:
+    with atomic_h5(path) as h5:
         h5["data"] = ckpt.data
         h5.attrs.update(t=ckpt.t, t_next=ckpt.t_next, dt=np.nan if ckpt.dt is None else ckpt.dt,
                         samples=ckpt.samples, snapshots=ckpt.snapshots, steps=ckpt.steps,
                         rng=json.dumps(ckpt.rng), parameters=json.dumps(ckpt.parameters, sort_keys=True))
-    os.replace(tmp, path)
 
 
 def read(path) -> Checkpoint:
