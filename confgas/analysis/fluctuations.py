@@ -19,7 +19,11 @@ theta).  Results:
   hard disks: ``S_rho(k -> 0)`` = :func:`~confgas.theory.enskog.structure_factor_zero`);
 * the normalised time correlations ``C_f(t) = Re<A_f(t) A_f(0)*>/<|A_f|^2>`` at the smallest |k|
   (the x and y wavevectors together), against the linearised theory: ``C_f(t) = Re G_ff(t)`` with
-  G the propagator of (2.18)–(2.20) (:func:`confgas.theory.linear_modes` from a unit amplitude);
+  G the propagator of (2.18)–(2.20) (:func:`confgas.theory.linear_modes` from a unit amplitude), dilute and
+  Enskog at the MD's density;
+* the rates of the sound, heat and shear modes fitted to the MD's and the FH's correlations,
+  beside the theories' eigenvalues, per shell of equal |k| (:func:`shell_rates`): the dispersion of sound
+  and the k dependence of the damping;
 * the noise amplitude the MD needs, per k: ``S_md/S_fh`` of w_perp (the stress factor: the
   transverse mode is linear in it) and of theta (an effective heat-noise factor).
 
@@ -44,8 +48,10 @@ from tqdm import tqdm
 from ..io import atomic_h5, write_parameters, write_text_atomic
 from ..locks import locks_folder
 from ..params import check_hydrodynamic_box, check_int, check_positive, check_range, with_defaults
+from ..theory import TransportTable, linear_modes, mode_rates
 from ..theory import closed_forms as cf
 from ..theory.enskog import density_factors, structure_factor_zero
+from .correlations import RATES, correlation, jackknife_rates
 from .executor import Task, run_tasks
 from .modes import FIELDS, particle_modes
 from .pde_data import read_modes
@@ -259,34 +265,28 @@ def run_scene(scene, outdir) -> Path:
 
 # --- reduction ------------------------------------------------------------------------------------
 
-def _correlation(series, lags):
-    """Re<A(t + lag) A(t)*>/<|A|^2> of complex ``series`` (n, ...) at integer ``lags``, averaged over
-    the trailing axes."""
-    c0 = np.mean(np.abs(series) ** 2)
-    return np.array([np.mean((series[lag:] * np.conj(series[:len(series) - lag])).real) / c0 for lag in lags])
-
-
 def _mean_err(per_seed):
     per_seed = np.asarray(per_seed)
     return per_seed.mean(axis=0), per_seed.std(axis=0, ddof=1) / math.sqrt(len(per_seed))
 
 
 def reduce(sec, alpha, md_paths, fh_paths, ks) -> dict:
-    """Structure factors, correlations, the linear theory and the fitted amplitudes of one alpha."""
+    """Structure factors, correlations, the linear theory, the mode rates and the fitted amplitudes of one
+    alpha."""
     N = sec["N"]
-    s_md, c_md, a2s, temps = [], [], [], []
+    s_md, md_amps, a2s, temps = [], [], [], []
     for p in md_paths:
         with h5py.File(p, "r") as h5:
             amps = h5["amplitudes"][()]
             a2s.append(float(np.mean(h5["a2"][()])))
             temps.append(float(np.mean(h5["temperature"][()])))
         s_md.append(N * np.mean(np.abs(amps) ** 2, axis=0) / 4)
-        c_md.append(amps)
+        md_amps.append(amps)
     sps = s_per_tau(sec["density"], float(np.mean(a2s)))
     ds = sec["sample_every"] * sps
     lags = np.arange(int(sec["lag_max"] / ds) + 1)
-    c_md = [np.stack([_correlation(a[:, :2, f], lags) for f in range(4)], axis=-1) for a in c_md]
-    s_fh, c_fh, stops, ds_fh = [], [], [], ds
+    c_md = [np.stack([correlation(a[:, :2, f], lags) for f in range(4)], axis=-1) for a in md_amps]
+    s_fh, c_fh, fh_amps, stops, ds_fh = [], [], [], [], ds
     for p in fh_paths:
         with h5py.File(p, "r") as h5:
             s_axis, amps = h5["s"][()], h5["amplitudes"][()]
@@ -296,39 +296,77 @@ def reduce(sec, alpha, md_paths, fh_paths, ks) -> dict:
             continue
         ds_fh = float(s_axis[1] - s_axis[0])    # the first-Sonine a2's clock: within 0.1 % of the MD's
         s_fh.append(N * np.mean(np.abs(amps) ** 2, axis=0) / 4)
-        c_fh.append(np.stack([_correlation(amps[:, :2, f], lags) for f in range(4)], axis=-1))
+        c_fh.append(np.stack([correlation(amps[:, :2, f], lags) for f in range(4)], axis=-1))
+        fh_amps.append(amps)
     (smd, smd_e), (cmd, cmd_e) = _mean_err(s_md), _mean_err(c_md)
     if len(s_fh) < 2:   # every FH run (but one) stopped before it had a correlation time of samples
         (sfh, sfh_e), (cfh, cfh_e) = ((np.full_like(a, np.nan), np.full_like(a, np.nan)) for a in (smd, cmd))
     else:
         (sfh, sfh_e), (cfh, cfh_e) = _mean_err(s_fh), _mean_err(c_fh)
-    theory = linear_correlations(alpha, float(np.hypot(*ks[0])), lags * ds)
+    k_min = float(np.hypot(*ks[0]))
+    dilute, dense = TransportTable(alpha), TransportTable(alpha, density=sec["density"])
+    theory = linear_correlations(alpha, k_min, lags * ds, dilute)
+    theory_enskog = linear_correlations(alpha, k_min, lags * ds, dense)
+    shells, rates, rates_err = shell_rates(alpha, ks, (ds, md_amps), (ds_fh, fh_amps), sec["lag_max"], dilute, dense)
     ratio = smd / sfh
     ratio_e = ratio * np.hypot(smd_e / smd, sfh_e / sfh)
     return dict(s_md=smd, s_md_err=smd_e, s_fh=sfh, s_fh_err=sfh_e, lag_s=lags * ds, lag_s_fh=lags * ds_fh,
-                c_md=cmd, c_md_err=cmd_e, c_fh=cfh, c_fh_err=cfh_e, c_theory=theory, ratio=ratio, ratio_err=ratio_e,
+                c_md=cmd, c_md_err=cmd_e, c_fh=cfh, c_fh_err=cfh_e, c_theory=theory, c_theory_enskog=theory_enskog,
+                k_shells=shells, rates=rates, rates_err=rates_err, ratio=ratio, ratio_err=ratio_e,
                 a2_md=float(np.mean(a2s)), temperature_md=float(np.mean(temps)), fh_runs=float(len(s_fh)),
                 fh_stops=np.array(stops, dtype=float))
 
 
-def linear_correlations(alpha, k, lag_s) -> np.ndarray:
-    """(L, 4) Re G_ff(t) of (2.18)–(2.20) in the steady state at |k| = ``k``: each field's amplitude
-    after ``lag_s`` from a unit amplitude of itself (the equal-time cross-covariances vanish at
+def linear_correlations(alpha, k, lag_s, table) -> np.ndarray:
+    """(L, 4) Re G_ff(t) of (2.18)–(2.20) with ``table`` in the steady state at |k| = ``k``: each field's
+    amplitude after ``lag_s`` from a unit amplitude of itself (the equal-time cross-covariances vanish at
     equilibrium, so this is the normalised autocorrelation there)."""
-    from ..theory import linear_modes
-
     d0 = reference_delta_star(alpha)
     out = np.empty((len(lag_s), 4))
     for f, name in enumerate(FIELDS):
-        out[:, f] = np.real(linear_modes(alpha, d0, k, np.asarray(lag_s, float), **{name: 1.0}).amplitudes()[:, f])
+        out[:, f] = np.real(linear_modes(alpha, d0, k, np.asarray(lag_s, float), table=table,
+                                         **{name: 1.0}).amplitudes()[:, f])
     return out
+
+
+RATE_SOURCES = ("md", "fh", "dilute", "enskog")   # the rows of shell_rates
+LAG_DECAYS = 4.0   # a shell's correlations are fitted over 4 decay times of its slowest mode (or lag_max)
+
+
+def shell_rates(alpha, ks, md, fh, lag_max, dilute, dense) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per shell of equal |k| among ``ks``: ``(|k| (S,), rates (S, 4, 4), errors (S, 4, 4))``, rates per unit s
+    in rows :data:`RATE_SOURCES` and columns :data:`~.correlations.RATES`: the MD's and the FH's fitted to
+    their seeds' correlations over the shell's wavevectors (``md``, ``fh``: ``(ds, [(n, K, 4) amplitudes per
+    seed])``; jackknife errors), the dilute (``dilute`` table) and the Enskog (``dense``) theory's exact
+    eigenvalues (errors 0)."""
+    kmag = np.hypot(ks[:, 0], ks[:, 1])
+    shells = np.unique(np.round(kmag, 12))
+    rates, errors = np.full((len(shells), 4, len(RATES)), np.nan), np.zeros((len(shells), 4, len(RATES)))
+    d0 = reference_delta_star(alpha)
+    for i, k in enumerate(shells):
+        theory = [mode_rates(alpha, d0, k, table=t) for t in (dilute, dense)]
+        for row, r in enumerate(theory):
+            rates[i, 2 + row] = r.frequency, r.sound_damping, r.heat_damping, -r.shear
+        slowest = np.nanmin(rates[i, 2, 1:])
+        idx = np.flatnonzero(np.isclose(kmag, k))
+        for row, ((ds, amps), guess) in enumerate(zip((md, fh), theory)):
+            if len(amps) < 2:
+                errors[i, row] = np.nan
+                continue
+            lags = np.arange(int(min(lag_max, LAG_DECAYS / slowest) / ds) + 1)
+            c = np.array([[correlation(a[:, idx, f], lags) for f in (0, 2)] for a in amps])
+            rates[i, row], errors[i, row] = jackknife_rates(lags * ds, c[:, 0], c[:, 1], guess)
+    return shells, rates, errors
 
 
 def write_summary(outdir, sec, ks, results) -> Path:
     """``fluctuations.h5``: ``parameters/`` (the table), ``k`` (K, 2) in 1/l, attr ``fields``; per alpha a
     group ``alpha<a>`` with ``s_md``, ``s_md_err``, ``s_fh``, ``s_fh_err``, ``ratio``, ``ratio_err`` (K, 4),
     ``lag_s``, ``lag_s_fh`` (L,: the MD's and the FH's lags in s), ``c_md``, ``c_md_err``, ``c_fh``,
-    ``c_fh_err``, ``c_theory`` (L, 4), ``fh_stops`` (s at which FH runs stopped on an unphysical cell),
+    ``c_fh_err``, ``c_theory`` (L, 4; the dilute theory), ``c_theory_enskog`` (L, 4; the Enskog theory at the
+    MD's density), ``k_shells`` (S,), ``rates``, ``rates_err`` (S, 4, 4: per shell of
+    equal |k|, rows attr ``rate_sources``, columns attr ``rates``; :func:`shell_rates`), ``fh_stops`` (s at
+    which FH runs stopped on an unphysical cell),
     attrs ``a2_md``, ``temperature_md``, ``fh_runs`` (those used), ``s0_hard_disks``; and
     ``fluctuations.md``, ``fluctuations.png``."""
 
@@ -338,6 +376,7 @@ def write_summary(outdir, sec, ks, results) -> Path:
         write_parameters(h5, {"fluctuations": json.dumps(sec)})
         h5["k"] = ks
         h5.attrs["fields"] = ",".join(FIELDS)
+        h5.attrs["rate_sources"], h5.attrs["rates"] = ",".join(RATE_SOURCES), ",".join(RATES)
         for alpha, res in results.items():
             g = h5.create_group(f"alpha{alpha:g}")
             for key, value in res.items():
@@ -368,30 +407,56 @@ def table_text(sec, ks, results, s0) -> str:
             lines.append(f"| {k:.3f} | " + " | ".join(cells)
                          + f" | {r['ratio'][i, 2]:.3f}±{r['ratio_err'][i, 2]:.3f}"
                          + f" | {r['ratio'][i, 3]:.3f}±{r['ratio_err'][i, 3]:.3f} |")
+        lines += ["", "Mode rates per unit s (fits of C_rho and C_w_perp over each shell's wavevectors, jackknife "
+                  "errors over seeds; theories: the generator's eigenvalues):", "",
+                  "| |k| l | | " + " | ".join(RATES) + " |", "|---|---|" + "---|" * len(RATES)]
+        for k, rows, errs in zip(r["k_shells"], r["rates"], r["rates_err"]):
+            for source, v, e in zip(RATE_SOURCES, rows, errs):
+                lines.append(f"| {k:.3f} | {source} | " + " | ".join(
+                    f"{x:.4f}" + (f"±{y:.4f}" if y > 0 else "") for x, y in zip(v, e)) + " |")
         lines.append("")
     return "\n".join(lines) + "\n"
 
 
 def plot(results, ks, s0, path):
     kmag = np.hypot(ks[:, 0], ks[:, 1])
-    fig = Figure(figsize=(13, 3.2 * len(results) * 2))
-    axes = fig.subplots(2 * len(results), 4, squeeze=False)
+    fig = Figure(figsize=(13, 3.2 * len(results) * 3))
+    axes = fig.subplots(3 * len(results), 4, squeeze=False)
     for row, (alpha, r) in enumerate(results.items()):
+        plot_rates(axes[3 * row + 2], alpha, r)
         for f, name in enumerate(FIELDS):
-            ax = axes[2 * row, f]
+            ax = axes[3 * row, f]
             ax.errorbar(kmag, r["s_md"][:, f], r["s_md_err"][:, f], fmt="o", ms=3, label="MD")
             ax.errorbar(kmag * 1.01, r["s_fh"][:, f], r["s_fh_err"][:, f], fmt="s", ms=3, label="FH")
             ax.axhline(S_IDEAL[f], color="k", lw=0.8, label="ideal gas")
             if name == "rho":
                 ax.axhline(s0, color="k", ls="--", lw=0.8, label="hard disks S(0)")
             ax.set(title=f"alpha = {alpha:g}: S_{name}(k)", xlabel="|k| l")
-            ax = axes[2 * row + 1, f]
+            ax = axes[3 * row + 1, f]
             ax.errorbar(r["lag_s"], r["c_md"][:, f], r["c_md_err"][:, f], fmt="o", ms=2, label="MD")
             ax.errorbar(r["lag_s_fh"], r["c_fh"][:, f], r["c_fh_err"][:, f], fmt="s", ms=2, label="FH")
             ax.plot(r["lag_s"], r["c_theory"][:, f], "k-", lw=1, label="linear theory")
+            ax.plot(r["lag_s"], r["c_theory_enskog"][:, f], "k--", lw=1, label="Enskog theory")
             ax.set(title=f"C_{name}(s) at |k| l = {kmag[0]:.3f}", xlabel="lag s")
     axes[0, 0].legend(fontsize=7)
     axes[1, 0].legend(fontsize=7)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
+
+
+def plot_rates(axes, alpha, r):
+    """The dispersion of sound (omega/k) and the damping rates over k^2 against |k|, one panel each."""
+    k = r["k_shells"]
+    scale = (k, k ** 2, k ** 2, k ** 2)
+    titles = ("omega/k (sound speed)", "Gamma_sound/k^2", "Gamma_heat/k^2", "Gamma_shear/k^2 (eta*)")
+    for q, ax in enumerate(axes):
+        for row, (source, style) in enumerate(zip(RATE_SOURCES, ("o", "s", "k-", "k--"))):
+            y, e = r["rates"][:, row, q] / scale[q], r["rates_err"][:, row, q] / scale[q]
+            if source in ("md", "fh"):
+                ok = e < np.abs(y)   # a fit whose error exceeds its value says nothing: not drawn
+                ax.errorbar(k[ok] * (1 + 0.01 * row), y[ok], e[ok], fmt=style, ms=3, label=source.upper())
+            else:
+                ax.plot(k, y, style, lw=1, label=f"{source} theory")
+        ax.set(title=f"alpha = {alpha:g}: {titles[q]}", xlabel="|k| l")
+    axes[0].legend(fontsize=7)

@@ -14,9 +14,9 @@ sonine=3)`` (eta*, kappa*, mu* from 3-term Chapman–Enskog solutions) and
 """
 
 from .homogeneous import Homogeneous, homogeneous
-from .linear import LinearModes, k_perp, linear_modes, shear_mode
+from .linear import LinearModes, ModeRates, k_perp, linear_modes, mode_rates, shear_mode
 from .normal_solutions import D_FAR, SteadyState, steady_state
 from .table import Coefficients, TransportTable
 
-__all__ = ["D_FAR", "Coefficients", "Homogeneous", "LinearModes", "SteadyState", "TransportTable", "homogeneous",
-           "k_perp", "linear_modes", "shear_mode", "steady_state"]
+__all__ = ["D_FAR", "Coefficients", "Homogeneous", "LinearModes", "ModeRates", "SteadyState", "TransportTable",
+           "homogeneous", "k_perp", "linear_modes", "mode_rates", "shear_mode", "steady_state"]

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import quad, solve_ivp
 
-from ..params import check_nonnegative
+from ..params import check_nonnegative, check_range
 from . import closed_forms as cf
 from . import enskog
 from . import normal_solutions as ns
@@ -140,6 +140,55 @@ def linear_modes(alpha, delta_star0, k, s, *, rho=0.0, w_par=0.0, w_perp=0.0, th
         z = cf.zeta(a, d, a2)
     return LinearModes(a, k, s, d, (d0 / d) ** 2, y[N_HOM - 2], *modes, z / 2 - eta * k * k,
                        np.sqrt(np.clip(z, 0.0, None) / (2 * eta)))
+
+
+@dataclass(frozen=True)
+class ModeRates:
+    """Rates per unit s of the hydrodynamic modes at one wavenumber with the coefficients frozen at one
+    Delta*: the eigenvalues of the generator of (2.18)–(2.20) (exact in a steady state and at
+    equilibrium, where Delta* stays; docs/hydrodynamics.md#mode-rates).  A mode decays as exp(rate s)."""
+
+    k: float
+    sound: complex    # -Gamma_s + i omega of the sound pair (omega > 0); nan if the pair is overdamped
+    heat: float       # the real rate of the heat mode (nan if the sound pair is overdamped)
+    shear: float      # lambda_perp, (3.2)
+    matrix: np.ndarray   # (4, 4) generator, fields in MODE_FIELDS order
+
+    @property
+    def frequency(self) -> float:
+        """omega of the sound pair."""
+        return self.sound.imag
+
+    @property
+    def sound_damping(self) -> float:
+        """Gamma_s of the sound pair."""
+        return -self.sound.real
+
+    @property
+    def heat_damping(self) -> float:
+        """Gamma_h of the heat mode."""
+        return -self.heat
+
+
+def mode_rates(alpha, delta_star, k, *, table: TransportTable | None = None) -> ModeRates:
+    """The generator of (2.18)–(2.20) at fixed ``delta_star`` (columns: :func:`mode_rhs` of a unit amplitude
+    of each field, the equations being linear) and its eigenvalues (:class:`ModeRates`)."""
+    table = table or TransportTable(alpha)
+    d = float(check_range("delta_star", delta_star, 0.0, table.delta_range[1], lo_open=True))
+    k = float(check_nonnegative("k", k))
+    y = table.normal_state(d).tolist()
+    if table.density == 0:
+        y = y[:ns.N_FIELDS]
+    factors = table.factors if table.density > 0 else None
+    matrix = np.array([mode_rhs(table.alpha, d, y, k, list(unit), factors) for unit in np.eye(4, dtype=complex)]).T
+    longitudinal = np.linalg.eigvals(matrix[np.ix_([0, 1, 3], [0, 1, 3])])
+    pair = longitudinal[np.abs(longitudinal.imag) > 1e-12 * max(1.0, np.max(np.abs(longitudinal)))]
+    if pair.size == 2:
+        sound, heat = complex(pair[np.argmax(pair.imag)]), float(np.real(longitudinal[np.argmin(np.abs(
+            longitudinal.imag))]))
+    else:
+        sound, heat = complex(np.nan, np.nan), float("nan")
+    return ModeRates(k, sound, heat, float(matrix[2, 2].real), matrix)
 
 
 def shear_mode(alpha, delta_star0, k, s, w_perp0=1.0, *, table: TransportTable | None = None) -> np.ndarray:

@@ -56,6 +56,11 @@ def test_small_equilibrium_scene_end_to_end(tmp_path):
         assert np.all(np.abs(s_w - 0.5) < 5 * err + 0.01), (s_w, err)
         np.testing.assert_allclose(g["c_md"][0], 1.0)          # normalised at lag 0
         np.testing.assert_allclose(g["c_theory"][0], 1.0, atol=1e-9)
+        np.testing.assert_allclose(g["c_theory_enskog"][0], 1.0, atol=1e-9)
+        # rates per shell of equal |k| (here |k| = k_min and sqrt(2) k_min); the theories' rows exact eigenvalues
+        assert h5.attrs["rate_sources"] == "md,fh,dilute,enskog"
+        assert g["k_shells"].shape == (2,) and g["rates"].shape == g["rates_err"].shape == (2, 4, 4)
+        assert np.all(np.isfinite(g["rates"][:, 2:])) and np.all(g["rates_err"][:, 2:] == 0)
     assert (tmp_path / "fluctuations.png").exists() and "alpha = 1" in (tmp_path / "fluctuations.md").read_text()
 
 

@@ -105,3 +105,54 @@ def test_amplitudes_stack_the_fields_in_mode_order():
     assert a.shape == (6, 4)
     for j, f in enumerate(MODE_FIELDS):
         np.testing.assert_array_equal(a[:, j], getattr(m, f))
+
+
+@pytest.mark.parametrize("density", [0.0, 0.05, 0.3])
+def test_long_wave_sound_speed_is_the_thermodynamic_one(density):
+    # Independent of the kinetic theory: the adiabatic sound speed of hard disks from their equation of state,
+    # c^2 = (T/m)[(d(beta p)/dn)_T + Z^2/c_v] with c_v = 1 (2D), Z = beta p/n = 1 + 2 phi chi,
+    # (d(beta p)/dn)_T = 1/S(0); the dilute c^2 = 2T/m is omega = k on the s axis. At k = 1e-3 dispersion and
+    # damping shift omega/k by O(k^2) ~ 1e-6 relative: bound 1e-5.
+    from confgas.theory import mode_rates
+    from confgas.theory.enskog import density_factors, structure_factor_zero
+
+    k = 1e-3
+    table = TransportTable(1.0, density=density) if density else TransportTable(1.0)
+    r = mode_rates(1.0, 1e-12, k, table=table)
+    if density:
+        z = 1 + 2 * density_factors(density).c1
+        expected = np.sqrt((1 / structure_factor_zero(density) + z ** 2) / 2)
+    else:
+        expected = 1.0
+    assert r.frequency / k == pytest.approx(expected, rel=1e-5)
+    assert r.sound_damping > 0 and r.heat_damping > 0 and r.shear < 0
+
+
+@pytest.mark.parametrize("alpha, density", [(1.0, 0.0), (1.0, 0.05), (0.7, 0.0)])
+def test_mode_rates_generate_the_linear_modes_in_a_steady_state(alpha, density):
+    # In a steady state Delta* stays, so linear_modes (ODE with the homogeneous trajectory, rtol 1e-10) must be
+    # exp(M s) of the frozen generator: agreement to ~1e-9 of the unit amplitude; bound 1e-7
+    from scipy.linalg import expm
+
+    from confgas.analysis.fluctuations import reference_delta_star
+    from confgas.theory import mode_rates
+
+    table = TransportTable(alpha, density=density) if density else TransportTable(alpha)
+    d, k, s = reference_delta_star(alpha), 0.9, np.array([0.0, 2.0, 7.5, 20.0])
+    r = mode_rates(alpha, d, k, table=table)
+    m = linear_modes(alpha, d, k, s, rho=1.0, theta=0.3, w_perp=0.5, table=table).amplitudes()
+    expected = np.array([expm(r.matrix * x) @ np.array([1.0, 0.0, 0.5, 0.3]) for x in s])
+    np.testing.assert_allclose(m, expected, atol=1e-7)
+    # and the eigenvalues are those of the generator: sound pair, heat mode, shear
+    eig = np.linalg.eigvals(r.matrix)
+    for z in (r.sound, r.sound.conjugate(), r.heat, r.shear):
+        assert np.min(np.abs(eig - z)) < 1e-12 * np.max(np.abs(eig)), (z, eig)
+
+
+def test_mode_rates_refuse_bad_input():
+    from confgas.theory import mode_rates
+
+    with pytest.raises(ValueError, match="delta_star"):
+        mode_rates(0.9, -1.0, 0.5)
+    with pytest.raises(ValueError, match="k"):
+        mode_rates(0.9, 0.1, -0.5)
