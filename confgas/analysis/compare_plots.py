@@ -7,7 +7,8 @@ from .modes import FIELDS
 from .theory_plots import MODE_LABELS
 
 STYLE = {"linear": dict(color="k", lw=1.2), "pde": dict(color="C3", lw=1.2, ls="--"),
-         "linear_enskog": dict(color="C2", lw=1.2, ls="-."), "pde_enskog": dict(color="C1", lw=1.2, ls=":")}
+         "linear_enskog": dict(color="C2", lw=1.2, ls="-."), "pde_enskog": dict(color="C1", lw=1.2, ls=":"),
+         "pde_dense": dict(color="C4", lw=1.2, ls="--")}
 
 
 def plot_comparison(s, curves, md_se, path, title=""):

@@ -175,7 +175,8 @@ def _check_imposed(scene):
                scheduler=(str, "address of a running Dask scheduler (executor dask)"),
                workers=(Annotated[int, Ge(1)], "worker processes (default: one per core)"),
                pde_models=(list[Literal[tuple(PDE_MODELS)]],
-                           "transport models of the PDE: dilute (curve pde), enskog at the MD's density (pde_enskog)"),
+                           "transport models of the PDE: dilute (curve pde), enskog at the MD's density "
+                           "(pde_enskog), dense (pde_dense: enskog with a closure diverging at random close packing)"),
                pde=(_comparison_pde(imposed.DEFAULTS["pde"]), "the PDE's options")))
 def _imposed(scene, outdir, h5):
     return imposed.run_imposed(scene["imposed"], scene["model"]["alpha"], scene["initial"]["delta_star0"], h5,
@@ -201,7 +202,8 @@ def _check_spontaneous(scene):
                harmonics=(Annotated[int, Ge(1)], "coarse-graining keeps |k| <= harmonics * k_min"),
                snapshots=(list[float], "tau of side-by-side MD particles / PDE density maps (in (tau_start, tau_max])"),
                pde_models=(list[Literal[tuple(PDE_MODELS)]],
-                           "transport models of the PDE: dilute (curve pde), enskog at the MD's density (pde_enskog)"),
+                           "transport models of the PDE: dilute (curve pde), enskog at the MD's density "
+                           "(pde_enskog), dense (pde_dense: enskog with a closure diverging at random close packing)"),
                sonine=(Annotated[int, Interval(ge=1, le=3)], "Sonine terms of the PDE's transport coefficients (the "
                                                             "linear theories stay first Sonine)"),
                time_axis=(Literal[spontaneous.TIME_AXES],

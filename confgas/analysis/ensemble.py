@@ -4,8 +4,8 @@ A sweep over ``spontaneous.seed`` (scene ``ensemble_spontaneous``) gives, per se
 amplitudes and those of the PDE started from that seed's coarse-grained fields
 (:mod:`.spontaneous`), on the MD's tau axis.  :func:`summarise` reduces them, per orientation
 (k along x, y), field and tau, to the ensemble mean and spread (standard deviation over seeds) of
-``|A|`` for MD and each PDE model (``pde``, ``pde_enskog``: the ``pde_models`` of the points), the paired
-z-score of each PDE's difference from the MD (``mean(|A_pde| - |A_md|)`` over its standard error: each seed's
+``|A|`` for MD and each PDE model (``pde``, ``pde_enskog``, ``pde_dense``: the ``pde_models`` of the points), the
+paired z-score of each PDE's difference from the MD (``mean(|A_pde| - |A_md|)`` over its standard error: each seed's
 PDE is compared with its own MD), and per seed the peak of ``|w_perp|`` and its time.  A seed whose PDE
 stopped early (a cell beyond the table or the Enskog gas) is left out of the ensemble and counted.
 Output: ``ensemble.h5`` (layout in :func:`summarise`), ``<name>_ensemble.png`` (bands: mean +- spread) and
@@ -133,7 +133,7 @@ def _plot(tau, stats, models, seeds, path):
         s = stats[d]
         for j, f in enumerate(FIELDS):
             ax = axes[row, j]
-            for m, color in zip(models, ("k", "C0", "C1")):
+            for m, color in zip(models, ("k", "C0", "C1", "C4")):
                 mean, spread = s[f"{m}_mean"][:, j], s[f"{m}_spread"][:, j]
                 ax.fill_between(tau, mean - spread, mean + spread, color=color, alpha=0.2, lw=0)
                 ax.plot(tau, mean, color=color, lw=1.2, label=f"{m.upper()} mean ± spread")

@@ -124,11 +124,11 @@ def run_pde(sec, alpha, delta_star0, s_max, outdir, model="dilute"):
     from ..pde.run import run_scene as pde_run_scene  # imported only when a scene compares with the PDE
 
     _, _, box_l, _, kvec = geometry(sec)
-    density, clock = model_run(model, sec["density"])
+    table_keys, clock = model_run(model, sec["density"])
     t_end = s_max / clock
     cfg = dict(alpha=alpha, delta_star0=delta_star0, t_end=t_end, box=[box_l, box_l], track=[kvec],
                modes=[{"k": kvec, sec["field"]: sec["amplitude"]}], sample_interval=min(0.25, t_end / 200),
-               progress=False, density=density, **pde_options(sec["pde"], "imposed"))
+               progress=False, **table_keys, **pde_options(sec["pde"], "imposed"))
     s_pde, modes = read_modes(pde_run_scene({"pde": cfg}, outdir / PDE_MODELS[model]))
     return s_pde * clock, modes[:, 0, :]
 

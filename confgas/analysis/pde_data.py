@@ -23,7 +23,10 @@ def pde_options(options: dict, where: str) -> dict:
     return dict(options)
 
 
-PDE_MODELS = {"dilute": "pde", "enskog": "pde_enskog"}   # the PDE's transport model -> its curve (and run folder)
+# the PDE's transport model -> its curve (and run folder); "dense": Enskog with the closure that diverges at random
+# close packing (docs/enskog.md#dense-clusters)
+PDE_MODELS = {"dilute": "pde", "enskog": "pde_enskog", "dense": "pde_dense"}
+CLOSURES = {"enskog": "henderson", "dense": "torquato"}   # the Enskog models' contact value
 
 
 def check_models(models, where):
@@ -34,12 +37,14 @@ def check_models(models, where):
 
 
 def model_run(model, density):
-    """``(density of the PDE's table, clock)`` of a transport ``model`` for an MD at ``density``: the Enskog
+    """``(the [pde] keys of the PDE's table, clock)`` of a transport ``model`` for an MD at ``density``: an Enskog
     model at the MD's density runs on the seed's s, the MD's collision count gives chi s
     (docs/enskog.md#homogeneous-state), so ``clock = chi`` converts the PDE's time to the MD's."""
     from ..theory.enskog import density_factors
 
-    return (density, density_factors(density).chi) if model == "enskog" else (0.0, 1.0)
+    if model not in CLOSURES:
+        return {"density": 0.0}, 1.0
+    return {"density": density, "contact": CLOSURES[model]}, density_factors(density, CLOSURES[model]).chi
 
 
 def read_modes(path):

@@ -14,7 +14,9 @@ Scene table ``[spontaneous]`` (with ``[model] alpha`` and ``[initial] delta_star
                                              with noise = {density = 0.05, ...}: fluctuating hydrodynamics
                                              (docs/fluctuations.md), its seed by default the MD's
     pde_models = ["dilute", "enskog"]        the PDE's transport model: dilute (curve "pde"), and Enskog at the
-                                             MD's density (curve "pde_enskog", docs/enskog.md#nonlinear-equations)
+                                             MD's density (curve "pde_enskog", docs/enskog.md#nonlinear-equations);
+                                             "dense": Enskog with Torquato's closure (curve "pde_dense",
+                                             docs/enskog.md#dense-clusters)
     sonine = 1                               Sonine terms of the PDE's transport coefficients
                                              (confgas.theory.sonine_transport; the linear theories stay first Sonine)
     time_axis = "collisions"                 how the MD's samples are put on a model's clock s: "collisions"
@@ -179,12 +181,12 @@ def run_spontaneous(sec, alpha, delta_star0, h5, outdir, name):
         options["noise"] = {"seed": sec["seed"], **options["noise"]}
     runs = {}
     for model in sec["pde_models"]:
-        density, clock = model_run(model, sec["density"])
+        table_keys, clock = model_run(model, sec["density"])
         t_end = float(s[-1]) / clock * (OWN_CLOCK_MARGIN if sec["time_axis"] == "energy" else 1.0)
         interval = min(0.25, t_end / 200)
         cfg = dict(alpha=alpha, delta_star0=d_start, t_end=t_end, box=[box_l, box_l], fields=str(npz),
                    track=[[k, 0.0], [0.0, k]], sample_interval=interval, progress=False,
-                   density=density, sonine=sec["sonine"],
+                   sonine=sec["sonine"], **table_keys,
                    snapshot_every=max(1, int(t_end / interval) // 100) if sec["snapshots"] else 0,
                    **options)
         try:

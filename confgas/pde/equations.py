@@ -43,7 +43,7 @@ CAUSES = {
     BAD_TEMPERATURE: "temperature T/T_H <= 0",
     NOT_FINITE: "non-finite field value (NaN or inf)",
     OUT_OF_TABLE: "local Delta* outside the transport table",
-    TOO_DENSE: "local packing fraction beyond the Enskog gas (phi > PHI_MAX of confgas.theory.enskog)",
+    TOO_DENSE: "local packing fraction beyond the Enskog gas (phi > phi_max of the closure)",
 }
 
 

@@ -33,7 +33,7 @@ from pde.pdes.base import PDEBase
 from ..errors import UnphysicalStateError
 from ..numba_cache import refresh
 from ..params import check_alpha, check_positive
-from ..theory import D_FAR, TransportTable, enskog, heating_tail, lookup
+from ..theory import D_FAR, TransportTable, heating_tail, lookup
 from . import equations as eq
 from . import fd, fluctuating, fv, imex, noise, reference, schemes, solvers, spectral, ssp, transport, weno, weno_noise  # noqa: F401
 from .modes import check_wavevector
@@ -259,7 +259,7 @@ class ConfinedGasPDE(PDEBase):
             densest = int(np.argmax(prim[0]))
             if not (math.isfinite(d_h) and d_h / math.sqrt(prim[3].flat[i]) <= self.d_max):
                 status, where = eq.OUT_OF_TABLE, i
-            elif not self.transport.phi_h * prim[0].flat[densest] <= enskog.PHI_MAX:
+            elif not self.transport.phi_h * prim[0].flat[densest] <= self.transport.closure.phi_max:
                 status, where = eq.TOO_DENSE, densest
         if status == eq.OK:
             self.last_accepted = (t, float(prim[3].flat[i]))
@@ -272,7 +272,8 @@ class ConfinedGasPDE(PDEBase):
                                              prim[0].flat[where], prim[0].max())
         elif status == eq.TOO_DENSE:
             cause += (f": phi = {self.transport.phi_h * prim[0].flat[where]:.4g} (n/n_H = {prim[0].flat[where]:.4g}) "
-                      f"> {enskog.PHI_MAX}; the cluster is no longer an Enskog gas")
+                      f"> {self.transport.closure.phi_max}, the limit of the closure {self.transport.closure.name!r}"
+                      "; the cluster is no longer an Enskog gas")
         raise UnphysicalStateError(cause, time=t, where=self.describe_cell(grid, where))
 
     @staticmethod

@@ -22,7 +22,7 @@ from ..io import open_run_file, write_parameters
 from ..locks import locks_folder
 from ..params import check_int, check_positive, complex_amplitude
 from ..theory import D_FAR, TransportTable
-from ..theory.enskog import PHI_MAX
+from ..theory.enskog import CONTACT_VALUES, DEFAULT_CONTACT, PHI_MAX
 from ..theory.linear import MODE_FIELDS
 from ..theory.table import SONINE_MAX
 from . import checkpoint, initial, solvers
@@ -42,6 +42,9 @@ SCENE_KEYS = {
     "density": (Annotated[float, Interval(ge=0, le=4 * PHI_MAX / math.pi)], None,
                 "n_H sigma^2 of the Enskog equations (docs/enskog.md#nonlinear-equations; here or in [model]); "
                 "absent or 0: the dilute gas. Schemes spectral and weno"),
+    "contact": (Literal[tuple(CONTACT_VALUES)], None,
+                "closure chi(phi) of the Enskog equations (confgas.theory.enskog.CONTACT_VALUES; default henderson, "
+                "cells up to phi = 0.5; torquato: diverging at random close packing, for collapsing clusters)"),
     "sonine": (Annotated[int, Interval(ge=1, le=SONINE_MAX)], None,
                "Sonine terms of the transport coefficients (confgas.theory.sonine_transport; absent or 1: the seed's "
                "first Sonine)"),
@@ -256,7 +259,8 @@ def run_scene(scene: dict, outdir, *, restart=False) -> Path:
             and solvers.get(solvers.solver_for(cfg["scheme"], cfg.get("solver"), True)).fixed_steps):
         cfg["adaptive"] = False               # the spectral stochastic solver's steps are fixed
     density, sonine = cfg.get("density", 0.0), cfg.get("sonine", 1)
-    table = (TransportTable(cfg["alpha"], delta_range=(0.0, D_FAR), density=density, sonine=sonine)
+    table = (TransportTable(cfg["alpha"], delta_range=(0.0, D_FAR), density=density, sonine=sonine,
+                            contact=cfg.get("contact", DEFAULT_CONTACT))
              if density or sonine > 1 else None)
     pde = ConfinedGasPDE(cfg["alpha"], cfg["delta_star0"], scheme=cfg["scheme"], table=table,
                          fluctuations=fluctuations)

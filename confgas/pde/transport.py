@@ -306,13 +306,13 @@ class LocalTransport:
 
     def density_fields(self, n):
         """``(status, cell, (phi, chi, beta))`` of the density field ``n`` = N (cells): the packing fraction, the
-        contact value and ``phi dln(chi)/dphi``; status TOO_DENSE at the densest cell where phi_H N exceeds
-        :data:`~confgas.theory.enskog.PHI_MAX`.  Empty arrays for a dilute table."""
+        contact value and ``phi dln(chi)/dphi``; status TOO_DENSE at the densest cell where phi_H N exceeds the
+        closure's ``phi_max``.  Empty arrays for a dilute table."""
         if self.phi_h == 0.0:
             return OK, -1, NO_DENSITY
         phi = self.phi_h * n
         densest = int(np.argmax(phi))
-        if not phi.flat[densest] <= enskog.PHI_MAX:
+        if not phi.flat[densest] <= self.closure.phi_max:
             return eq.TOO_DENSE, densest, NO_DENSITY
         return OK, -1, (phi, self.closure.chi(phi), self.closure.dlog(phi))
 

@@ -34,12 +34,14 @@ R = math.sqrt(2.0 / math.pi)   # sqrt(2/pi), the Delta* terms' constant
 
 @dataclass(frozen=True)
 class ContactValue:
-    """A closure chi(phi) for hard disks and its logarithmic derivative phi dln(chi)/dphi."""
+    """A closure chi(phi) for hard disks, its logarithmic derivative phi dln(chi)/dphi, and the largest local
+    packing fraction ``phi_max`` where it is used (a PDE cell beyond it stops the run)."""
 
     name: str
     chi: Callable[[float], float]
     dlog: Callable[[float], float]
     note: str
+    phi_max: float
 
 
 def _henderson(phi):
@@ -50,15 +52,35 @@ def _henderson_dlog(phi):
     return phi * (25 - 7 * phi) / (16 * (1 - phi) ** 3) / _henderson(phi)
 
 
+PHI_FREEZE, PHI_RCP = 0.69, 0.82   # Torquato's freezing and random-close-packing fractions of hard disks
+
+
+def _torquato(phi):
+    phi = np.asarray(phi, dtype=float)
+    dense = _henderson(PHI_FREEZE) * (PHI_RCP - PHI_FREEZE) / (PHI_RCP - np.minimum(phi, PHI_RCP - 1e-12))
+    return np.where(phi <= PHI_FREEZE, _henderson(np.minimum(phi, PHI_FREEZE)), dense)[()]
+
+
+def _torquato_dlog(phi):
+    phi = np.asarray(phi, dtype=float)
+    dense = phi / (PHI_RCP - np.minimum(phi, PHI_RCP - 1e-12))
+    return np.where(phi <= PHI_FREEZE, _henderson_dlog(np.minimum(phi, PHI_FREEZE)), dense)[()]
+
+
 CONTACT_VALUES = {
     "henderson": ContactValue(
         "henderson", _henderson, _henderson_dlog,
         "Henderson, Mol. Phys. 30, 971 (1975): chi = (1 - 7 phi/16)/(1 - phi)^2; its virial series has the exact "
         "second and, to 0.1 %, third coefficient of hard disks; within 1 % of simulated hard-disk pressures "
-        "up to phi = 0.5 (docs/enskog.md#contact-value)"),
+        "up to phi = 0.5 (docs/enskog.md#contact-value)", 0.5),
+    "torquato": ContactValue(
+        "torquato", _torquato, _torquato_dlog,
+        "Torquato, PRE 51, 3170 (1995): Henderson's chi up to freezing (phi_f = 0.69), then chi(phi_f) (phi_c - "
+        "phi_f)/(phi_c - phi), diverging at random close packing phi_c = 0.82: the pressure stops a cluster's "
+        "collapse (docs/enskog.md#dense-clusters)", 0.81),
 }
 DEFAULT_CONTACT = "henderson"
-PHI_MAX = 0.5   # beyond it the fluid approaches the hard-disk freezing transition (phi ~ 0.70): not a gas
+PHI_MAX = 0.5   # the largest mean packing fraction of a table: beyond, the fluid nears freezing (phi ~ 0.70)
 
 
 def packing_fraction(density) -> float:

@@ -126,6 +126,25 @@ def test_too_dense_cluster_stops_with_its_packing_fraction(dense_tables):
     assert enskog.PHI_MAX == 0.5
 
 
+def test_the_torquato_closure_takes_a_cluster_to_random_close_packing():
+    """With contact = "torquato" (chi diverging at phi_c = 0.82) the cell of phi = 0.589 that stops Henderson's gas
+    is admitted, with Torquato's chi in its coefficients; a cell beyond that closure's phi_max = 0.81 stops the run
+    naming the closure."""
+    table = TransportTable(0.8, density=0.3, contact="torquato")
+    pde = ConfinedGasPDE(0.8, 0.05, table=table)
+    grid = make_grid([20.0, 20.0], (16, 16))
+    rho = np.zeros(grid.shape)
+    rho[3, 5] = 1.5                     # N = 2.5: phi = 0.589
+    u = initial.from_primitives(grid, rho, 0, 0, 0).data
+    pde.check(u, 0.0, grid)
+    status, _, (phi, chi, _) = pde.transport.density_fields(u[0])
+    assert status == eq.OK and chi[3, 5] == enskog.CONTACT_VALUES["torquato"].chi(phi[3, 5])
+    rho[3, 5] = 0.81 / table.factors.phi - 1 + 0.05   # phi = 0.81 + 0.05 phi_H
+    u = initial.from_primitives(grid, rho, 0, 0, 0).data
+    with pytest.raises(UnphysicalStateError, match=r"phi = 0\.82.*closure 'torquato'.*cell \(3, 5\)"):
+        pde.check(u, 0.0, grid)
+
+
 @pytest.mark.parametrize("scheme", ["fd", "fv"])
 def test_dilute_only_schemes_and_noise_refuse_a_dense_table(dense_tables, scheme):
     """The schemes without the Enskog pressure and bulk viscosity, and the dilute noise, refuse a dense table

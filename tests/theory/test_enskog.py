@@ -173,6 +173,23 @@ def test_shear_mode_ode_and_quadrature_agree_at_finite_density():
     assert c.zeta / 2 - c.eta * c.k_perp**2 == pytest.approx(0.0, abs=1e-14)
 
 
+def test_torquato_is_henderson_below_freezing_and_diverges_at_random_close_packing():
+    # Torquato's closure (PRE 51, 3170 (1995)): Henderson's chi up to phi_f = 0.69, continuous there, then a simple
+    # pole at phi_c = 0.82; its logarithmic derivative against a central difference on each branch (O(h^2): 1e-5)
+    t, h = en.CONTACT_VALUES["torquato"], en.CONTACT_VALUES["henderson"]
+    for phi in (0.04, 0.3, 0.6, en.PHI_FREEZE):
+        assert t.chi(phi) == h.chi(phi) and t.dlog(phi) == h.dlog(phi)
+    assert t.chi(en.PHI_FREEZE + 1e-9) == pytest.approx(h.chi(en.PHI_FREEZE), rel=1e-7)
+    for phi in (0.7, 0.75, 0.8):
+        assert t.chi(phi) * (en.PHI_RCP - phi) == pytest.approx(t.chi(0.7) * (en.PHI_RCP - 0.7), rel=1e-12)
+    step = 1e-5
+    for phi in (0.3, 0.75, 0.805):
+        num = phi * (math.log(t.chi(phi + step)) - math.log(t.chi(phi - step))) / (2 * step)
+        assert t.dlog(phi) == pytest.approx(num, rel=1e-5)
+    assert np.array_equal(t.chi(np.array([0.3, 0.75])), [t.chi(0.3), t.chi(0.75)])   # elementwise on cells
+    assert h.phi_max == en.PHI_MAX == 0.5 and en.PHI_FREEZE < t.phi_max < en.PHI_RCP
+
+
 def test_bad_density_and_closure_are_refused():
     with pytest.raises(ValueError, match="density"):
         TransportTable(0.7, density=-0.1)
