@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ..params import check_range
+from ..params import check_int, check_range
 
 EPS = 1e-9    # FINUFFT's tolerance, relative to sum |c_j| ~ N: an error of 1e-9 N, 1e-7 of a mode's thermal
               # size sqrt(N) at N = 1e4 (1e-12 costs 1.6-2x as much at N = 2e4, benchmarks/bench_spectra.py)
@@ -39,9 +39,12 @@ class Spectra:
     """Fourier components (module docstring) at the lattice modes ``m`` (K, 2) of a box of side ``box``.
 
     ``spectra(positions, velocities)`` returns the complex array (K, 4) of ``(n_k, J_x, J_y, E_k)``.
+    ``threads``: FINUFFT's OpenMP threads.  One by default: MD ensembles run a process per core, and FINUFFT's
+    default (every core) then oversubscribes them; measured at N = 2e4, K = 24 on the 2-core machine under
+    load, 177 ms wall per call with two threads against 37 ms with one (8.6x less CPU time).
     """
 
-    def __init__(self, box, m, eps=EPS):
+    def __init__(self, box, m, eps=EPS, threads=1):
         import finufft  # compiled library, loaded only when spectra are taken
 
         self.box = float(check_range("box", box, 0.0, lo_open=True))
@@ -53,7 +56,8 @@ class Spectra:
         self._index = (self.m[:, 0] + self.half, self.m[:, 1] + self.half)
         eps = float(check_range("eps", eps, 1e-15, 1e-2))
         self._real = np.float32 if eps >= SINGLE_EPS else np.float64
-        self._plan = finufft.Plan(1, (size, size), n_trans=4, eps=eps, isign=-1,
+        threads = check_int("threads", threads, 1)
+        self._plan = finufft.Plan(1, (size, size), n_trans=4, eps=eps, isign=-1, nthreads=threads,
                                   dtype="complex64" if self._real is np.float32 else "complex128")
 
     def __call__(self, positions, velocities) -> np.ndarray:

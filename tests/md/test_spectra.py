@@ -64,3 +64,15 @@ def test_particle_modes_are_the_projections_of_the_sums():
         np.testing.assert_allclose(got[i], ref, atol=1e-8)
     with pytest.raises(ValueError, match="lattice"):
         particle_modes(pos, vel, box, ks * 1.01, ell)
+
+
+def test_threads_change_the_cost_not_the_result():
+    # FINUFFT with 2 OpenMP threads against 1 (the default): the same transform to its tolerance (1e-9 of
+    # sum |c_j| ~ N per mode, x10 margin as for the direct-sum checks); a thread count < 1 is refused by name
+    rng = np.random.default_rng(2)
+    pos, vel = rng.uniform(0, 40.0, (3000, 2)), rng.normal(size=(3000, 2))
+    m = lattice(40.0, 1.5)
+    one, two = Spectra(40.0, m)(pos, vel), Spectra(40.0, m, threads=2)(pos, vel)
+    assert np.max(np.abs(one - two)) < 10 * 1e-9 * 3000 * 3
+    with pytest.raises(ValueError, match="threads"):
+        Spectra(40.0, m, threads=0)
