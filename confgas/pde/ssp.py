@@ -99,6 +99,11 @@ NOISE_DIFFUSION_NUMBER = 0.08  # with noise dt <= 0.08 h^2/max(nu, chi): the lar
                                # docs/fluctuations.md#finite-volume-noise), not like its stiff |R| ~ 1/2
 
 
+# a stage beyond the transport table is retried with half the step (adaptive steps): an explicit stage is not a
+# state of the flow, and in a cold cell of a fast cluster it can undershoot to a temperature the accepted step
+# never reaches; the accepted state is checked as before (docs/hydrodynamics.md#time-stepping)
+RETRIED = (eq.OUT_OF_TABLE,)
+
 class _SSPSolver:
     """SSP-RK3 with positivity-limited stages, or its split variant (:mod:`confgas.pde.ssp`); the
     py-pde solver classes of :func:`solver_class` mix it with ``pde.solvers.base.SolverBase``.
@@ -327,7 +332,8 @@ class Stepper:
                 dt = result.dt
                 if result.status == eq.OK:
                     break
-                if result.status != weno.STEP_TOO_LARGE:
+                too_large = result.status == weno.STEP_TOO_LARGE
+                if not (too_large or result.status in RETRIED) or (self.cfl is None and not too_large):
                     raise self.fail(result.status, result.where, result.t, result.u)
                 if self.cfl is None:
                     raise ValueError(f"dt = {dt:g} violates the positivity time-step condition of the "
@@ -335,6 +341,8 @@ class Stepper:
                 info["rejected"] += 1
                 dt *= 0.5
                 if dt < dt_min:
+                    if not too_large:
+                        raise self.fail(result.status, result.where, result.t, result.u)
                     break
             if not (dt >= dt_min or (result.status == eq.OK and dt == t_end - t)):
                 raise UnphysicalStateError(

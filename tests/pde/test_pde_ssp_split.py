@@ -143,3 +143,33 @@ def test_ssp_tableaux_are_convex_third_order_and_stable_at_their_bound(tableau, 
     assert np.abs(amplification(tableau, bound * symbol)).max() <= 1 + 1e-12
     if tableau is ssp.SSP93:
         assert np.abs(amplification(tableau, 1.05 * bound * symbol)).max() > 1
+
+
+@pytest.mark.parametrize("solver", [SPLIT, "ssp-rk3"])
+def test_a_stage_beyond_the_table_is_retried_with_a_smaller_step(monkeypatch, solver):
+    """ssp.RETRIED: one explicit stage reported beyond the transport table (as a cell undershooting in one stage
+    does) makes an adaptive run halve that step and go on (one more rejection, the same end state to the
+    solver's accuracy); a fixed step is not changed behind the user's back: the run stops naming the cause."""
+    from confgas.errors import UnphysicalStateError
+    from confgas.pde import equations as eq
+    from confgas.pde import weno
+
+    calls = {"n": 0}
+    original = weno.WENO.positive_euler_step
+
+    def once_out_of_table(self, u, dt, *args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 5:       # a stage of an early step
+            return eq.OUT_OF_TABLE, 0, abs(dt)
+        return original(self, u, dt, *args, **kwargs)
+
+    reference, info_ref = smooth_final(solver, s_end=2.0)
+    monkeypatch.setattr(weno.WENO, "positive_euler_step", once_out_of_table)
+    retried, info = smooth_final(solver, s_end=2.0)
+    assert info["solver"]["rejected"] == info_ref["solver"]["rejected"] + 1
+    # the halved step changes the step sequence: the states differ by the time error, ~1e-4 here (the split
+    # solver's second order at dt ~ 1: test above), far below the fields' O(0.1) perturbation
+    assert np.abs(retried.data - reference.data).max() < 1e-3
+    calls["n"] = 0
+    with pytest.raises(UnphysicalStateError, match="outside the transport table"):
+        smooth_final(solver, s_end=2.0, adaptive=False, dt=0.2)
