@@ -93,13 +93,16 @@ def test_bad_spontaneous_scenes(patch, match):
 
 
 def test_a_stopped_pde_is_compared_as_far_as_it_got(tmp_path, monkeypatch):
-    """An Enskog run that leaves the Enskog gas (here PHI_MAX lowered to 0.05: phi_H = 0.039 at n = 0.05, so the
-    first cluster of n/n_H > 1.27 stops it) does not sink the comparison: its curve is NaN after its last sample,
-    its departures and rms cover what it reached, the table and the attributes say where and why it stopped; the
+    """An Enskog run that leaves the Enskog gas (here Henderson's phi_max lowered to 0.05: phi_H = 0.039 at n = 0.05,
+    so the first cluster of n/n_H > 1.27 stops it) does not sink the comparison: its curve is NaN after its last
+    sample, its departures and rms cover what it reached, the table and the attributes say where and why it stopped; the
     dilute run completes."""
+    import dataclasses
+
     from confgas.theory import enskog
 
-    monkeypatch.setattr(enskog, "PHI_MAX", 0.05)
+    low = dataclasses.replace(enskog.CONTACT_VALUES["henderson"], phi_max=0.05)
+    monkeypatch.setitem(enskog.CONTACT_VALUES, "henderson", low)
     sc = load_scene("compare_spontaneous")
     sc["spontaneous"].update(N=1000, tau_max=20, tau_start=5, harmonics=2, pde={"grid": [32, 32]}, snapshots=[])
     out = run_scene(sc, tmp_path)
