@@ -12,6 +12,7 @@ Output: ``ensemble.h5`` (layout in :func:`summarise`), ``<name>_ensemble.png`` (
 ``<name>_ensemble.md``.
 """
 
+import logging
 import math
 from pathlib import Path
 
@@ -27,7 +28,8 @@ from .pde_data import PDE_MODELS
 def collect(run_files):
     """(tau, {direction: {model: |A| (seeds, n, 4)}}, {PDE model: seeds left out}) of the points'
     ``compare/spontaneous``: the MD and the PDE models every point ran, cut to the shortest run; a seed whose
-    PDE of any model stopped early (NaN after its stop) is left out."""
+    PDE of any model stopped early (NaN after its stop) is left out.  If every seed's PDE stopped, all seeds are
+    compared up to the earliest stop (a warning says where), and none is counted as left out."""
     runs, stopped = [], {}
     for path in run_files:
         with h5py.File(path, "r") as h5:
@@ -42,11 +44,24 @@ def collect(run_files):
             stopped[m] = stopped.get(m, 0) + 1
         if not bad:
             kept.append((tau, r))
-    if not kept:
-        raise ValueError(f"no point of the ensemble has complete PDE runs (stopped: {stopped})")
-    n = min(len(tau) for tau, _ in kept)
+    if not kept:         # every seed stopped: all of them, up to the first stop
+        n = min(_finite_prefix(r, models) for _, r in runs)
+        if n < 2:
+            raise ValueError(f"no point of the ensemble has complete PDE runs (stopped: {stopped}), and one stopped "
+                             "at its first sample")
+        logging.getLogger(__name__).warning(
+            "ensemble: every seed's PDE stopped (%s); all %d seeds compared up to the earliest stop, tau = %.4g",
+            stopped, len(runs), runs[0][0][n - 1])
+        kept, stopped = runs, {}
+    n = min(min(len(tau) for tau, _ in kept), min(_finite_prefix(r, models) for _, r in kept))
     data = {d: {m: np.stack([r[d][m][:n] for _, r in kept]) for m in models} for d in "xy"}
     return kept[0][0][:n], data, stopped
+
+
+def _finite_prefix(run, models) -> int:
+    """Number of leading samples of ``run`` ({direction: {model: (n, 4)}}) where every model is finite."""
+    ok = np.logical_and.reduce([np.isfinite(run[d][m]).all(axis=1) for d in "xy" for m in models])
+    return len(ok) if ok.all() else int(np.argmin(ok))
 
 
 def statistics(amplitudes):

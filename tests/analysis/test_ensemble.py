@@ -4,6 +4,7 @@ import math
 
 import h5py
 import numpy as np
+import pytest
 
 from confgas.analysis import ensemble, load_scene, run_scene
 
@@ -59,3 +60,30 @@ def test_a_seed_whose_pde_stopped_is_left_out_and_counted(tmp_path):
     _, data, stopped = ensemble.collect(paths)
     assert data["x"]["md"].shape == (2, 6, 4) and stopped == {"pde_enskog": 1}
     np.testing.assert_array_equal(data["y"]["pde"][:, 0, 0], [1.0, 3.0])
+
+
+def test_when_every_seed_stopped_all_are_compared_up_to_the_earliest_stop(tmp_path, caplog):
+    """Every seed's PDE stopped (NaN tails from samples 4, 3, 5): all three seeds are kept, cut at the earliest
+    stop (3 samples), none counted as left out, and a warning says so; a stop at the first sample is refused."""
+    tau = np.linspace(0, 10, 6)
+    paths = []
+    for i, stop in enumerate((4, 3, 5)):
+        path = tmp_path / f"{i}.h5"
+        with h5py.File(path, "w") as h5:
+            g = h5.create_group("compare/spontaneous")
+            g["tau"] = tau
+            for d in "xy":
+                for m in ("md", "pde"):
+                    a = np.full((6, 4), 1.0 + i, dtype=complex)
+                    if m == "pde":
+                        a[stop:] = np.nan
+                    g[f"k_{d}/{m}"] = a
+        paths.append(path)
+    with caplog.at_level("WARNING"):
+        t, data, stopped = ensemble.collect(paths)
+    assert data["x"]["pde"].shape == (3, 3, 4) and len(t) == 3 and stopped == {}
+    assert np.all(np.isfinite(data["y"]["pde"])) and "earliest stop" in caplog.text
+    with h5py.File(paths[1], "a") as h5:
+        h5["compare/spontaneous/k_x/pde"][1:] = np.nan
+    with pytest.raises(ValueError, match="first sample"):
+        ensemble.collect(paths)
