@@ -239,6 +239,68 @@ def scale_section(quick, peer_only=False):
     return lines
 
 
+def transforms_section(grids, backends, reference_file, tol=1e-6):
+    """The research-grid case at ``tol`` (ext5, the default) on each of ``grids`` with each transform backend of
+    ``backends`` (None: the package's default): steps, right-hand sides, real transforms of one field, wall and CPU
+    seconds of the solve, the wall time in units of one scipy ``rfft2`` of one field of the grid measured in the same
+    run ("rfft2-times", which carries over between machines and loads better than seconds), and the error at s = 20
+    against the tight reference of :func:`scale_section` (computed once, cached in ``reference_file``)."""
+    import inspect
+    import json
+
+    import scipy.fft as sfft
+    from timing import best_of
+    path = Path(reference_file)
+    if path.exists():
+        ref = np.array(json.loads(path.read_text()))
+        ref = ref[..., 0] + 1j * ref[..., 1]
+    else:
+        ref = scale_run(128, "imex", "ark4", 1e-11)[0]
+        path.write_text(json.dumps(np.stack([ref.real, ref.imag], axis=-1).tolist()))
+    has_backends = "transforms" in inspect.signature(ConfinedGasPDE).parameters
+    lines = ["| grid | transforms | steps | RHS | real transforms | wall [s] | CPU [s] | rfft2 [ms] | "
+             "rfft2-times | error / amplitude |", "|---|---|---|---|---|---|---|---|---|---|"]
+    print("\n".join(lines), flush=True)
+    for n in grids:
+        for backend in backends:
+            pde, state, probes = scale_case(n)
+            if has_backends:
+                pde = ConfinedGasPDE(SCALE["alpha"], SCALE["d0"], **({} if backend is None else
+                                                                       dict(transforms=backend)))
+            elif backend is not None:
+                continue
+            disc = pde.discretisation(state.grid)
+            counts = dict(rhs=0, fields=0)
+            fft, ifft, rate_hat = disc.fft, disc.ifft, pde.rate_hat
+
+            def counted(transform):
+                def call(f, *args):
+                    counts["fields"] += int(np.prod(f.shape[:-2]))
+                    return transform(f, *args)
+                return call
+
+            def counted_rate(*args):
+                counts["rhs"] += 1
+                return rate_hat(*args)
+
+            disc.fft, disc.ifft, pde.rate_hat = counted(fft), counted(ifft), counted_rate
+            pde.solve(state, 0.05, tracker=None, solver="imex", adaptive=True, tolerance=tol)   # warm-up
+            counts.update(rhs=0, fields=0)
+            field = np.random.default_rng(1).random((n, n))
+            peer = best_of(lambda: sfft.rfft2(field, workers=1), 50 if n < 512 else 10, warm=True)   # noqa: B023
+            wall, cpu = time.perf_counter(), time.process_time()
+            final, info = pde.solve(state, SCALE["t_end"], tracker=None, solver="imex", adaptive=True, tolerance=tol,
+                                    ret_info=True)
+            wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+            err = np.abs(mode_amplitudes(final.data, state.grid, probes) - ref).max() / SCALE["amplitude"]
+            name = getattr(disc, "transforms", None)
+            lines.append(f"| {n}^2 | {getattr(name, 'name', 'scipy')} | {info['solver']['steps']} | {counts['rhs']} | "
+                         f"{counts['fields']} | {wall:.2f} | {cpu:.2f} | {1e3 * peer:.3f} | {wall / peer:.0f} | "
+                         f"{err:.1e} |")
+            print(lines[-1], flush=True)
+    return lines
+
+
 def step_limit_section(k=12.6, methods=("ars443", "ark4", "ext4", "ext5")):
     """The largest stable fixed step of each IMEX method (and, where L0 diffuses the density, of
     the method without it) for a perturbation at wavenumber ``k`` (the top of a 128^2 grid
@@ -317,6 +379,13 @@ def main():
     parser.add_argument("--quick", action="store_true", help="fewer grids and tolerances")
     parser.add_argument("--only-scale", action="store_true", help="only the research-grid section")
     parser.add_argument("--only-peer", action="store_true", help="only the peer comparison of that section")
+    parser.add_argument("--only-transforms", action="store_true",
+                        help="only the cost of the research-grid case in rfft2-times (printed, not written)")
+    parser.add_argument("--grids", type=int, nargs="+", default=[32, 64, 128, 256], help="with --only-transforms")
+    parser.add_argument("--backends", nargs="+", default=["default"],
+                        help="with --only-transforms: transform backends ('default': the package's choice)")
+    parser.add_argument("--reference", default=str(Path(tempfile.gettempdir()) / "confgas_scale_reference.json"),
+                        help="with --only-transforms: cache of the reference amplitudes")
     parser.add_argument("--only-step-limit", action="store_true",
                         help="only the step-limit section, replaced in results/bench_pde_scale.md")
     args = parser.parse_args()
@@ -327,6 +396,9 @@ def main():
         start = text.index("## What limits the step on fine grids")
         end = text.index("\n## ", start + 1) + 1
         path.write_text(text[:start] + "\n".join(step_limit_section()) + "\n\n" + text[end:])
+        return
+    if args.only_transforms:
+        transforms_section(args.grids, [None if b == "default" else b for b in args.backends], args.reference)
         return
     if args.only_peer:
         print("\n".join(scale_section(args.quick, peer_only=True)))
