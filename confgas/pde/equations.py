@@ -128,7 +128,7 @@ def local_coefficients_reference(table, n, d):
     return {k: np.reshape(v, shape) for k, v in enskog.coefficients(table.alpha, np.ravel(d), y.T, local).items()}
 
 
-def rhs_reference(u, grad, d_h, table):
+def rhs_reference(u, grad, d_h, table, chain_rule=False):
     """Plain-numpy right-hand side for testing the compiled ones.
 
     Args:
@@ -138,20 +138,30 @@ def rhs_reference(u, grad, d_h, table):
             derivative, e.g. spectral).
         d_h: Delta*_H at this time.
         table: :class:`confgas.theory.TransportTable` (dilute, or Enskog: docs/enskog.md).
+        chain_rule: take the gradients of omega and T~ from those of N, M, E (grad omega = (grad M - omega grad N)/N,
+            grad T~ = 2 (grad E - (E/N) grad N)/N - 2 omega.grad omega: the spectral scheme's way), not ``grad`` of
+            the primitives themselves.
     """
     n = u[0]
     wx, wy = u[1] / n, u[2] / n
     t = 2 * u[3] / n - wx ** 2 - wy ** 2
+    dn = grad(n)
+    if chain_rule:
+        dm = [grad(u[1]), grad(u[2])]
+        dw = [[(dm[b][a] - w_b * dn[a]) / n for a in range(2)] for b, w_b in enumerate((wx, wy))]
+        de = grad(u[3])
+        dt = [2 * (de[a] - u[3] / n * dn[a]) / n - 2 * (wx * dw[0][a] + wy * dw[1][a]) for a in range(2)]
+    else:
+        dw, dt = [grad(wx), grad(wy)], grad(t)
     c = local_coefficients_reference(table, n, d_h / np.sqrt(t))
     zeta_h = float(table(d_h).zeta)
     visc, bulk = np.sqrt(t) * c["eta"], np.sqrt(t) * c["bulk_viscosity"]
-    (dwxx, dwxy), (dwyx, dwyy) = grad(wx), grad(wy)
+    (dwxx, dwxy), (dwyx, dwyy) = dw
     div = dwxx + dwyy
     tau = [[visc * (2 * dwxx - div) + bulk * div, visc * (dwxy + dwyx)],
            [visc * (dwxy + dwyx), visc * (2 * dwyy - div) + bulk * div]]
     p = n * t * c["pressure"] / 2
     w = [wx, wy]
-    dt, dn = grad(t), grad(n)
     e = u[3]
     out = np.empty_like(u)
     out[0] = -sum(grad(n * w[a])[a] for a in range(2))

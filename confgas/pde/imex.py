@@ -5,7 +5,7 @@ discretisation about the homogeneous state u_H = (1, 0, 0, 1/2) (docs/hydrodynam
 written for the conservative deviations, with the scheme's own Fourier symbols), a 4x4 block per
 wavevector, treated implicitly; the rest is explicit.  The state is held as the spectrum of
 u - u_H between tracker interrupts, so one stage costs one inverse transform of the state plus
-one evaluation of the scheme's spectral rate (17 transforms for ``spectral``, see
+one evaluation of the scheme's spectral rate (14 transforms for ``spectral``, see
 :mod:`.spectral`), and the implicit stage solve is closed-form per wavevector: in the rotated basis
 (rho, w_L, w_T, theta) the block splits into a longitudinal 3x3 (Cramer's rule) and the transverse
 scalar (:func:`implicit_operator`).

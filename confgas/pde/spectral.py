@@ -1,18 +1,21 @@
 """Fourier pseudo-spectral discretisation on a periodic Cartesian grid, with 2/3 dealiasing.
 
-Gradients of the primitive fields are exact spectral derivatives (Nyquist modes dropped); the
-fluxes (:func:`confgas.pde.equations.flux`) and the energy sink are formed at the nodes, and the
-right-hand side ``-div F + S`` is assembled in Fourier space and truncated to
-``|k_a| < (2/3) k_Nyquist`` on each axis.  The k = 0 component of the divergence vanishes
-exactly, so sum(N) is conserved to round-off and sum(M) follows the homogeneous factor.
+The state is band-limited, so the spectral derivatives of N, M and E are exact (Nyquist modes dropped); the
+gradients of the primitives omega = M/N and T~ = 2E/N - |omega|^2 follow from them at the nodes by the chain rule
+(:func:`primitive_gradient`), the exact derivatives of the primitives of the band-limited state.  (Before, they
+were the spectral derivatives of the nodal primitives, whose spectra are not band-limited: the two differ by the
+aliasing of those spectra, far below the time-stepping error of the benchmarks.)  The fluxes
+(:func:`confgas.pde.equations.flux`) and the energy sink are formed at the nodes, and the right-hand side
+``-div F + S`` is assembled in Fourier space and truncated to ``|k_a| < (2/3) k_Nyquist`` on each axis.  The k = 0
+component of the divergence vanishes exactly, so sum(N) is conserved to round-off and sum(M) follows the
+homogeneous factor.
 
-One evaluation from the state's spectrum (:meth:`Spectral.rate_hat`, what the IMEX solver
-calls) takes 17 real transforms of one field: 3 forward (omega_x, omega_y, T~; N's spectrum is
-the state's), 8 inverse (the gradients of N, omega_x, omega_y, T~) and 6 forward (the symmetric
-momentum flux, the energy flux and sink; the mass flux is M itself, and the rescaling terms are
-linear in the state's spectrum).  The physical-space interface :meth:`Spectral.rate` adds the
-4 forward transforms of the state and the 4 inverse ones of the rate.  The pointwise work runs in
-three fused Numba passes over preallocated arrays.
+One evaluation from the state's spectrum (:meth:`Spectral.rate_hat`, what the IMEX solver calls) takes 14 real
+transforms of one field: 8 inverse (the gradients of N, M_x, M_y, E, from the state's spectrum) and 6 forward (the
+symmetric momentum flux, the energy flux and sink; the mass flux is M itself, and the rescaling terms are linear in
+the state's spectrum).  The physical-space interface :meth:`Spectral.rate` adds the 4 forward transforms of the
+state and the 4 inverse ones of the rate.  The pointwise work runs in three fused Numba passes over preallocated
+arrays.
 """
 
 import numpy as np
@@ -54,34 +57,45 @@ def symbols(grid):
 
 
 @njit(cache=True)
-def _gradient_spectra(n_hat, p_hat, ikx, iky, g):
-    """g[a, f] = i k_a times the spectrum of (N, omega_x, omega_y, T~)[f]."""
+def _gradient_spectra(du_hat, ikx, iky, band, g):
+    """g[a, f] = i k_a times the spectrum of the state's field f, on the first ``band`` k_y columns (beyond them
+    the state's spectrum is zero, and so are those of ``g``)."""
     for i in range(g.shape[2]):
         a = ikx[i]
-        for j in range(g.shape[3]):
+        for j in range(band):
             b = iky[j]
-            v = n_hat[i, j]
-            g[0, 0, i, j], g[1, 0, i, j] = a * v, b * v
-            for f in range(3):
-                v = p_hat[f, i, j]
-                g[0, f + 1, i, j], g[1, f + 1, i, j] = a * v, b * v
+            for f in range(4):
+                v = du_hat[f, i, j]
+                g[0, f, i, j], g[1, f, i, j] = a * v, b * v
+
+
+@njit(cache=True)
+def primitive_gradient(n, wx, wy, t, dn, dmx, dmy, de):
+    """Derivatives (d omega_x, d omega_y, d T~) along one axis at a node with primitives (N, omega_x, omega_y, T~)
+    from those of the state, (dN, dM_x, dM_y, dE), by the chain rule: d omega = (dM - omega dN)/N and
+    dT~ = (2 dE - (T~ + |omega|^2) dN)/N - 2 omega.d omega."""
+    r = 1.0 / n
+    dwx, dwy = (dmx - wx * dn) * r, (dmy - wy * dn) * r
+    return dwx, dwy, (2.0 * de - (t + wx * wx + wy * wy) * dn) * r - 2.0 * (wx * dwx + wy * dwy)
 
 
 @njit(cache=True)
 def _nodal_fluxes(prim, grad, coef, flux):
     """flux = (Pi_xx, Pi_xy, Pi_yy, Q_x, Q_y, S) per node: momentum and energy fluxes
-    (:func:`~confgas.pde.equations.flux`) and the energy sink S = -(sink + z1c div omega)."""
+    (:func:`~confgas.pde.equations.flux`) and the energy sink S = -(sink + z1c div omega), from ``grad[a]`` =
+    d(N, M_x, M_y, E)/dx_a (:func:`primitive_gradient`)."""
     nx, ny = prim.shape[1], prim.shape[2]
     for i in range(nx):
         for j in range(ny):
             n, wx, wy, t = prim[0, i, j], prim[1, i, j], prim[2, i, j], prim[3, i, j]
             visc, cond, duf, pres, bulk = coef[0, i, j], coef[1, i, j], coef[2, i, j], coef[5, i, j], coef[6, i, j]
-            dwxx, dwxy = grad[0, 1, i, j], grad[1, 1, i, j]
-            dwyx, dwyy = grad[0, 2, i, j], grad[1, 2, i, j]
-            _, pxx, pxy, qx = eq.flux(0, n, wx, wy, t, pres, visc, bulk, cond, duf, dwxx, dwxy, dwyx, dwyy,
-                                      grad[0, 3, i, j], grad[0, 0, i, j])
-            _, _, pyy, qy = eq.flux(1, n, wx, wy, t, pres, visc, bulk, cond, duf, dwxx, dwxy, dwyx, dwyy,
-                                    grad[1, 3, i, j], grad[1, 0, i, j])
+            dnx, dny = grad[0, 0, i, j], grad[1, 0, i, j]
+            dwxx, dwyx, dtx = primitive_gradient(n, wx, wy, t, dnx, grad[0, 1, i, j], grad[0, 2, i, j],
+                                                 grad[0, 3, i, j])
+            dwxy, dwyy, dty = primitive_gradient(n, wx, wy, t, dny, grad[1, 1, i, j], grad[1, 2, i, j],
+                                                 grad[1, 3, i, j])
+            _, pxx, pxy, qx = eq.flux(0, n, wx, wy, t, pres, visc, bulk, cond, duf, dwxx, dwxy, dwyx, dwyy, dtx, dnx)
+            _, _, pyy, qy = eq.flux(1, n, wx, wy, t, pres, visc, bulk, cond, duf, dwxx, dwxy, dwyx, dwyy, dty, dny)
             flux[0, i, j], flux[1, i, j], flux[2, i, j] = pxx, pxy, pyy
             flux[3, i, j], flux[4, i, j] = qx, qy
             flux[5, i, j] = -(coef[3, i, j] + coef[4, i, j] * (dwxx + dwyy))
@@ -126,7 +140,7 @@ class Spectral(Discretisation):
         self._prim = np.empty((4, nx, ny))
         self._coef = np.empty((eq.N_COEF, nx, ny))
         self._flux = np.empty((6, nx, ny))
-        self._grad_hat = np.empty((2, 4, nx, ny // 2 + 1), dtype=complex)
+        self._grad_hat = np.zeros((2, 4, nx, ny // 2 + 1), dtype=complex)   # zero beyond ``band``
         self._rate_hat = np.empty((4, nx, ny // 2 + 1), dtype=complex)
         self._no_deviation = np.zeros((4, nx, ny // 2 + 1), dtype=complex)
 
@@ -145,9 +159,8 @@ class Spectral(Discretisation):
         if status != eq.OK:
             return status, where
         prim, coef = self._prim, self._coef
-        _gradient_spectra(du_hat[0], self.fft(prim[1:]), self.ikx, self.iky, self._grad_hat)
-        grad = self.ifft(self._grad_hat)
-        _nodal_fluxes(prim, grad, coef, self._flux)
+        _gradient_spectra(du_hat, self.ikx, self.iky, self.band, self._grad_hat)
+        _nodal_fluxes(prim, self.ifft(self._grad_hat, self.band), coef, self._flux)
         _assemble(du_hat, self.fft(self._flux), self.ikx, self.iky, self._keep, zeta_h, self.e0, out_hat)
         return eq.OK, -1
 

@@ -48,7 +48,7 @@ def test_spectral_enskog_rhs_equals_numpy_reference(dense_tables, alpha, d_h, am
 
     u = spec.project(initial.random_fields(grid, amplitude, 0.6, seed=3).data)
     got = pde.make_rhs(grid)(u, 0.0)
-    ref = spec.ifft(spec.mask * spec.fft(eq.rhs_reference(u, grad, d_h, pde.table)))
+    ref = spec.ifft(spec.mask * spec.fft(eq.rhs_reference(u, grad, d_h, pde.table, chain_rule=True)))
     assert np.abs(got - ref).max() < 1e-9 * np.abs(ref).max()
     # the same state with the dilute model differs at O(phi chi): the test sees the Enskog terms
     dilute = ConfinedGasPDE(alpha, d_h, scheme="spectral").make_rhs(grid)(u, 0.0)

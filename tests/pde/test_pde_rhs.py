@@ -23,15 +23,15 @@ def spectral_grad(pde, grid):
 
 @pytest.mark.parametrize("alpha, d_h, amplitude", [(0.9, 1e-3, 0.05), (0.9, 0.0781695, 0.3), (0.5, 0.7, 0.2)])
 def test_spectral_rhs_equals_numpy_reference(alpha, d_h, amplitude):
-    """Same physics, same derivatives: agreement to round-off plus the resampled coefficient
-    table (error <= RTOL = 1e-10 of each field's scale, else direct lookups), so 1e-9 of the RHS scale.
+    """Same physics, same derivatives (the primitives' by the chain rule): agreement to round-off plus the resampled
+    coefficient table (error <= RTOL = 1e-10 of each field's scale, else direct lookups), so 1e-9 of the RHS scale.
     Cases: cooling branch, a T range spanning Delta*_st (the finitely smooth join), heating."""
     pde = ConfinedGasPDE(alpha, d_h, scheme="spectral")
     grid = make_grid([40.0, 30.0], (24, 20))
     grad, spec = spectral_grad(pde, grid)
     u = spec.project(initial.random_fields(grid, amplitude, 0.6, seed=3).data)
     got = pde.make_rhs(grid)(u, 0.0)
-    ref = spec.ifft(spec.mask * spec.fft(eq.rhs_reference(u, grad, d_h, pde.table)))
+    ref = spec.ifft(spec.mask * spec.fft(eq.rhs_reference(u, grad, d_h, pde.table, chain_rule=True)))
     assert np.abs(got - ref).max() < 1e-9 * np.abs(ref).max()
 
 
