@@ -242,8 +242,10 @@ def scale_section(quick, peer_only=False):
 def transforms_section(grids, backends, reference_file, tol=1e-6):
     """The research-grid case at ``tol`` (ext5, the default) on each of ``grids`` with each transform backend of
     ``backends`` (None: the package's default): steps, right-hand sides, real transforms of one field, wall and CPU
-    seconds of the solve, the wall time in units of one scipy ``rfft2`` of one field of the grid measured in the same
-    run ("rfft2-times", which carries over between machines and loads better than seconds), and the error at s = 20
+    seconds of the solve, its CPU time in units of one scipy ``rfft2`` of one field of the grid (best wall time of
+    100 before and 100 after the solve) measured in the same run ("rfft2-times", which carry over between machines
+    better than seconds; CPU time, which a busy machine inflates less than wall time, by the shared caches only),
+    and the error at s = 20
     against the tight reference of :func:`scale_section` (computed once, cached in ``reference_file``)."""
     import inspect
     import json
@@ -287,15 +289,16 @@ def transforms_section(grids, backends, reference_file, tol=1e-6):
             pde.solve(state, 0.05, tracker=None, solver="imex", adaptive=True, tolerance=tol)   # warm-up
             counts.update(rhs=0, fields=0)
             field = np.random.default_rng(1).random((n, n))
-            peer = best_of(lambda: sfft.rfft2(field, workers=1), 50 if n < 512 else 10, warm=True)   # noqa: B023
+            peer = best_of(lambda: sfft.rfft2(field, workers=1), 100 if n < 512 else 20, warm=True)   # noqa: B023
             wall, cpu = time.perf_counter(), time.process_time()
             final, info = pde.solve(state, SCALE["t_end"], tracker=None, solver="imex", adaptive=True, tolerance=tol,
                                     ret_info=True)
             wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+            peer = min(peer, best_of(lambda: sfft.rfft2(field, workers=1), 100 if n < 512 else 20))   # noqa: B023
             err = np.abs(mode_amplitudes(final.data, state.grid, probes) - ref).max() / SCALE["amplitude"]
             name = getattr(disc, "transforms", None)
             lines.append(f"| {n}^2 | {getattr(name, 'name', 'scipy')} | {info['solver']['steps']} | {counts['rhs']} | "
-                         f"{counts['fields']} | {wall:.2f} | {cpu:.2f} | {1e3 * peer:.3f} | {wall / peer:.0f} | "
+                         f"{counts['fields']} | {wall:.2f} | {cpu:.2f} | {1e3 * peer:.3f} | {cpu / peer:.0f} | "
                          f"{err:.1e} |")
             print(lines[-1], flush=True)
     return lines

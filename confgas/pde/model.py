@@ -36,6 +36,7 @@ from ..params import check_alpha, check_positive
 from ..theory import D_FAR, TransportTable, enskog, heating_tail, lookup
 from . import equations as eq
 from . import fd, fluctuating, fv, imex, noise, reference, schemes, solvers, spectral, ssp, transport, weno, weno_noise  # noqa: F401
+from . import transforms as tf
 from .modes import check_wavevector
 from .reference import Reference, delta_h
 
@@ -79,13 +80,18 @@ class ConfinedGasPDE(PDEBase):
             ``"fluctuating"``; weno: ``"ssp-rk3-rkl2"``); None (default): the deterministic equations.
         fft_threads: threads of the Fourier transforms, an integer >= 1; None: the environment's
             ``CONFGAS_FFT_THREADS`` when the model is made (:func:`confgas.pde.schemes.fft_threads`), default 1.
+        transforms: the Fourier transform library, ``"scipy"`` or ``"fftw"`` (pyfftw, the extra ``confgas[fftw]``;
+            :mod:`confgas.pde.transforms`); None: the environment's ``CONFGAS_TRANSFORMS`` when the model is made
+            (:func:`confgas.pde.transforms.backend_name`), default ``"scipy"``.
     """
 
     explicit_time_dependence = True
 
-    def __init__(self, alpha, delta_star0, *, scheme="spectral", table=None, fluctuations=None, fft_threads=None):
+    def __init__(self, alpha, delta_star0, *, scheme="spectral", table=None, fluctuations=None, fft_threads=None,
+                 transforms=None):
         super().__init__()
         self.fft_threads = schemes.fft_threads(fft_threads)
+        self.transforms = tf.backend_name(transforms)
         if fluctuations is not None and not isinstance(fluctuations, noise.Noise):
             raise ValueError(f"fluctuations = {fluctuations!r} must be a confgas.pde.noise.Noise or None")
         if fluctuations is not None and not schemes.get(scheme).fluctuating:
@@ -137,7 +143,7 @@ class ConfinedGasPDE(PDEBase):
         key = (tuple(grid.shape), tuple(grid.discretization))
         cache = self._local().discretisations
         if key not in cache:
-            cache[key] = self.scheme_class(grid, self.transport, workers=self.fft_threads)
+            cache[key] = self.scheme_class(grid, self.transport, workers=self.fft_threads, transforms=self.transforms)
         return cache[key]
 
     def _local(self):

@@ -14,9 +14,9 @@ import functools
 import os
 
 import numpy as np
-import scipy.fft as sfft
 
 from . import equations as eq
+from . import transforms as tf
 
 
 def fft_threads(value=None) -> int:
@@ -32,7 +32,6 @@ def fft_threads(value=None) -> int:
     return int(raw)
 
 
-PER_FIELD_MIN = 128 * 128       # inverse transforms field by field from this many cells (Discretisation.ifft)
 SCHEMES = {}                    # name -> Discretisation subclass
 
 
@@ -62,6 +61,8 @@ class Discretisation:
         grid: the periodic :class:`pde.CartesianGrid`.
         transport: the table's :class:`~confgas.pde.transport.LocalTransport`.
         workers: threads of the Fourier transforms (default: :func:`fft_threads`).
+        transforms: the transform backend, a name of :data:`confgas.pde.transforms.BACKENDS` (default:
+            :func:`confgas.pde.transforms.backend_name`).
     """
 
     name = ""
@@ -71,11 +72,12 @@ class Discretisation:
                            # a ``stochastic_step`` of the state: weno)
     dense = False          # takes an Enskog table (finite density); else dilute only
 
-    def __init__(self, grid, transport, workers=None):
+    def __init__(self, grid, transport, workers=None, transforms=None):
         self.grid = grid
         self.transport = transport
         self.shape = nx, ny = tuple(grid.shape)
         self.workers = fft_threads(workers)
+        self.transforms = tf.make(tf.backend_name(transforms), self.shape, self.workers)
         self.e0 = 0.5 * nx * ny            # spectrum of E_H = 1/2 at k = 0
         self.mask = self.mode_mask(grid)
 
@@ -98,25 +100,14 @@ class Discretisation:
         return int(np.flatnonzero(self.mask.any(axis=0))[-1]) + 1
 
     def fft(self, f):
-        return sfft.rfft2(f, axes=(-2, -1), workers=self.workers)
+        """rfft2 of the fields ``f`` over the last two axes (a new array)."""
+        return self.transforms.forward(f)
 
-    def ifft(self, f_hat, band=None):
-        """Inverse of :meth:`fft` over the last two axes; from :data:`PER_FIELD_MIN` cells one
-        field at a time, where with ``band`` the columns from ``band`` on are taken as zero and the
-        transform along x skips them (scipy's batched ``irfft2`` of 8 fields is 1.0-1.7x slower at
-        128^2-512^2 on an idle machine, 1.5-3x under load; as fast below: ``benchmarks/bench_fft.py``)."""
-        if self.shape[0] * self.shape[1] < PER_FIELD_MIN:
-            return sfft.irfft2(f_hat, s=self.shape, axes=(-2, -1), workers=self.workers)
-        out = np.empty(f_hat.shape[:-2] + self.shape)
-        band = None if band is None or band >= f_hat.shape[-1] else band
-        work = None if band is None else np.zeros(f_hat.shape[-2:], dtype=complex)
-        for idx in np.ndindex(f_hat.shape[:-2]):
-            if band is None:
-                out[idx] = sfft.irfft2(f_hat[idx], s=self.shape, workers=self.workers)
-            else:
-                work[:, :band] = sfft.ifft(f_hat[idx][:, :band], axis=0, workers=self.workers)
-                out[idx] = sfft.irfft(work, n=self.shape[1], axis=1, workers=self.workers)
-        return out
+    def ifft(self, f_hat, band=None, out=None):
+        """Inverse of :meth:`fft`, into a new array or ``out`` (in C order or
+        :func:`~confgas.pde.transforms.field_stack`'s); with ``band`` the k_y columns from ``band`` on are taken as
+        zero."""
+        return self.transforms.inverse(f_hat, band, out)
 
     def deviation_spectrum(self, u):
         """Spectrum of u - u_H, u_H = (1, 0, 0, 1/2) (for a ``band_limited`` scheme without the

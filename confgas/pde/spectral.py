@@ -24,6 +24,7 @@ from numba import njit
 from . import equations as eq
 from . import noise
 from .schemes import Discretisation, register
+from .transforms import field_stack
 
 
 def wavenumbers(grid):
@@ -131,15 +132,17 @@ class Spectral(Discretisation):
     dense = True
     mode_mask = staticmethod(dealias_mask)   # the 2/3-dealiased band
 
-    def __init__(self, grid, transport, workers=None):
-        super().__init__(grid, transport, workers)
+    def __init__(self, grid, transport, workers=None, transforms=None):
+        super().__init__(grid, transport, workers, transforms)
         nx, ny = self.shape
         self._gx, self._gy, self._lap = symbols(grid)
         self.ikx, self.iky = np.ascontiguousarray(self._gx[:, 0]), np.ascontiguousarray(self._gy[0, :])
         self._keep = self.mask > 0
-        self._prim = np.empty((4, nx, ny))
-        self._coef = np.empty((eq.N_COEF, nx, ny))
-        self._flux = np.empty((6, nx, ny))
+        # the arrays of the nodal passes, on distinct cache sets (field_stack)
+        self._prim = field_stack((4, nx, ny))
+        self._coef = field_stack((eq.N_COEF, nx, ny), skew=4)
+        self._grad = field_stack((2, 4, nx, ny), skew=12)
+        self._flux = field_stack((6, nx, ny), skew=20)
         self._grad_hat = np.zeros((2, 4, nx, ny // 2 + 1), dtype=complex)   # zero beyond ``band``
         self._rate_hat = np.empty((4, nx, ny // 2 + 1), dtype=complex)
         self._no_deviation = np.zeros((4, nx, ny // 2 + 1), dtype=complex)
@@ -160,7 +163,7 @@ class Spectral(Discretisation):
             return status, where
         prim, coef = self._prim, self._coef
         _gradient_spectra(du_hat, self.ikx, self.iky, self.band, self._grad_hat)
-        _nodal_fluxes(prim, self.ifft(self._grad_hat, self.band), coef, self._flux)
+        _nodal_fluxes(prim, self.ifft(self._grad_hat, self.band, self._grad), coef, self._flux)
         _assemble(du_hat, self.fft(self._flux), self.ikx, self.iky, self._keep, zeta_h, self.e0, out_hat)
         return eq.OK, -1
 

@@ -1,22 +1,30 @@
-"""The discretisations' inverse transforms (field by field, optionally skipping the k_y columns
-beyond the 2/3 band) equal scipy's batched irfft2; their thread count comes from
-CONFGAS_FFT_THREADS."""
+"""The transform backends (:mod:`confgas.pde.transforms`): their inverse transforms (scipy's field by field,
+optionally skipping the k_y columns beyond the 2/3 band) equal scipy's batched irfft2, FFTW's leave their input
+alone and return arrays of their own, both give the spectral scheme the same rate to rounding; the backend and the
+thread count come from the model or the environment (CONFGAS_TRANSFORMS, CONFGAS_FFT_THREADS)."""
 
+import math
 
 import numpy as np
 import pytest
 import scipy.fft as sfft
 
-from confgas.pde import make_grid
-from confgas.pde.schemes import PER_FIELD_MIN, get
+from confgas.pde import ConfinedGasPDE, initial, make_grid
+from confgas.pde import transforms as tf
+from confgas.pde.schemes import get
+from confgas.pde.transforms import PER_FIELD_MIN
+
+NO_FFTW = "pyfftw is not installed (the optional extra confgas[fftw])"
+BACKENDS = ["scipy", pytest.param("fftw", marks=pytest.mark.skipif(not tf.FFTW.available(), reason=NO_FFTW))]
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("n", [64, 128])
-def test_inverse_transform_equals_irfft2(n):
+def test_inverse_transform_equals_irfft2(n, backend):
     """On both sides of PER_FIELD_MIN: a full spectrum back to the fields, and a spectrum zeroed
     beyond the band with ``band`` (to round-off, 1e-12 of the O(1) fields)."""
     assert 64 * 64 < PER_FIELD_MIN <= 128 * 128
-    disc = get("spectral")(make_grid([20.0, 15.0], (n, n)), None)
+    disc = get("spectral")(make_grid([20.0, 15.0], (n, n)), None, transforms=backend)
     fields = np.random.default_rng(3).standard_normal((2, 3, n, n))
     spectra = disc.fft(fields)
     assert np.abs(disc.ifft(spectra) - fields).max() < 1e-12
@@ -48,3 +56,71 @@ def test_fft_threads_given_to_the_model_win_over_the_environment(monkeypatch):
     assert pde.discretisation(make_grid([10.0, 10.0], [8, 8])).workers == 1
     with pytest.raises(ValueError, match=r"fft_threads = '0' must be an integer >= 1"):
         ConfinedGasPDE(0.9, 1e-3, fft_threads=0)
+
+
+def test_fftw_leaves_its_input_and_returns_arrays_of_its_own():
+    """The two traps of pyfftw's plans: a c2r plan overwrites its input array, and every plan reuses its output
+    array; the backend copies in and allocates out, so a second call changes neither the input nor the first
+    result (bit for bit), also for a spectrum given with ``band``."""
+    pytest.importorskip("pyfftw", reason=NO_FFTW)
+    fftw = tf.make("fftw", (32, 24), 1)
+    rng = np.random.default_rng(5)
+    fields = rng.standard_normal((2, 4, 32, 24))
+    a, b = fftw.forward(fields), fftw.forward(2 * fields)
+    assert np.array_equal(a, fftw.forward(fields)) and np.array_equal(b, 2 * a)   # a power of 2 scales exactly
+    for band in (None, 7):
+        spectra = rng.standard_normal(a.shape) + 1j * rng.standard_normal(a.shape)
+        kept = spectra.copy()
+        first = fftw.inverse(spectra, band)
+        assert np.array_equal(spectra, kept)
+        copy = first.copy()
+        second = fftw.inverse(2 * spectra, band)
+        assert np.array_equal(first, copy) and np.array_equal(second, 2 * first)
+
+
+def test_fftw_and_scipy_give_the_spectral_rate_to_rounding():
+    """The same state through both backends: the transforms differ by rounding only, and so do the rates.  Bound:
+    an FFT of N = nx ny points carries an error <= c eps log2(N) of its result's 2-norm (Higham, Accuracy and
+    Stability, 24.1; c <= 5 covers both libraries' algorithms), i.e. an error <= c eps log2(N) sqrt(N) max|f| in
+    every value for O(1) fields f.  The gradients (8 inverse transforms times k <= k_max) enter the fluxes with
+    O(1) coefficients (viscosity, conductivity, the fields), the flux spectra (6 forward transforms) the rate
+    times k <= k_max: with max|u - u_H|, max|F| <= 1 here, |rate difference| <= c eps log2(N) sqrt(N) (k_max +
+    k_max^2), 4e-12 on this grid; the rate itself is O(1), and a wrong normalisation or a lost mode would be off
+    by that much."""
+    pytest.importorskip("pyfftw", reason=NO_FFTW)
+    grid = make_grid([20.0, 15.0], (32, 24))
+    rates = []
+    for backend in ("scipy", "fftw"):
+        pde = ConfinedGasPDE(0.8, 0.02, transforms=backend)
+        u = pde.project(initial.random_fields(grid, 0.2, 1.2, seed=7)).data
+        rates.append(pde.make_rhs(grid)(u, 0.5))
+    k_max = (2 / 3) * math.pi / min(grid.discretization)
+    n = grid.num_cells
+    bound = 5 * np.finfo(float).eps * math.log2(n) * math.sqrt(n) * (k_max + k_max ** 2)
+    assert np.abs(rates[0]).max() > 1e-2
+    assert np.abs(rates[1] - rates[0]).max() < bound
+
+
+@pytest.mark.parametrize("value", ["cufft", "SCIPY", ""])
+def test_unknown_backend_is_refused_naming_the_parameter_and_the_allowed_values(value, monkeypatch):
+    with pytest.raises(ValueError, match=rf"transforms = '{value}' must be one of \['fftw', 'scipy'\]"):
+        ConfinedGasPDE(0.9, 1e-3, transforms=value)
+    monkeypatch.setenv("CONFGAS_TRANSFORMS", value)
+    with pytest.raises(ValueError, match=rf"CONFGAS_TRANSFORMS = '{value}' must be one of \['fftw', 'scipy'\]"):
+        ConfinedGasPDE(0.9, 1e-3)
+
+
+def test_backend_from_the_environment_when_the_model_is_made_and_fftw_refused_without_pyfftw(monkeypatch):
+    """CONFGAS_TRANSFORMS is read when a model is made; the model's argument wins; without pyfftw (here pretended)
+    "fftw" is refused with a message that says how to install it."""
+    monkeypatch.setenv("CONFGAS_TRANSFORMS", "scipy")
+    pde = ConfinedGasPDE(0.9, 1e-3)
+    assert pde.transforms == "scipy"
+    assert pde.discretisation(make_grid([10.0, 10.0], [8, 8])).transforms.name == "scipy"
+    monkeypatch.setattr(tf.FFTW, "available", staticmethod(lambda: False))
+    for kwargs in (dict(transforms="fftw"), {}):
+        monkeypatch.setenv("CONFGAS_TRANSFORMS", "fftw")
+        with pytest.raises(ValueError, match=r"'fftw' needs pyfftw, which is not installed \(pip install "
+                                             r'"confgas\[fftw\]"\)'):
+            ConfinedGasPDE(0.9, 1e-3, **kwargs)
+    assert ConfinedGasPDE(0.9, 1e-3, transforms="scipy").transforms == "scipy"
