@@ -325,6 +325,16 @@ def combine(x0, base, h, w_ex, w_im, fe, fi, n, out):
                 out[f, p, q] = acc
 
 
+@njit(cache=True)
+def extrapolate(a, b, f, out):
+    """out = a + f (a - b) in one pass (a step of the Aitken–Neville table of :class:`ExtrapolationStepper`)."""
+    for p in range(out.shape[0]):
+        for q in range(out.shape[1]):
+            for r in range(out.shape[2]):
+                v = a[p, q, r]
+                out[p, q, r] = v + f * (v - b[p, q, r])
+
+
 def operator_rates(pde, s, bounds=None, r_max=1.0, density_diffusion=False, frame=(0.0, 0.0)):
     """Coefficients (zeta, eta0, kappa0, mu, zeta1, psi, d_rho, U_x, U_y, gamma0, C_n, C_T, p*, (1 + beta) zeta)
     of L0 at Delta*_H(s) (:func:`longitudinal_block`), the exact linearisation about rest (d_rho = 0, U = 0) by
@@ -450,7 +460,8 @@ class ExtrapolationStepper(Stepper):
                 implicit_operator(*symbols, coef, h, rate_m, x, h)     # x += h (I - h L0)^-1 F(x)
             new = [x]                         # Aitken–Neville: row j of T_{j,k}, from row j - 1
             for k in range(1, j + 1):
-                new.append(new[k - 1] + (new[k - 1] - row[k - 1]) / (n / seq[j - k] - 1.0))
+                new.append(np.empty_like(x))
+                extrapolate(new[k - 1], row[k - 1], 1.0 / (n / seq[j - k] - 1.0), new[k])
             row = new
         x_new, err = row[-1], row[-1] - row[-2]
         return x_new, disc.state(x_new), float(np.abs(disc.ifft(err, disc.band)).max())
