@@ -1,14 +1,18 @@
 """Real 2D Fourier transforms of stacks of fields over their last two axes: a registry of backends.
 
-``"scipy"`` (:mod:`scipy.fft`, always there) and ``"fftw"`` (pyfftw, the optional extra ``confgas[fftw]``;
-plans made with FFTW_MEASURE on first use of a stack shape and kept).  A backend object belongs to one
+``"scipy"`` (:mod:`scipy.fft`, always there) and ``"fftw"`` (pyfftw, the optional extra ``confgas[fftw]``; one plan
+per stack shape and layout, made on first use and kept).  A backend object belongs to one
 :class:`~confgas.pde.schemes.Discretisation`, so to one thread (the model's per-thread solve state).  Both return
 arrays that the caller owns, new ones or the inverse's ``out`` (FFTW: a c2r plan overwrites its input, so that is
 copied into the plan's own array; every plan would reuse its output array, so each call gets a new one or ``out``).
 The inverse with ``band`` takes the k_y columns from ``band`` on as zero (scipy skips them in the transform along x).
 
-The default (:func:`backend_name`) is ``"scipy"``.  Measured on the research-grid case
-(``benchmarks/results/bench_transforms.md``), ...
+FFTW plans with FFTW_ESTIMATE: FFTW_MEASURE picks its algorithms by timing them, and so rounds differently in
+different processes (four fresh processes gave three different rates on 64^2 and on 256^2), which would break the
+bit-for-bit restart of a run; ESTIMATE gives the same bits in every process, at no measurable cost on the
+research-grid case.
+The default (:func:`backend_name`) is ``"fftw"`` where pyfftw is installed, else ``"scipy"``: on that case
+(``benchmarks/results/bench_transforms.md``) FFTW took 1.1-1.3x less CPU time at 32^2-256^2, as much at 512^2.
 """
 
 import importlib.util
@@ -29,10 +33,11 @@ def register(cls):
 
 def backend_name(value=None) -> str:
     """The transform backend: ``value``, or if None the environment's ``CONFGAS_TRANSFORMS`` (read now, not at
-    import), default ``"scipy"``; ValueError for a name not in :data:`BACKENDS` or a backend whose library is
-    not installed."""
+    import), default ``"fftw"`` if pyfftw is installed, else ``"scipy"`` (module docstring); ValueError for a name
+    not in :data:`BACKENDS` or a backend whose library is not installed."""
+    default = "fftw" if FFTW.available() else "scipy"
     name, raw = ("transforms", value) if value is not None else (
-        "CONFGAS_TRANSFORMS", os.environ.get("CONFGAS_TRANSFORMS", "scipy"))
+        "CONFGAS_TRANSFORMS", os.environ.get("CONFGAS_TRANSFORMS", default))
     if raw not in BACKENDS:
         raise ValueError(f"{name} = {raw!r} must be one of {sorted(BACKENDS)}")
     if not BACKENDS[raw].available():
@@ -107,12 +112,11 @@ class Scipy:
 
 @register
 class FFTW:
-    """pyfftw's FFTW plans, one per stack shape and layout, all fields of a stack in one plan.  The forward transform
-    reads the caller's array (pyfftw copies it first only if it is not 32-byte aligned) and writes a new one; the
-    inverse copies its input, scaled by 1/(nx ny), into the plan's own array, which the c2r transform overwrites,
-    and writes a new array or ``out``.  Without a band path:
-    a c2c transform along x of the band's columns and a c2r along y took 1.3-1.6x the time of the whole c2r
-    transform at 64^2-256^2 (8 fields)."""
+    """pyfftw's FFTW plans (FFTW_ESTIMATE), one per stack shape and layout, all fields of a stack in one plan.  The
+    forward transform reads the caller's array (pyfftw copies it first only if it is not 32-byte aligned) and
+    writes a new one; the inverse copies its input, scaled by 1/(nx ny), into the plan's own array, which the c2r
+    transform overwrites, and writes a new array or ``out``.  No band path: a c2c transform along x of the band's
+    columns and a c2r along y took 1.3-1.6x the time of the whole c2r transform at 64^2-256^2 (8 fields)."""
 
     name = "fftw"
     requires = "pyfftw"
@@ -137,7 +141,7 @@ class FFTW:
             real = fftw.empty_aligned(lead + (nx, ny)) if c_order else field_stack(lead + (nx, ny))
             spectrum = fftw.empty_aligned(lead + (nx, ny // 2 + 1), dtype=complex)
             a, b = (real, spectrum) if direction == "FFTW_FORWARD" else (spectrum, real)
-            plan = self._plans[key] = fftw.FFTW(a, b, axes=(-2, -1), direction=direction, flags=("FFTW_MEASURE",),
+            plan = self._plans[key] = fftw.FFTW(a, b, axes=(-2, -1), direction=direction, flags=("FFTW_ESTIMATE",),
                                                 threads=self.workers)
         return plan
 

@@ -3,7 +3,11 @@ optionally skipping the k_y columns beyond the 2/3 band) equal scipy's batched i
 alone and return arrays of their own, both give the spectral scheme the same rate to rounding; the backend and the
 thread count come from the model or the environment (CONFGAS_TRANSFORMS, CONFGAS_FFT_THREADS)."""
 
+import contextlib
+import io
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -110,17 +114,44 @@ def test_unknown_backend_is_refused_naming_the_parameter_and_the_allowed_values(
         ConfinedGasPDE(0.9, 1e-3)
 
 
-def test_backend_from_the_environment_when_the_model_is_made_and_fftw_refused_without_pyfftw(monkeypatch):
-    """CONFGAS_TRANSFORMS is read when a model is made; the model's argument wins; without pyfftw (here pretended)
-    "fftw" is refused with a message that says how to install it."""
+def test_backend_by_default_fftw_with_pyfftw_else_scipy_and_from_the_environment(monkeypatch):
+    """No choice: "fftw" where pyfftw is installed, else "scipy"; CONFGAS_TRANSFORMS is read when a model is made,
+    the model's argument wins; without pyfftw (here pretended) "fftw" is refused with a message that says how to
+    install it."""
+    monkeypatch.delenv("CONFGAS_TRANSFORMS", raising=False)
+    assert ConfinedGasPDE(0.9, 1e-3).transforms == ("fftw" if tf.FFTW.available() else "scipy")
     monkeypatch.setenv("CONFGAS_TRANSFORMS", "scipy")
     pde = ConfinedGasPDE(0.9, 1e-3)
     assert pde.transforms == "scipy"
     assert pde.discretisation(make_grid([10.0, 10.0], [8, 8])).transforms.name == "scipy"
     monkeypatch.setattr(tf.FFTW, "available", staticmethod(lambda: False))
+    monkeypatch.delenv("CONFGAS_TRANSFORMS")
+    assert ConfinedGasPDE(0.9, 1e-3).transforms == "scipy"
     for kwargs in (dict(transforms="fftw"), {}):
         monkeypatch.setenv("CONFGAS_TRANSFORMS", "fftw")
         with pytest.raises(ValueError, match=r"'fftw' needs pyfftw, which is not installed \(pip install "
                                              r'"confgas\[fftw\]"\)'):
             ConfinedGasPDE(0.9, 1e-3, **kwargs)
     assert ConfinedGasPDE(0.9, 1e-3, transforms="scipy").transforms == "scipy"
+
+
+RATE_BITS = """
+import hashlib
+from confgas.pde import ConfinedGasPDE, initial, make_grid
+grid = make_grid([20.0, 20.0], (64, 64))
+pde = ConfinedGasPDE(0.8, 0.02, transforms="fftw")
+u = pde.project(initial.random_fields(grid, 0.2, 1.2, seed=7)).data
+print(hashlib.sha1(pde.make_rhs(grid)(u, 0.5).tobytes()).hexdigest())
+"""
+
+
+def test_fftw_rounds_the_same_in_a_fresh_process():
+    """The bit-for-bit restart of a run (a new process) needs the same bits from the same state: FFTW's plans are
+    made by its estimate (FFTW_MEASURE timed its candidates and gave different bits in different processes)."""
+    pytest.importorskip("pyfftw", reason=NO_FFTW)
+    runs = [subprocess.run([sys.executable, "-c", RATE_BITS], capture_output=True, text=True, check=True).stdout
+            for _ in range(2)]
+    namespace = {}
+    with contextlib.redirect_stdout(io.StringIO()) as here:
+        exec(RATE_BITS, namespace)
+    assert runs[0] == runs[1] == here.getvalue()
