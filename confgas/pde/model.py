@@ -80,9 +80,11 @@ class ConfinedGasPDE(PDEBase):
             ``"fluctuating"``; weno: ``"ssp-rk3-rkl2"``); None (default): the deterministic equations.
         fft_threads: threads of the Fourier transforms, an integer >= 1; None: the environment's
             ``CONFGAS_FFT_THREADS`` when the model is made (:func:`confgas.pde.schemes.fft_threads`), default 1.
-        transforms: the Fourier transform library, ``"scipy"`` or ``"fftw"`` (pyfftw, the extra ``confgas[fftw]``;
+        transforms: the Fourier transform library, ``"scipy"``, ``"fftw"`` or ``"fftw-measure"`` (pyfftw, the extra
+            ``confgas[fftw]``; the last faster but not bit for bit the same in another process:
             :mod:`confgas.pde.transforms`); None: the environment's ``CONFGAS_TRANSFORMS`` when the model is made
-            (:func:`confgas.pde.transforms.backend_name`), default ``"scipy"``.
+            (:func:`confgas.pde.transforms.backend_name`), default ``"fftw"`` where pyfftw is installed, else
+            ``"scipy"``.
     """
 
     explicit_time_dependence = True

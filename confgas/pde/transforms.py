@@ -1,16 +1,15 @@
 """Real 2D Fourier transforms of stacks of fields over their last two axes: a registry of backends.
 
-``"scipy"`` (:mod:`scipy.fft`, always there) and ``"fftw"`` (pyfftw, the optional extra ``confgas[fftw]``; one plan
-per stack shape and layout, made on first use and kept).  A backend object belongs to one
+``"scipy"`` (:mod:`scipy.fft`, always there), ``"fftw"`` and ``"fftw-measure"`` (pyfftw, the optional extra
+``confgas[fftw]``; one plan per stack shape and layout, made on first use and kept).  A backend object belongs to one
 :class:`~confgas.pde.schemes.Discretisation`, so to one thread (the model's per-thread solve state).  Both return
 arrays that the caller owns, new ones or the inverse's ``out`` (FFTW: a c2r plan overwrites its input, so that is
 copied into the plan's own array; every plan would reuse its output array, so each call gets a new one or ``out``).
 The inverse with ``band`` takes the k_y columns from ``band`` on as zero (scipy skips them in the transform along x).
 
-FFTW plans with FFTW_ESTIMATE: FFTW_MEASURE picks its algorithms by timing them, and so rounds differently in
-different processes (four fresh processes gave three different rates on 64^2 and on 256^2), which would break the
-bit-for-bit restart of a run; ESTIMATE gives the same bits in every process, at no measurable cost on the
-research-grid case.
+``"fftw"`` plans with FFTW_ESTIMATE, the same bits in every process.  ``"fftw-measure"`` with FFTW_MEASURE, which
+picks its algorithms by timing them and so rounds differently in different processes (four fresh processes gave
+three different rates on 64^2 and on 256^2): a restart does not continue such a run bit for bit.
 The default (:func:`backend_name`) is ``"fftw"`` where pyfftw is installed, else ``"scipy"``: on that case
 (``benchmarks/results/bench_transforms.md``) FFTW took 1.1-1.3x less CPU time at 32^2-256^2, as much at 512^2.
 """
@@ -42,7 +41,7 @@ def backend_name(value=None) -> str:
         raise ValueError(f"{name} = {raw!r} must be one of {sorted(BACKENDS)}")
     if not BACKENDS[raw].available():
         raise ValueError(f"{name} = {raw!r} needs {BACKENDS[raw].requires}, which is not installed "
-                         f'(pip install "confgas[{raw}]"); or use "scipy"')
+                         f'(pip install "confgas[{BACKENDS[raw].extra}]"); or use "scipy"')
     return raw
 
 
@@ -79,7 +78,7 @@ class Scipy:
     ``benchmarks/bench_fft.py``)."""
 
     name = "scipy"
-    requires = "scipy"
+    requires = extra = "scipy"
 
     @staticmethod
     def available():
@@ -119,7 +118,8 @@ class FFTW:
     columns and a c2r along y took 1.3-1.6x the time of the whole c2r transform at 64^2-256^2 (8 fields)."""
 
     name = "fftw"
-    requires = "pyfftw"
+    requires, extra = "pyfftw", "fftw"
+    planner = "FFTW_ESTIMATE"
 
     @staticmethod
     def available():
@@ -141,7 +141,7 @@ class FFTW:
             real = fftw.empty_aligned(lead + (nx, ny)) if c_order else field_stack(lead + (nx, ny))
             spectrum = fftw.empty_aligned(lead + (nx, ny // 2 + 1), dtype=complex)
             a, b = (real, spectrum) if direction == "FFTW_FORWARD" else (spectrum, real)
-            plan = self._plans[key] = fftw.FFTW(a, b, axes=(-2, -1), direction=direction, flags=("FFTW_ESTIMATE",),
+            plan = self._plans[key] = fftw.FFTW(a, b, axes=(-2, -1), direction=direction, flags=(self.planner,),
                                                 threads=self.workers)
         return plan
 
@@ -158,3 +158,13 @@ class FFTW:
         np.multiply(f_hat[..., :band], 1.0 / (self.shape[0] * self.shape[1]), out=plan.input_array[..., :band])
         plan.input_array[..., band:] = 0.0
         return plan(output_array=out, normalise_idft=False)
+
+
+@register
+class FFTWMeasure(FFTW):
+    """:class:`FFTW` with plans by FFTW_MEASURE (module docstring): on the research-grid case 1.1x faster at 128^2
+    than by the estimate, but its bits differ from process to process, so a restarted run does not continue bit for
+    bit and a rerun does not repeat one."""
+
+    name = "fftw-measure"
+    planner = "FFTW_MEASURE"

@@ -19,7 +19,8 @@ from confgas.pde.schemes import get
 from confgas.pde.transforms import PER_FIELD_MIN
 
 NO_FFTW = "pyfftw is not installed (the optional extra confgas[fftw])"
-BACKENDS = ["scipy", pytest.param("fftw", marks=pytest.mark.skipif(not tf.FFTW.available(), reason=NO_FFTW))]
+BACKENDS = ["scipy", *(pytest.param(b, marks=pytest.mark.skipif(not tf.FFTW.available(), reason=NO_FFTW))
+                       for b in ("fftw", "fftw-measure"))]
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -62,12 +63,13 @@ def test_fft_threads_given_to_the_model_win_over_the_environment(monkeypatch):
         ConfinedGasPDE(0.9, 1e-3, fft_threads=0)
 
 
-def test_fftw_leaves_its_input_and_returns_arrays_of_its_own():
+@pytest.mark.parametrize("name", ["fftw", "fftw-measure"])
+def test_fftw_leaves_its_input_and_returns_arrays_of_its_own(name):
     """The two traps of pyfftw's plans: a c2r plan overwrites its input array, and every plan reuses its output
     array; the backend copies in and allocates out, so a second call changes neither the input nor the first
     result (bit for bit), also for a spectrum given with ``band``."""
     pytest.importorskip("pyfftw", reason=NO_FFTW)
-    fftw = tf.make("fftw", (32, 24), 1)
+    fftw = tf.make(name, (32, 24), 1)
     rng = np.random.default_rng(5)
     fields = rng.standard_normal((2, 4, 32, 24))
     a, b = fftw.forward(fields), fftw.forward(2 * fields)
@@ -94,7 +96,7 @@ def test_fftw_and_scipy_give_the_spectral_rate_to_rounding():
     pytest.importorskip("pyfftw", reason=NO_FFTW)
     grid = make_grid([20.0, 15.0], (32, 24))
     rates = []
-    for backend in ("scipy", "fftw"):
+    for backend in ("scipy", "fftw", "fftw-measure"):
         pde = ConfinedGasPDE(0.8, 0.02, transforms=backend)
         u = pde.project(initial.random_fields(grid, 0.2, 1.2, seed=7)).data
         rates.append(pde.make_rhs(grid)(u, 0.5))
@@ -102,15 +104,16 @@ def test_fftw_and_scipy_give_the_spectral_rate_to_rounding():
     n = grid.num_cells
     bound = 5 * np.finfo(float).eps * math.log2(n) * math.sqrt(n) * (k_max + k_max ** 2)
     assert np.abs(rates[0]).max() > 1e-2
-    assert np.abs(rates[1] - rates[0]).max() < bound
+    assert np.abs(rates[1] - rates[0]).max() < bound and np.abs(rates[2] - rates[0]).max() < bound
 
 
 @pytest.mark.parametrize("value", ["cufft", "SCIPY", ""])
 def test_unknown_backend_is_refused_naming_the_parameter_and_the_allowed_values(value, monkeypatch):
-    with pytest.raises(ValueError, match=rf"transforms = '{value}' must be one of \['fftw', 'scipy'\]"):
+    allowed = r"must be one of \['fftw', 'fftw-measure', 'scipy'\]"
+    with pytest.raises(ValueError, match=rf"transforms = '{value}' {allowed}"):
         ConfinedGasPDE(0.9, 1e-3, transforms=value)
     monkeypatch.setenv("CONFGAS_TRANSFORMS", value)
-    with pytest.raises(ValueError, match=rf"CONFGAS_TRANSFORMS = '{value}' must be one of \['fftw', 'scipy'\]"):
+    with pytest.raises(ValueError, match=rf"CONFGAS_TRANSFORMS = '{value}' {allowed}"):
         ConfinedGasPDE(0.9, 1e-3)
 
 
@@ -127,9 +130,10 @@ def test_backend_by_default_fftw_with_pyfftw_else_scipy_and_from_the_environment
     monkeypatch.setattr(tf.FFTW, "available", staticmethod(lambda: False))
     monkeypatch.delenv("CONFGAS_TRANSFORMS")
     assert ConfinedGasPDE(0.9, 1e-3).transforms == "scipy"
-    for kwargs in (dict(transforms="fftw"), {}):
-        monkeypatch.setenv("CONFGAS_TRANSFORMS", "fftw")
-        with pytest.raises(ValueError, match=r"'fftw' needs pyfftw, which is not installed \(pip install "
+    monkeypatch.setenv("CONFGAS_TRANSFORMS", "fftw")
+    for name, kwargs in (("fftw", dict(transforms="fftw")), ("fftw-measure", dict(transforms="fftw-measure")),
+                         ("fftw", {})):
+        with pytest.raises(ValueError, match=rf"'{name}' needs pyfftw, which is not installed \(pip install "
                                              r'"confgas\[fftw\]"\)'):
             ConfinedGasPDE(0.9, 1e-3, **kwargs)
     assert ConfinedGasPDE(0.9, 1e-3, transforms="scipy").transforms == "scipy"
@@ -146,8 +150,9 @@ print(hashlib.sha1(pde.make_rhs(grid)(u, 0.5).tobytes()).hexdigest())
 
 
 def test_fftw_rounds_the_same_in_a_fresh_process():
-    """The bit-for-bit restart of a run (a new process) needs the same bits from the same state: FFTW's plans are
-    made by its estimate (FFTW_MEASURE timed its candidates and gave different bits in different processes)."""
+    """The bit-for-bit restart of a run (a new process) needs the same bits from the same state: "fftw" plans by
+    FFTW's estimate ("fftw-measure", FFTW_MEASURE, timed its candidates and gave different bits in different
+    processes: this test failed with it in two of two tries)."""
     pytest.importorskip("pyfftw", reason=NO_FFTW)
     runs = [subprocess.run([sys.executable, "-c", RATE_BITS], capture_output=True, text=True, check=True).stdout
             for _ in range(2)]
