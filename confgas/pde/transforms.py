@@ -11,7 +11,8 @@ The inverse with ``band`` takes the k_y columns from ``band`` on as zero (scipy 
 picks its algorithms by timing them and so rounds differently in different processes (four fresh processes gave
 three different rates on 64^2 and on 256^2): a restart does not continue such a run bit for bit.
 The default (:func:`backend_name`) is ``"fftw"`` where pyfftw is installed, else ``"scipy"``: on that case
-(``benchmarks/results/bench_transforms.md``) FFTW took 1.1-1.3x less CPU time at 32^2-256^2, as much at 512^2.
+(``benchmarks/results/bench_transforms.md``) FFTW took 1.2-1.35x less CPU time at 32^2-128^2, 1.0-1.1x less at
+256^2-512^2.
 """
 
 import importlib.util
@@ -162,9 +163,9 @@ class FFTW:
 
 @register
 class FFTWMeasure(FFTW):
-    """:class:`FFTW` with plans by FFTW_MEASURE (module docstring): on the research-grid case 1.1x faster at 128^2
-    than by the estimate, but its bits differ from process to process, so a restarted run does not continue bit for
-    bit and a rerun does not repeat one."""
+    """:class:`FFTW` with plans by FFTW_MEASURE (module docstring): on the research-grid case 3-8 % less CPU time
+    than by the estimate at 128^2-256^2 (medians; within the spread of the busy machine), but its bits differ from
+    process to process, so a restarted run does not continue bit for bit and a rerun does not repeat one."""
 
     name = "fftw-measure"
     planner = "FFTW_MEASURE"
