@@ -2,7 +2,9 @@
 
 The state is band-limited, so the spectral derivatives of N, M and E are exact (Nyquist modes dropped); the
 gradients of the primitives omega = M/N and T~ = 2E/N - |omega|^2 follow from them at the nodes by the chain rule
-(:func:`primitive_gradient`), the exact derivatives of the primitives of the band-limited state.  (Before, they
+(:func:`primitive_gradient`), the exact derivatives of the primitives of the band-limited state.  (A state given
+to :meth:`Spectral.rate`, py-pde's entry, need not be band-limited: its whole spectrum is taken, and the gradients
+are those of the interpolant of N, M, E.)  (Before, they
 were the spectral derivatives of the nodal primitives, whose spectra are not band-limited: the two differ by the
 aliasing of those spectra, far below the time-stepping error of the benchmarks.)  The fluxes
 (:func:`confgas.pde.equations.flux`) and the energy sink are formed at the nodes, and the right-hand side
@@ -59,14 +61,13 @@ def symbols(grid):
 
 @njit(cache=True)
 def _gradient_spectra(du_hat, ikx, iky, band, g):
-    """g[a, f] = i k_a times the spectrum of the state's field f, on the first ``band`` k_y columns (beyond them
-    the state's spectrum is zero, and so are those of ``g``)."""
+    """g[a, f] = i k_a times the spectrum of the state's field f on the first ``band`` k_y columns, zero beyond."""
     for i in range(g.shape[2]):
         a = ikx[i]
-        for j in range(band):
+        for j in range(g.shape[3]):
             b = iky[j]
             for f in range(4):
-                v = du_hat[f, i, j]
+                v = du_hat[f, i, j] if j < band else 0.0
                 g[0, f, i, j], g[1, f, i, j] = a * v, b * v
 
 
@@ -143,7 +144,7 @@ class Spectral(Discretisation):
         self._coef = field_stack((eq.N_COEF, nx, ny), skew=4)
         self._grad = field_stack((2, 4, nx, ny), skew=12)
         self._flux = field_stack((6, nx, ny), skew=20)
-        self._grad_hat = np.zeros((2, 4, nx, ny // 2 + 1), dtype=complex)   # zero beyond ``band``
+        self._grad_hat = np.empty((2, 4, nx, ny // 2 + 1), dtype=complex)
         self._rate_hat = np.empty((4, nx, ny // 2 + 1), dtype=complex)
         self._no_deviation = np.zeros((4, nx, ny // 2 + 1), dtype=complex)
 
@@ -155,15 +156,17 @@ class Spectral(Discretisation):
             return status, where
         return self.transport.fill(self._prim, d_h, self._coef)
 
-    def rate_hat(self, u, du_hat, d_h, zeta_h, out_hat):
-        """Fill ``out_hat`` with the spectrum of du/ds from the state ``u`` and the spectrum
-        ``du_hat`` of u - u_H (band-limited); return ``(status, flat index of first bad cell)``."""
+    def rate_hat(self, u, du_hat, d_h, zeta_h, out_hat, band=None):
+        """Fill ``out_hat`` with the spectrum of du/ds from the state ``u`` and the spectrum ``du_hat`` of u - u_H,
+        zero from the k_y column ``band`` on (default :attr:`band`: a state the scheme evolves); return
+        ``(status, flat index of first bad cell)``."""
         status, where = self._local_state(u, d_h)
         if status != eq.OK:
             return status, where
         prim, coef = self._prim, self._coef
-        _gradient_spectra(du_hat, self.ikx, self.iky, self.band, self._grad_hat)
-        _nodal_fluxes(prim, self.ifft(self._grad_hat, self.band, self._grad), coef, self._flux)
+        band = self.band if band is None else band
+        _gradient_spectra(du_hat, self.ikx, self.iky, band, self._grad_hat)
+        _nodal_fluxes(prim, self.ifft(self._grad_hat, band, self._grad), coef, self._flux)
         _assemble(du_hat, self.fft(self._flux), self.ikx, self.iky, self._keep, zeta_h, self.e0, out_hat)
         return eq.OK, -1
 
@@ -181,7 +184,11 @@ class Spectral(Discretisation):
         return eq.OK, -1
 
     def rate(self, u, out, d_h, zeta_h):
-        status, where = self.rate_hat(u, self.deviation_spectrum(u), d_h, zeta_h, self._rate_hat)
+        # the whole spectrum: the gradients must be those of ``u``, which need not be band-limited here
+        du_hat = self.fft(u)
+        du_hat[0, 0, 0] -= 2 * self.e0
+        du_hat[3, 0, 0] -= self.e0
+        status, where = self.rate_hat(u, du_hat, d_h, zeta_h, self._rate_hat, du_hat.shape[-1])
         if status == eq.OK:
             out[...] = self.ifft(self._rate_hat, self.band)
         return status, where

@@ -93,6 +93,9 @@ class Scipy:
 
     def inverse(self, f_hat, band=None, out=None):
         if self.shape[0] * self.shape[1] < PER_FIELD_MIN:
+            if band is not None and band < f_hat.shape[-1] and np.any(f_hat[..., band:]):
+                f_hat = f_hat.copy()
+                f_hat[..., band:] = 0.0
             f = sfft.irfft2(f_hat, s=self.shape, axes=(-2, -1), workers=self.workers)
             if out is None:
                 return f
