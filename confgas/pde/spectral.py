@@ -1,18 +1,23 @@
 """Fourier pseudo-spectral discretisation on a periodic Cartesian grid, with 2/3 dealiasing.
 
-Gradients of the primitive fields are exact spectral derivatives (Nyquist modes dropped); the
-fluxes (:func:`confgas.pde.equations.flux`) and the energy sink are formed at the nodes, and the
-right-hand side ``-div F + S`` is assembled in Fourier space and truncated to
-``|k_a| < (2/3) k_Nyquist`` on each axis.  The k = 0 component of the divergence vanishes
-exactly, so sum(N) is conserved to round-off and sum(M) follows the homogeneous factor.
+The state is band-limited, so the spectral derivatives of N, M and E are exact (Nyquist modes dropped); the
+gradients of the primitives omega = M/N and T~ = 2E/N - |omega|^2 follow from them at the nodes by the chain rule
+(:func:`primitive_gradient`), the exact derivatives of the primitives of the band-limited state.  (A state given
+to :meth:`Spectral.rate`, py-pde's entry, need not be band-limited: its whole spectrum is taken, and the gradients
+are those of the interpolant of N, M, E.)  (Before, they
+were the spectral derivatives of the nodal primitives, whose spectra are not band-limited: the two differ by the
+aliasing of those spectra, far below the time-stepping error of the benchmarks.)  The fluxes
+(:func:`confgas.pde.equations.flux`) and the energy sink are formed at the nodes, and the right-hand side
+``-div F + S`` is assembled in Fourier space and truncated to ``|k_a| < (2/3) k_Nyquist`` on each axis.  The k = 0
+component of the divergence vanishes exactly, so sum(N) is conserved to round-off and sum(M) follows the
+homogeneous factor.
 
-One evaluation from the state's spectrum (:meth:`Spectral.rate_hat`, what the IMEX solver
-calls) takes 17 real transforms of one field: 3 forward (omega_x, omega_y, T~; N's spectrum is
-the state's), 8 inverse (the gradients of N, omega_x, omega_y, T~) and 6 forward (the symmetric
-momentum flux, the energy flux and sink; the mass flux is M itself, and the rescaling terms are
-linear in the state's spectrum).  The physical-space interface :meth:`Spectral.rate` adds the
-4 forward transforms of the state and the 4 inverse ones of the rate.  The pointwise work runs in
-three fused Numba passes over preallocated arrays.
+One evaluation from the state's spectrum (:meth:`Spectral.rate_hat`, what the IMEX solver calls) takes 14 real
+transforms of one field: 8 inverse (the gradients of N, M_x, M_y, E, from the state's spectrum) and 6 forward (the
+symmetric momentum flux, the energy flux and sink; the mass flux is M itself, and the rescaling terms are linear in
+the state's spectrum).  The physical-space interface :meth:`Spectral.rate` adds the 4 forward transforms of the
+state and the 4 inverse ones of the rate.  The pointwise work runs in three fused Numba passes over preallocated
+arrays.
 """
 
 import numpy as np
@@ -21,6 +26,7 @@ from numba import njit
 from . import equations as eq
 from . import noise
 from .schemes import Discretisation, register
+from .transforms import field_stack
 
 
 def wavenumbers(grid):
@@ -54,34 +60,44 @@ def symbols(grid):
 
 
 @njit(cache=True)
-def _gradient_spectra(n_hat, p_hat, ikx, iky, g):
-    """g[a, f] = i k_a times the spectrum of (N, omega_x, omega_y, T~)[f]."""
+def _gradient_spectra(du_hat, ikx, iky, band, g):
+    """g[a, f] = i k_a times the spectrum of the state's field f on the first ``band`` k_y columns, zero beyond."""
     for i in range(g.shape[2]):
         a = ikx[i]
         for j in range(g.shape[3]):
             b = iky[j]
-            v = n_hat[i, j]
-            g[0, 0, i, j], g[1, 0, i, j] = a * v, b * v
-            for f in range(3):
-                v = p_hat[f, i, j]
-                g[0, f + 1, i, j], g[1, f + 1, i, j] = a * v, b * v
+            for f in range(4):
+                v = du_hat[f, i, j] if j < band else 0.0
+                g[0, f, i, j], g[1, f, i, j] = a * v, b * v
+
+
+@njit(cache=True)
+def primitive_gradient(n, wx, wy, t, dn, dmx, dmy, de):
+    """Derivatives (d omega_x, d omega_y, d T~) along one axis at a node with primitives (N, omega_x, omega_y, T~)
+    from those of the state, (dN, dM_x, dM_y, dE), by the chain rule: d omega = (dM - omega dN)/N and
+    dT~ = (2 dE - (T~ + |omega|^2) dN)/N - 2 omega.d omega."""
+    r = 1.0 / n
+    dwx, dwy = (dmx - wx * dn) * r, (dmy - wy * dn) * r
+    return dwx, dwy, (2.0 * de - (t + wx * wx + wy * wy) * dn) * r - 2.0 * (wx * dwx + wy * dwy)
 
 
 @njit(cache=True)
 def _nodal_fluxes(prim, grad, coef, flux):
     """flux = (Pi_xx, Pi_xy, Pi_yy, Q_x, Q_y, S) per node: momentum and energy fluxes
-    (:func:`~confgas.pde.equations.flux`) and the energy sink S = -(sink + z1c div omega)."""
+    (:func:`~confgas.pde.equations.flux`) and the energy sink S = -(sink + z1c div omega), from ``grad[a]`` =
+    d(N, M_x, M_y, E)/dx_a (:func:`primitive_gradient`)."""
     nx, ny = prim.shape[1], prim.shape[2]
     for i in range(nx):
         for j in range(ny):
             n, wx, wy, t = prim[0, i, j], prim[1, i, j], prim[2, i, j], prim[3, i, j]
             visc, cond, duf, pres, bulk = coef[0, i, j], coef[1, i, j], coef[2, i, j], coef[5, i, j], coef[6, i, j]
-            dwxx, dwxy = grad[0, 1, i, j], grad[1, 1, i, j]
-            dwyx, dwyy = grad[0, 2, i, j], grad[1, 2, i, j]
-            _, pxx, pxy, qx = eq.flux(0, n, wx, wy, t, pres, visc, bulk, cond, duf, dwxx, dwxy, dwyx, dwyy,
-                                      grad[0, 3, i, j], grad[0, 0, i, j])
-            _, _, pyy, qy = eq.flux(1, n, wx, wy, t, pres, visc, bulk, cond, duf, dwxx, dwxy, dwyx, dwyy,
-                                    grad[1, 3, i, j], grad[1, 0, i, j])
+            dnx, dny = grad[0, 0, i, j], grad[1, 0, i, j]
+            dwxx, dwyx, dtx = primitive_gradient(n, wx, wy, t, dnx, grad[0, 1, i, j], grad[0, 2, i, j],
+                                                 grad[0, 3, i, j])
+            dwxy, dwyy, dty = primitive_gradient(n, wx, wy, t, dny, grad[1, 1, i, j], grad[1, 2, i, j],
+                                                 grad[1, 3, i, j])
+            _, pxx, pxy, qx = eq.flux(0, n, wx, wy, t, pres, visc, bulk, cond, duf, dwxx, dwxy, dwyx, dwyy, dtx, dnx)
+            _, _, pyy, qy = eq.flux(1, n, wx, wy, t, pres, visc, bulk, cond, duf, dwxx, dwxy, dwyx, dwyy, dty, dny)
             flux[0, i, j], flux[1, i, j], flux[2, i, j] = pxx, pxy, pyy
             flux[3, i, j], flux[4, i, j] = qx, qy
             flux[5, i, j] = -(coef[3, i, j] + coef[4, i, j] * (dwxx + dwyy))
@@ -117,15 +133,17 @@ class Spectral(Discretisation):
     dense = True
     mode_mask = staticmethod(dealias_mask)   # the 2/3-dealiased band
 
-    def __init__(self, grid, transport, workers=None):
-        super().__init__(grid, transport, workers)
+    def __init__(self, grid, transport, workers=None, transforms=None):
+        super().__init__(grid, transport, workers, transforms)
         nx, ny = self.shape
         self._gx, self._gy, self._lap = symbols(grid)
         self.ikx, self.iky = np.ascontiguousarray(self._gx[:, 0]), np.ascontiguousarray(self._gy[0, :])
         self._keep = self.mask > 0
-        self._prim = np.empty((4, nx, ny))
-        self._coef = np.empty((eq.N_COEF, nx, ny))
-        self._flux = np.empty((6, nx, ny))
+        # the arrays of the nodal passes, on distinct cache sets (field_stack)
+        self._prim = field_stack((4, nx, ny))
+        self._coef = field_stack((eq.N_COEF, nx, ny), skew=4)
+        self._grad = field_stack((2, 4, nx, ny), skew=12)
+        self._flux = field_stack((6, nx, ny), skew=20)
         self._grad_hat = np.empty((2, 4, nx, ny // 2 + 1), dtype=complex)
         self._rate_hat = np.empty((4, nx, ny // 2 + 1), dtype=complex)
         self._no_deviation = np.zeros((4, nx, ny // 2 + 1), dtype=complex)
@@ -138,16 +156,17 @@ class Spectral(Discretisation):
             return status, where
         return self.transport.fill(self._prim, d_h, self._coef)
 
-    def rate_hat(self, u, du_hat, d_h, zeta_h, out_hat):
-        """Fill ``out_hat`` with the spectrum of du/ds from the state ``u`` and the spectrum
-        ``du_hat`` of u - u_H (band-limited); return ``(status, flat index of first bad cell)``."""
+    def rate_hat(self, u, du_hat, d_h, zeta_h, out_hat, band=None):
+        """Fill ``out_hat`` with the spectrum of du/ds from the state ``u`` and the spectrum ``du_hat`` of u - u_H,
+        zero from the k_y column ``band`` on (default :attr:`band`: a state the scheme evolves); return
+        ``(status, flat index of first bad cell)``."""
         status, where = self._local_state(u, d_h)
         if status != eq.OK:
             return status, where
         prim, coef = self._prim, self._coef
-        _gradient_spectra(du_hat[0], self.fft(prim[1:]), self.ikx, self.iky, self._grad_hat)
-        grad = self.ifft(self._grad_hat)
-        _nodal_fluxes(prim, grad, coef, self._flux)
+        band = self.band if band is None else band
+        _gradient_spectra(du_hat, self.ikx, self.iky, band, self._grad_hat)
+        _nodal_fluxes(prim, self.ifft(self._grad_hat, band, self._grad), coef, self._flux)
         _assemble(du_hat, self.fft(self._flux), self.ikx, self.iky, self._keep, zeta_h, self.e0, out_hat)
         return eq.OK, -1
 
@@ -165,7 +184,11 @@ class Spectral(Discretisation):
         return eq.OK, -1
 
     def rate(self, u, out, d_h, zeta_h):
-        status, where = self.rate_hat(u, self.deviation_spectrum(u), d_h, zeta_h, self._rate_hat)
+        # the whole spectrum: the gradients must be those of ``u``, which need not be band-limited here
+        du_hat = self.fft(u)
+        du_hat[0, 0, 0] -= 2 * self.e0
+        du_hat[3, 0, 0] -= self.e0
+        status, where = self.rate_hat(u, du_hat, d_h, zeta_h, self._rate_hat, du_hat.shape[-1])
         if status == eq.OK:
             out[...] = self.ifft(self._rate_hat, self.band)
         return status, where
