@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Create .venv with Python >= 3.12 (py-pde 0.60 needs it) and install confgas with its test extra.
+# Create .venv with Python >= 3.12 (py-pde 0.60 needs it) and install confgas with its test and fftw extras.
 # With --oldest: create .venv-oldest instead and install the oldest versions pyproject.toml allows,
 # pinned in constraints/oldest.txt (CI runs the test suite on both).
 # Idempotent: re-running only reinstalls the project itself.
@@ -26,4 +26,12 @@ if [ ! -x "$venv/bin/python" ]; then
     echo "setup: creating $venv with $py"
     "$py" -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install -q "${pins[@]}" -e ".[test]"
+if [ "$venv" = .venv ]; then
+    # the optional FFTW transforms too (confgas.pde.transforms), so CI tests both backends (.venv-oldest: scipy);
+    # where no pyfftw wheel installs, without them
+    "$venv/bin/python" -m pip install -q -e ".[test,fftw]" \
+        || { echo "setup: pyfftw not installable here; the PDE uses scipy's transforms" >&2
+             "$venv/bin/python" -m pip install -q -e ".[test]"; }
+else
+    "$venv/bin/python" -m pip install -q "${pins[@]}" -e ".[test]"
+fi
