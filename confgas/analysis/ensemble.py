@@ -44,7 +44,9 @@ def collect(run_files):
             stopped[m] = stopped.get(m, 0) + 1
         if not bad:
             kept.append((tau, r))
-    if not kept:         # every seed stopped: all of them, up to the first stop
+    if kept:
+        n = min(len(tau) for tau, _ in kept)
+    else:                # every seed stopped: all of them, up to the first stop
         n = min(_finite_prefix(r, models) for _, r in runs)
         if n < 2:
             raise ValueError(f"no point of the ensemble has complete PDE runs (stopped: {stopped}), and one stopped "
@@ -53,7 +55,6 @@ def collect(run_files):
             "ensemble: every seed's PDE stopped (%s); all %d seeds compared up to the earliest stop, tau = %.4g",
             stopped, len(runs), runs[0][0][n - 1])
         kept, stopped = runs, {}
-    n = min(min(len(tau) for tau, _ in kept), min(_finite_prefix(r, models) for _, r in kept))
     data = {d: {m: np.stack([r[d][m][:n] for _, r in kept]) for m in models} for d in "xy"}
     return kept[0][0][:n], data, stopped
 

@@ -349,7 +349,7 @@ def shell_rates(alpha, ks, md, fh, lag_max, dilute, dense) -> tuple[np.ndarray, 
             rates[i, 2 + row] = r.frequency, r.sound_damping, r.heat_damping, -r.shear
         slowest = np.nanmin(rates[i, 2, 1:])
         idx = np.flatnonzero(np.isclose(kmag, k))
-        for row, ((ds, amps), guess) in enumerate(zip((md, fh), theory)):
+        for row, ((ds, amps), guess) in enumerate(zip((md, fh), theory[::-1])):   # MD from Enskog, FH from dilute
             if len(amps) < 2:
                 errors[i, row] = np.nan
                 continue

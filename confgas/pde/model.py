@@ -264,10 +264,10 @@ class ConfinedGasPDE(PDEBase):
         if status == eq.OK:
             d_h = self.delta_h(t)
             i = int(np.argmin(prim[3]))
-            densest = int(np.argmax(prim[0]))
+            densest = self.transport.too_dense(prim[0])
             if not (math.isfinite(d_h) and d_h / math.sqrt(prim[3].flat[i]) <= self.d_max):
                 status, where = eq.OUT_OF_TABLE, i
-            elif not self.transport.phi_h * prim[0].flat[densest] <= self.transport.closure.phi_max:
+            elif densest >= 0:
                 status, where = eq.TOO_DENSE, densest
         if status == eq.OK:
             self.last_accepted = (t, float(prim[3].flat[i]))

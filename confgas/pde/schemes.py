@@ -109,13 +109,14 @@ class Discretisation:
         zero."""
         return self.transforms.inverse(f_hat, band, out)
 
-    def deviation_spectrum(self, u):
+    def deviation_spectrum(self, u, whole=False):
         """Spectrum of u - u_H, u_H = (1, 0, 0, 1/2) (for a ``band_limited`` scheme without the
-        k_y columns beyond :attr:`band`, which its states do not hold)."""
+        k_y columns beyond :attr:`band`, which its states do not hold, unless ``whole``: a state that need
+        not be band-limited)."""
         du_hat = self.fft(u)
         du_hat[0, 0, 0] -= 2 * self.e0
         du_hat[3, 0, 0] -= self.e0
-        if self.band_limited:
+        if self.band_limited and not whole:
             du_hat[..., self.band:] = 0.0
         return du_hat
 

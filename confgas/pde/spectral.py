@@ -4,9 +4,8 @@ The state is band-limited, so the spectral derivatives of N, M and E are exact (
 gradients of the primitives omega = M/N and T~ = 2E/N - |omega|^2 follow from them at the nodes by the chain rule
 (:func:`primitive_gradient`), the exact derivatives of the primitives of the band-limited state.  (A state given
 to :meth:`Spectral.rate`, py-pde's entry, need not be band-limited: its whole spectrum is taken, and the gradients
-are those of the interpolant of N, M, E.)  (Before, they
-were the spectral derivatives of the nodal primitives, whose spectra are not band-limited: the two differ by the
-aliasing of those spectra, far below the time-stepping error of the benchmarks.)  The fluxes
+are those of the interpolant of N, M, E.)  The spectral derivatives of the nodal primitives would differ from these
+by the aliasing of the primitives' spectra, which are not band-limited.  The fluxes
 (:func:`confgas.pde.equations.flux`) and the energy sink are formed at the nodes, and the right-hand side
 ``-div F + S`` is assembled in Fourier space and truncated to ``|k_a| < (2/3) k_Nyquist`` on each axis.  The k = 0
 component of the divergence vanishes exactly, so sum(N) is conserved to round-off and sum(M) follows the
@@ -185,9 +184,7 @@ class Spectral(Discretisation):
 
     def rate(self, u, out, d_h, zeta_h):
         # the whole spectrum: the gradients must be those of ``u``, which need not be band-limited here
-        du_hat = self.fft(u)
-        du_hat[0, 0, 0] -= 2 * self.e0
-        du_hat[3, 0, 0] -= self.e0
+        du_hat = self.deviation_spectrum(u, whole=True)
         status, where = self.rate_hat(u, du_hat, d_h, zeta_h, self._rate_hat, du_hat.shape[-1])
         if status == eq.OK:
             out[...] = self.ifft(self._rate_hat, self.band)

@@ -104,6 +104,7 @@ NOISE_DIFFUSION_NUMBER = 0.08  # with noise dt <= 0.08 h^2/max(nu, chi): the lar
 # never reaches; the accepted state is checked as before (docs/hydrodynamics.md#time-stepping)
 RETRIED = (eq.OUT_OF_TABLE,)
 
+
 class _SSPSolver:
     """SSP-RK3 with positivity-limited stages, or its split variant (:mod:`confgas.pde.ssp`); the
     py-pde solver classes of :func:`solver_class` mix it with ``pde.solvers.base.SolverBase``.
@@ -333,7 +334,7 @@ class Stepper:
                 if result.status == eq.OK:
                     break
                 too_large = result.status == weno.STEP_TOO_LARGE
-                if not (too_large or result.status in RETRIED) or (self.cfl is None and not too_large):
+                if not (too_large or (result.status in RETRIED and self.cfl is not None)):
                     raise self.fail(result.status, result.where, result.t, result.u)
                 if self.cfl is None:
                     raise ValueError(f"dt = {dt:g} violates the positivity time-step condition of the "

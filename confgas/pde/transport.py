@@ -310,11 +310,17 @@ class LocalTransport:
         closure's ``phi_max``.  Empty arrays for a dilute table."""
         if self.phi_h == 0.0:
             return OK, -1, NO_DENSITY
-        phi = self.phi_h * n
-        densest = int(np.argmax(phi))
-        if not phi.flat[densest] <= self.closure.phi_max:
+        densest = self.too_dense(n)
+        if densest >= 0:
             return eq.TOO_DENSE, densest, NO_DENSITY
+        phi = self.phi_h * n
         return OK, -1, (phi, self.closure.chi(phi), self.closure.dlog(phi))
+
+    def too_dense(self, n) -> int:
+        """Flat index of the densest cell of ``n`` = N if its packing fraction phi_H N exceeds the closure's
+        ``phi_max``, else -1 (always for a dilute table)."""
+        densest = int(np.argmax(n))
+        return densest if not self.phi_h * n.flat[densest] <= self.closure.phi_max else -1
 
     def fill(self, prim, d_h, coef):
         """``coef`` (eq.N_COEF, nx, ny) of the primitive fields ``prim`` at Delta*_H = ``d_h``
